@@ -1,0 +1,162 @@
+"""The paper's admittance controller Y(s) = 1 / (m s + b), six decoupled filters.
+
+Each degree of freedom turns the interaction wrench into a reference twist through a first-order
+lag. The discretisation is exact for a wrench held over one tick (zero-order hold):
+
+    v[k+1] = a v[k] + (1 - a) F[k] / b,     a = exp(-b dt / m),
+
+so the step response is exactly ``F/b (1 - exp(-b t / m))`` at every tick, whatever ``b dt / m``
+is (explicit Euler would need ``dt < 2 m / b``). With ``b = 0`` the filter is a pure integrator,
+``v += F dt / m``. Damping may change between ticks (the paper's schedule ramps it); the virtual
+mass may too, but only slowly enough to stay passive (``dm/dt <= 2 b``, PARAMETERS.md 5.1), which is
+the caller's to respect.
+
+In the axis-constrained mode (the paper's drilling phase, haptic guidance) only motion along a
+given unit axis is kept: the wrench is projected onto the axis and drives a single filter whose mass
+and damping are those of the three translational filters seen along the axis, ``sum a_i^2 m_i``;
+rotation is held at zero.
+
+The update itself is a ``numba`` function so that the 1 kHz loop of the cell can call it in its
+compiled tick without a round trip through Python.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+
+@numba.njit(cache=True)
+def admittance_update(
+    mass: np.ndarray,
+    damping: np.ndarray,
+    velocity: np.ndarray,
+    axis: np.ndarray,
+    axis_constrained: bool,
+    wrench: np.ndarray,
+    dt: float,
+) -> None:
+    """Advance the six filters by one tick, in place on ``velocity``."""
+    if axis_constrained:
+        m_axis = 0.0
+        b_axis = 0.0
+        f_axis = 0.0
+        v_axis = 0.0
+        for i in range(3):
+            w = axis[i] * axis[i]
+            m_axis += w * mass[i]
+            b_axis += w * damping[i]
+            f_axis += axis[i] * wrench[i]
+            v_axis += axis[i] * velocity[i]
+        if b_axis > 0.0:
+            decay = np.exp(-b_axis * dt / m_axis)
+            v_axis = decay * v_axis + (1.0 - decay) * f_axis / b_axis
+        else:
+            v_axis += f_axis * dt / m_axis
+        for i in range(3):
+            velocity[i] = v_axis * axis[i]
+            velocity[3 + i] = 0.0
+        return
+    for i in range(6):
+        if damping[i] > 0.0:
+            decay = np.exp(-damping[i] * dt / mass[i])
+            velocity[i] = decay * velocity[i] + (1.0 - decay) * wrench[i] / damping[i]
+        else:
+            velocity[i] += wrench[i] * dt / mass[i]
+
+
+def _six_vector(name: str, value: float | np.ndarray, allow_zero: bool) -> np.ndarray:
+    """A 6-vector from a scalar or a 6-sequence, refusing what no admittance can have."""
+    array = np.asarray(value, dtype=float)
+    if array.ndim == 0:
+        array = np.full(6, float(array))
+    if array.shape != (6,):
+        raise ValueError(f"{name} must be a scalar or a 6-vector, got shape {array.shape}")
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"{name} must be finite, got {array}")
+    if np.any(array < 0.0) or (not allow_zero and np.any(array == 0.0)):
+        bound = "non-negative" if allow_zero else "positive"
+        raise ValueError(f"{name} must be {bound}, got {array}")
+    return array
+
+
+class AdmittanceController:
+    """Six decoupled exact discrete-time ``1/(m s + b)`` filters, wrench in, twist out.
+
+    Args:
+        mass: virtual mass, a scalar or ``[m_x, m_y, m_z, I_x, I_y, I_z]`` [kg, kg m^2]; positive.
+        damping: virtual damping, a scalar or a 6-vector [N s/m, N m s/rad]; non-negative.
+        dt: control period [s]; positive.
+
+    The wrench and twist are ``[Fx, Fy, Fz, Tx, Ty, Tz]`` and ``[vx, vy, vz, wx, wy, wz]`` in one
+    frame of the caller's choosing (the cell uses world axes at the drill tip).
+    """
+
+    def __init__(self, mass: float | np.ndarray, damping: float | np.ndarray, dt: float) -> None:
+        if not np.isfinite(dt) or dt <= 0.0:
+            raise ValueError(f"dt must be a positive finite number of seconds, got {dt!r}")
+        self.dt = float(dt)
+        self._mass = _six_vector("mass", mass, allow_zero=False)
+        self._damping = _six_vector("damping", damping, allow_zero=True)
+        self._velocity = np.zeros(6)
+        self._axis = np.array([0.0, 0.0, 1.0])
+        self._axis_constrained = False
+
+    @property
+    def mass(self) -> np.ndarray:
+        return self._mass.copy()
+
+    @mass.setter
+    def mass(self, value: float | np.ndarray) -> None:
+        self._mass[:] = _six_vector("mass", value, allow_zero=False)
+
+    @property
+    def damping(self) -> np.ndarray:
+        return self._damping.copy()
+
+    @damping.setter
+    def damping(self, value: float | np.ndarray) -> None:
+        self._damping[:] = _six_vector("damping", value, allow_zero=True)
+
+    @property
+    def twist(self) -> np.ndarray:
+        """The current reference twist (a copy)."""
+        return self._velocity.copy()
+
+    @property
+    def axis(self) -> np.ndarray | None:
+        """The unit axis motion is confined to, or ``None`` in the free 6-DoF mode."""
+        return self._axis.copy() if self._axis_constrained else None
+
+    def constrain_to_axis(self, axis: np.ndarray) -> None:
+        """Keep only translation along ``axis`` (normalised here) from now on."""
+        axis = np.asarray(axis, dtype=float)
+        if axis.shape != (3,) or not np.all(np.isfinite(axis)):
+            raise ValueError(f"axis must be a finite 3-vector, got {axis!r}")
+        norm = np.linalg.norm(axis)
+        if norm < 1e-9:
+            raise ValueError("axis must not be the zero vector")
+        self._axis[:] = axis / norm
+        self._axis_constrained = True
+        along = self._axis @ self._velocity[:3]
+        self._velocity[:3] = along * self._axis
+        self._velocity[3:] = 0.0
+
+    def release_axis(self) -> None:
+        """Back to the free 6-DoF mode."""
+        self._axis_constrained = False
+
+    def reset(self) -> None:
+        """Zero the reference twist (mass, damping and mode are kept)."""
+        self._velocity[:] = 0.0
+
+    def step(self, wrench: np.ndarray) -> np.ndarray:
+        """Advance one tick under ``wrench`` held over it; return the new reference twist."""
+        wrench = np.asarray(wrench, dtype=float)
+        if wrench.shape != (6,):
+            raise ValueError(f"wrench must be a 6-vector, got shape {wrench.shape}")
+        if not np.all(np.isfinite(wrench)):
+            raise ValueError(f"wrench must be finite, got {wrench}")
+        admittance_update(self._mass, self._damping, self._velocity, self._axis,
+                          self._axis_constrained, wrench, self.dt)
+        return self._velocity.copy()

@@ -1,0 +1,100 @@
+"""Contact of the drill tip with the workpiece sheet, applied as an explicit force.
+
+MuJoCo's soft contacts are mass-normalised and would make the sheet's stiffness depend on the
+solver; the local stiffness of a 2 mm aluminium sheet on its fixture is a physical parameter of the
+stability problem (PARAMETERS.md 4.3: k_e ~ 1e5 N/m), so the tip force is computed here from the
+tip's penetration below the surface, as a unilateral spring-damper along the surface normal, and
+applied at the tip. The sheet's own mode is not simulated: ``contact_damping`` stands for its
+losses (a damping ratio of ~0.07 against a few kilograms of tool inertia, inside the 0.02-0.1 of
+PARAMETERS.md 4.3).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from drill_env.workpiece import CYLINDER_KIND
+
+
+@dataclass(frozen=True)
+class ContactConfig:
+    stiffness: float = 1.0e5
+    """Local stiffness k_e of the sheet on its fixture [N/m] (PARAMETERS.md 4.3, 7.3)."""
+    damping: float = 100.0
+    """Contact damping b_e [N s/m] ([U], see the module docstring)."""
+    max_depth: float = 0.02
+    """Penetration beyond which the tip is taken to be past the sheet, not pressing it [m]."""
+
+    def __post_init__(self) -> None:
+        for name in ("stiffness", "damping", "max_depth"):
+            value = getattr(self, name)
+            if not np.isfinite(value) or value < 0.0:
+                raise ValueError(f"contact {name} must be a non-negative finite number, got {value!r}")
+
+    def kernel_parameters(self) -> np.ndarray:
+        return np.array([self.stiffness, self.damping, self.max_depth])
+
+
+@numba.njit(cache=True)
+def surface_distance(surface: np.ndarray, point: np.ndarray, normal_out: np.ndarray) -> float:
+    """Signed distance of ``point`` (world) above the top surface; world normal in ``normal_out``.
+
+    ``surface`` is ``Workpiece.kernel_parameters()``: kind, two radii, half extents, thickness,
+    then the rotation (row-major) and position of the workpiece frame. Returns ``inf`` off the
+    footprint. For the saddle the distance is the first-order one, ``(z - h) / |grad|``, exact on
+    the surface and good to well below a millimetre within the few millimetres that matter here.
+    """
+    rotation = surface[6:15]
+    origin = surface[15:18]
+    d0 = point[0] - origin[0]
+    d1 = point[1] - origin[1]
+    d2 = point[2] - origin[2]
+    x = rotation[0] * d0 + rotation[3] * d1 + rotation[6] * d2
+    y = rotation[1] * d0 + rotation[4] * d1 + rotation[7] * d2
+    z = rotation[2] * d0 + rotation[5] * d1 + rotation[8] * d2
+    if abs(x) > surface[3] or abs(y) > surface[4]:
+        return np.inf
+    if surface[0] == CYLINDER_KIND:
+        radius = surface[1]
+        zc = z + radius
+        rho = np.sqrt(x * x + zc * zc)
+        nx, ny, nz = x / rho, 0.0, zc / rho
+        distance = rho - radius
+    else:
+        gx = -x / surface[1]
+        gy = y / surface[2]
+        norm = np.sqrt(1.0 + gx * gx + gy * gy)
+        nx, ny, nz = gx / norm, gy / norm, 1.0 / norm
+        height = x * x / (2.0 * surface[1]) - y * y / (2.0 * surface[2])
+        distance = (z - height) / norm
+    normal_out[0] = rotation[0] * nx + rotation[1] * ny + rotation[2] * nz
+    normal_out[1] = rotation[3] * nx + rotation[4] * ny + rotation[5] * nz
+    normal_out[2] = rotation[6] * nx + rotation[7] * ny + rotation[8] * nz
+    return distance
+
+
+@numba.njit(cache=True)
+def tip_contact_force(
+    surface: np.ndarray,
+    contact: np.ndarray,
+    tip_position: np.ndarray,
+    tip_velocity: np.ndarray,
+    force_out: np.ndarray,
+) -> float:
+    """Force of the sheet on the tip (world, into ``force_out``); returns the penetration [m]."""
+    normal = np.empty(3)
+    distance = surface_distance(surface, tip_position, normal)
+    force_out[:] = 0.0
+    if not (distance < 0.0 and distance > -contact[2]):
+        return 0.0
+    depth = -distance
+    depth_rate = -(normal[0] * tip_velocity[0] + normal[1] * tip_velocity[1]
+                   + normal[2] * tip_velocity[2])
+    magnitude = contact[0] * depth + contact[1] * depth_rate
+    if magnitude > 0.0:
+        for i in range(3):
+            force_out[i] = magnitude * normal[i]
+    return depth

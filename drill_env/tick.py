@@ -1,0 +1,394 @@
+"""One 1 kHz control tick of the cell, compiled: sensors -> admittance -> latency -> IK -> servo.
+
+``DrillingCell.step`` calls, per tick: ``mj_step1`` (kinematics at the current state), the
+operator (Python, for its wrench at the handle), :func:`control_tick` (everything below, in one
+``numba`` call), then ``mj_step2`` (actuation, force sensors, integration). Keeping the per-tick
+work inside one compiled call is what lets the loop run at a sizeable fraction of raw ``mj_step``:
+each call from Python into numpy or MuJoCo costs about a microsecond, whatever it computes.
+
+Order inside the tick, with the data it reads:
+
+1. the tool's kinematics from MuJoCo's joint axes and anchors (the tip Jacobian, the tip and
+   handle twists);
+2. the sheet's force on the tip from the tip's penetration (``drill_env.contact``), and the
+   operator's wrench, into ``xfrc_applied`` for this step;
+3. the sensor readings of the previous step (bias, noise, quantisation, tare, payload
+   compensation, moving average; ``drill_env.sensors``) -> filtered interaction wrench at the tip
+   and human wrench at the handle, world axes;
+4. the admittance on the interaction wrench (``drill_env.admittance``), gated, plus a commanded
+   twist (for guidance that moves the robot itself);
+5. the latency ring, the damped least-squares IK with null-space posture task, joint velocity and
+   position limits, and the joint references ``ctrl`` of the position servos
+   (``drill_env.robot``).
+
+All vectors are world axes; the admittance and the IK act at the drill tip.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from drill_env.admittance import admittance_update
+from drill_env.contact import tip_contact_force
+
+# Offsets in the ``state`` vector the tick writes (read back by DrillingCell's accessors).
+TIP_POSITION = slice(0, 3)
+TIP_TWIST = slice(3, 9)
+HANDLE_POSITION = slice(9, 12)
+HANDLE_TWIST = slice(12, 18)
+INTERACTION_WRENCH = slice(18, 24)
+HUMAN_WRENCH = slice(24, 30)
+REFERENCE_TWIST = slice(30, 36)
+CONTACT_FORCE = slice(36, 39)
+PENETRATION = 39
+MANIPULABILITY = 40
+STATE_SIZE = 41
+
+# Order of ``indices``.
+TIP_SITE, HANDLE_SITE, INTERACTION_SITE, HUMAN_SITE, DRILL_BODY, HANDLE_BODY = range(6)
+# Offsets of the sensors in ``sensordata`` (scene.py asserts them).
+SENSOR_INTERACTION = 0
+SENSOR_HUMAN = 6
+SENSOR_INTERACTION_ACC = 12
+SENSOR_HUMAN_ACC = 15
+SENSOR_TOOL_ANGVEL = 18
+SENSOR_TOOL_ANGACC = 21
+N_JOINTS = 7
+
+OK = 0
+BAD_HUMAN_WRENCH = 1
+BAD_STATE = 2
+
+
+@numba.njit(cache=True)
+def _cross(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
+    out[0] = a[1] * b[2] - a[2] * b[1]
+    out[1] = a[2] * b[0] - a[0] * b[2]
+    out[2] = a[0] * b[1] - a[1] * b[0]
+
+
+@numba.njit(cache=True)
+def _cholesky_solve(matrix: np.ndarray, rhs: np.ndarray, out: np.ndarray) -> float:
+    """Solve ``matrix x = rhs`` for a small SPD matrix; return det(matrix). Overwrites matrix."""
+    n = matrix.shape[0]
+    det = 1.0
+    for j in range(n):
+        s = matrix[j, j]
+        for k in range(j):
+            s -= matrix[j, k] * matrix[j, k]
+        if s <= 0.0:
+            s = 1e-300
+        d = np.sqrt(s)
+        det *= s
+        matrix[j, j] = d
+        for i in range(j + 1, n):
+            s = matrix[i, j]
+            for k in range(j):
+                s -= matrix[i, k] * matrix[j, k]
+            matrix[i, j] = s / d
+    for i in range(n):
+        s = rhs[i]
+        for k in range(i):
+            s -= matrix[i, k] * out[k]
+        out[i] = s / matrix[i, i]
+    for i in range(n - 1, -1, -1):
+        s = out[i]
+        for k in range(i + 1, n):
+            s -= matrix[k, i] * out[k]
+        out[i] = s / matrix[i, i]
+    return det
+
+
+@numba.njit(cache=True)
+def _payload_wrench(
+    reading: np.ndarray,
+    rotation: np.ndarray,
+    sensor_origin: np.ndarray,
+    payload: np.ndarray,
+    proper_acceleration: np.ndarray,
+    angular_velocity: np.ndarray,
+    angular_acceleration: np.ndarray,
+    reference_point: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """External wrench on a payload (world axes, about ``reference_point``) from the wrench its
+    parent exerts on it (``reading``, sensor axes) and its motion.
+
+    Newton-Euler for the payload: parent wrench + external wrench + weight = rate of momentum, so
+    external = m (a_c - g) - F_parent and, about the sensor, I alpha + w x I w + (c - s) x m(a_c - g)
+    - T_parent. ``proper_acceleration`` is a_c - g at the centre of mass, what an accelerometer
+    there reads (MuJoCo's ``framelinacc`` includes gravity so). ``payload`` is mass, centre of mass
+    and inertia (row-major, about the centre of mass), both in the sensor's frame.
+    """
+    mass = payload[0]
+    force_parent = np.empty(3)
+    torque_parent = np.empty(3)
+    lever = np.empty(3)
+    for i in range(3):
+        force_parent[i] = (rotation[3 * i] * reading[0] + rotation[3 * i + 1] * reading[1]
+                           + rotation[3 * i + 2] * reading[2])
+        torque_parent[i] = (rotation[3 * i] * reading[3] + rotation[3 * i + 1] * reading[4]
+                            + rotation[3 * i + 2] * reading[5])
+        lever[i] = (rotation[3 * i] * payload[1] + rotation[3 * i + 1] * payload[2]
+                    + rotation[3 * i + 2] * payload[3])
+    inertial_force = np.empty(3)
+    for i in range(3):
+        inertial_force[i] = mass * proper_acceleration[i]
+    # World inertia I_w = R I R^T applied to alpha and omega.
+    body_alpha = np.empty(3)
+    body_omega = np.empty(3)
+    for i in range(3):
+        body_alpha[i] = (rotation[i] * angular_acceleration[0] + rotation[3 + i] * angular_acceleration[1]
+                         + rotation[6 + i] * angular_acceleration[2])
+        body_omega[i] = (rotation[i] * angular_velocity[0] + rotation[3 + i] * angular_velocity[1]
+                         + rotation[6 + i] * angular_velocity[2])
+    body_moment = np.zeros(3)
+    body_momentum = np.zeros(3)
+    for i in range(3):
+        for j in range(3):
+            body_moment[i] += payload[4 + 3 * i + j] * body_alpha[j]
+            body_momentum[i] += payload[4 + 3 * i + j] * body_omega[j]
+    gyroscopic = np.empty(3)
+    _cross(body_omega, body_momentum, gyroscopic)
+    lever_moment = np.empty(3)
+    _cross(lever, inertial_force, lever_moment)
+    transport = np.empty(3)
+    for i in range(3):
+        out[i] = inertial_force[i] - force_parent[i]
+        transport[i] = sensor_origin[i] - reference_point[i]
+    moment_arm = np.empty(3)
+    _cross(transport, out[:3], moment_arm)
+    for i in range(3):
+        body_term = (rotation[3 * i] * (body_moment[0] + gyroscopic[0])
+                     + rotation[3 * i + 1] * (body_moment[1] + gyroscopic[1])
+                     + rotation[3 * i + 2] * (body_moment[2] + gyroscopic[2]))
+        out[3 + i] = body_term + lever_moment[i] - torque_parent[i] + moment_arm[i]
+
+
+@numba.njit(cache=True)
+def tool_kinematics(
+    qvel: np.ndarray,
+    site_xpos: np.ndarray,
+    xanchor: np.ndarray,
+    xaxis: np.ndarray,
+    indices: np.ndarray,
+    jacobian: np.ndarray,
+    state: np.ndarray,
+) -> None:
+    """The tip Jacobian (world axes, into ``jacobian``) from the hinge axes and anchors, and the
+    tip and handle positions and twists (into ``state``)."""
+    tip = site_xpos[indices[TIP_SITE]]
+    handle = site_xpos[indices[HANDLE_SITE]]
+    offset = np.empty(3)
+    column = np.empty(3)
+    for j in range(N_JOINTS):
+        for i in range(3):
+            offset[i] = tip[i] - xanchor[j, i]
+        _cross(xaxis[j], offset, column)
+        for i in range(3):
+            jacobian[i, j] = column[i]
+            jacobian[3 + i, j] = xaxis[j, i]
+    tip_twist = np.zeros(6)
+    for i in range(6):
+        for j in range(N_JOINTS):
+            tip_twist[i] += jacobian[i, j] * qvel[j]
+    lever = np.empty(3)
+    for i in range(3):
+        lever[i] = handle[i] - tip[i]
+    spin = np.empty(3)
+    _cross(tip_twist[3:], lever, spin)
+    for i in range(3):
+        state[TIP_POSITION.start + i] = tip[i]
+        state[HANDLE_POSITION.start + i] = handle[i]
+        state[HANDLE_TWIST.start + i] = tip_twist[i] + spin[i]
+        state[HANDLE_TWIST.start + 3 + i] = tip_twist[3 + i]
+    for i in range(6):
+        state[TIP_TWIST.start + i] = tip_twist[i]
+
+
+@numba.njit(cache=True)
+def control_tick(
+    qpos: np.ndarray,
+    qvel: np.ndarray,
+    ctrl: np.ndarray,
+    xfrc_applied: np.ndarray,
+    site_xpos: np.ndarray,
+    site_xmat: np.ndarray,
+    xanchor: np.ndarray,
+    xaxis: np.ndarray,
+    xipos: np.ndarray,
+    sensordata: np.ndarray,
+    indices: np.ndarray,
+    payloads: np.ndarray,
+    sensor_noise: np.ndarray,
+    sensor_offset: np.ndarray,
+    sensor_resolution: np.ndarray,
+    filter_ring: np.ndarray,
+    counters: np.ndarray,
+    admittance_mass: np.ndarray,
+    admittance_damping: np.ndarray,
+    admittance_velocity: np.ndarray,
+    admittance_axis: np.ndarray,
+    modes: np.ndarray,
+    commanded_twist: np.ndarray,
+    latency_ring: np.ndarray,
+    joint_reference: np.ndarray,
+    joint_home: np.ndarray,
+    joint_limits: np.ndarray,
+    ik_parameters: np.ndarray,
+    human_wrench: np.ndarray,
+    surface: np.ndarray,
+    contact: np.ndarray,
+    state: np.ndarray,
+) -> int:
+    """Run one control tick (see the module docstring); return OK or an error code.
+
+    ``counters`` = [filter write index, latency write index]; ``modes`` = [admittance on (0/1),
+    axis constrained (0/1)]; ``sensor_offset`` = per-episode bias followed by the tare (2 x 12);
+    ``joint_limits`` rows = lower, upper position limit, velocity limit; ``ik_parameters`` = dt,
+    largest damping, manipulability threshold, null-space gain.
+    """
+    for i in range(6):
+        if not np.isfinite(human_wrench[i]):
+            return BAD_HUMAN_WRENCH
+    dt = ik_parameters[0]
+    tip = site_xpos[indices[TIP_SITE]]
+    handle = site_xpos[indices[HANDLE_SITE]]
+
+    # 1. Tip Jacobian (world axes) from the hinge axes, and the tool's twists.
+    jacobian = np.empty((6, N_JOINTS))
+    tool_kinematics(qvel, site_xpos, xanchor, xaxis, indices, jacobian, state)
+    tip_twist = state[TIP_TWIST]
+
+    # 2. Applied forces of this step: the sheet on the tip, the hand on the handle.
+    contact_force = np.empty(3)
+    depth = tip_contact_force(surface, contact, tip, tip_twist[:3], contact_force)
+    drill_body = indices[DRILL_BODY]
+    handle_body = indices[HANDLE_BODY]
+    arm = np.empty(3)
+    moment = np.empty(3)
+    for i in range(3):
+        arm[i] = tip[i] - xipos[drill_body, i]
+    _cross(arm, contact_force, moment)
+    for i in range(3):
+        xfrc_applied[drill_body, i] = contact_force[i]
+        xfrc_applied[drill_body, 3 + i] = moment[i]
+        arm[i] = handle[i] - xipos[handle_body, i]
+        state[CONTACT_FORCE.start + i] = contact_force[i]
+    _cross(arm, human_wrench[:3], moment)
+    for i in range(3):
+        xfrc_applied[handle_body, i] = human_wrench[i]
+        xfrc_applied[handle_body, 3 + i] = human_wrench[3 + i] + moment[i]
+    state[PENETRATION] = depth
+
+    # 3. Sensors: the readings of the previous step, as the controller gets them.
+    reading = np.empty(12)
+    for i in range(12):
+        raw = sensordata[i] + sensor_offset[0, i] + sensor_noise[i]
+        if sensor_resolution[i] > 0.0:
+            raw = np.round(raw / sensor_resolution[i]) * sensor_resolution[i]
+        reading[i] = raw - sensor_offset[1, i]
+    compensated = np.empty(12)
+    interaction_site = indices[INTERACTION_SITE]
+    human_site = indices[HUMAN_SITE]
+    _payload_wrench(reading[0:6], site_xmat[interaction_site], site_xpos[interaction_site],
+                    payloads[0], sensordata[SENSOR_INTERACTION_ACC:SENSOR_INTERACTION_ACC + 3],
+                    sensordata[SENSOR_TOOL_ANGVEL:SENSOR_TOOL_ANGVEL + 3],
+                    sensordata[SENSOR_TOOL_ANGACC:SENSOR_TOOL_ANGACC + 3], tip, compensated[0:6])
+    _payload_wrench(reading[6:12], site_xmat[human_site], site_xpos[human_site],
+                    payloads[1], sensordata[SENSOR_HUMAN_ACC:SENSOR_HUMAN_ACC + 3],
+                    sensordata[SENSOR_TOOL_ANGVEL:SENSOR_TOOL_ANGVEL + 3],
+                    sensordata[SENSOR_TOOL_ANGACC:SENSOR_TOOL_ANGACC + 3], handle, compensated[6:12])
+    n_filter = filter_ring.shape[0]
+    slot = counters[0]
+    for i in range(12):
+        filter_ring[slot, i] = compensated[i]
+    counters[0] = (slot + 1) % n_filter
+    filtered = np.zeros(12)
+    for k in range(n_filter):
+        for i in range(12):
+            filtered[i] += filter_ring[k, i]
+    for i in range(12):
+        filtered[i] /= n_filter
+    for i in range(6):
+        state[INTERACTION_WRENCH.start + i] = filtered[i]
+        state[HUMAN_WRENCH.start + i] = filtered[6 + i]
+
+    # 4. Admittance on the interaction wrench, plus any commanded twist.
+    if modes[0] != 0:
+        admittance_update(admittance_mass, admittance_damping, admittance_velocity,
+                          admittance_axis, modes[1] != 0, filtered[0:6], dt)
+    else:
+        admittance_velocity[:] = 0.0
+    reference = np.empty(6)
+    for i in range(6):
+        reference[i] = admittance_velocity[i] + commanded_twist[i]
+        if not np.isfinite(reference[i]):
+            return BAD_STATE
+
+    # 5. Latency, then resolved-rate IK at the tip with a null-space posture task.
+    n_latency = latency_ring.shape[0]
+    if n_latency > 0:
+        slot = counters[1]
+        delayed = latency_ring[slot].copy()
+        latency_ring[slot] = reference
+        counters[1] = (slot + 1) % n_latency
+    else:
+        delayed = reference
+    for i in range(6):
+        state[REFERENCE_TWIST.start + i] = delayed[i]
+
+    gram = np.empty((6, 6))
+    for a in range(6):
+        for b in range(a, 6):
+            s = 0.0
+            for j in range(N_JOINTS):
+                s += jacobian[a, j] * jacobian[b, j]
+            gram[a, b] = s
+            gram[b, a] = s
+    work = gram.copy()
+    dummy = np.empty(6)
+    det = _cholesky_solve(work, delayed, dummy)
+    manipulability = np.sqrt(max(det, 0.0))
+    state[MANIPULABILITY] = manipulability
+    threshold = ik_parameters[2]
+    damping_sq = 0.0
+    if manipulability < threshold:
+        ratio = 1.0 - manipulability / threshold
+        damping_sq = (ik_parameters[1] * ratio) ** 2
+    for a in range(6):
+        gram[a, a] += damping_sq
+    solution = np.empty(6)
+    work[:, :] = gram
+    _cholesky_solve(work, delayed, solution)
+    joint_velocity = np.zeros(N_JOINTS)
+    for j in range(N_JOINTS):
+        for a in range(6):
+            joint_velocity[j] += jacobian[a, j] * solution[a]
+    # Null space: the posture pull, minus what of it the task would see.
+    pull = np.empty(N_JOINTS)
+    for j in range(N_JOINTS):
+        pull[j] = ik_parameters[3] * (joint_home[j] - qpos[j])
+    task_part = np.zeros(6)
+    for a in range(6):
+        for j in range(N_JOINTS):
+            task_part[a] += jacobian[a, j] * pull[j]
+    work[:, :] = gram
+    _cholesky_solve(work, task_part, solution)
+    for j in range(N_JOINTS):
+        correction = 0.0
+        for a in range(6):
+            correction += jacobian[a, j] * solution[a]
+        joint_velocity[j] += pull[j] - correction
+    scale = 1.0
+    for j in range(N_JOINTS):
+        ratio = abs(joint_velocity[j]) / joint_limits[2, j]
+        if ratio > scale:
+            scale = ratio
+    for j in range(N_JOINTS):
+        q = joint_reference[j] + joint_velocity[j] / scale * dt
+        q = min(max(q, joint_limits[0, j]), joint_limits[1, j])
+        joint_reference[j] = q
+        ctrl[j] = q
+    return OK
