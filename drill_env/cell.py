@@ -100,12 +100,8 @@ class DrillingCell:
         self.inner_loop = inner_loop or InnerLoopConfig()
         self.sensor_config = sensors or SensorConfig()
         self.contact_config = contact or ContactConfig()
-        posture = HOME_POSTURE if initial_posture is None else np.asarray(initial_posture, dtype=float)
-        if posture.shape != (7,) or not np.all(np.isfinite(posture)):
-            raise ValueError(f"initial_posture must be 7 finite joint angles, got {initial_posture!r}")
-        if np.any(np.abs(posture) > POSITION_LIMITS):
-            raise ValueError(f"initial_posture lies outside the joint limits: {posture}")
-        self._initial_posture = posture.copy()
+        self._initial_posture = _checked_posture(
+            "initial_posture", HOME_POSTURE if initial_posture is None else initial_posture)
 
         scene = build_scene(self.workpiece, self.inner_loop)
         self.model: mujoco.MjModel = scene.model
@@ -130,6 +126,7 @@ class DrillingCell:
         self._filter_ring = np.zeros((self.sensor_config.filter_length, 12))
         self._latency_ring = np.zeros((self.inner_loop.latency_ticks(self.dt), 6))
         self._joint_reference = np.zeros(7)
+        self._posture = self._initial_posture.copy()
         margin = self.inner_loop.joint_limit_margin
         self._joint_limits = np.stack([-POSITION_LIMITS + margin, POSITION_LIMITS - margin,
                                        VELOCITY_LIMITS])
@@ -158,8 +155,11 @@ class DrillingCell:
 
     # -- episode ---------------------------------------------------------------------------------
 
-    def reset(self, seed: int | None = None) -> None:
-        """Back to the initial posture at rest; re-seed if ``seed`` is given; tare the sensors."""
+    def reset(self, seed: int | None = None, posture: np.ndarray | None = None) -> None:
+        """Back to rest in the initial posture, or in ``posture`` for this episode (it is also
+        the null-space posture then); re-seed if ``seed`` is given; tare the sensors."""
+        self._posture[:] = (self._initial_posture if posture is None
+                            else _checked_posture("posture", posture))
         if seed is not None:
             self._seed_sequence = np.random.SeedSequence(seed)
         elif not hasattr(self, "_seed_sequence"):
@@ -167,10 +167,10 @@ class DrillingCell:
         sensor_seed, operator_seed = self._seed_sequence.spawn(2)
         self._rng = np.random.default_rng(sensor_seed)
         mujoco.mj_resetData(self.model, self.data)
-        self.data.qpos[:7] = self._initial_posture
-        self.data.ctrl[:7] = self._initial_posture
+        self.data.qpos[:7] = self._posture
+        self.data.ctrl[:7] = self._posture
         mujoco.mj_forward(self.model, self.data)
-        self._joint_reference[:] = self._initial_posture
+        self._joint_reference[:] = self._posture
         self.admittance.reset()
         self.admittance.release_axis()
         self.admittance.damping = self.admittance_config.dampings()
@@ -223,7 +223,7 @@ class DrillingCell:
             self._sensor_offset, self._sensor_resolution, self._filter_ring, buffers.counters,
             admittance._mass, admittance._damping, admittance._velocity, admittance._axis,
             buffers.modes, buffers.commanded_twist, self._latency_ring, self._joint_reference,
-            self._initial_posture, self._joint_limits, self._ik_parameters,
+            self._posture, self._joint_limits, self._ik_parameters,
             np.asarray(human_wrench, dtype=np.float64), self._surface, self._contact, buffers.state,
         )
         if status == tick.BAD_HUMAN_WRENCH:
@@ -318,6 +318,15 @@ class DrillingCell:
     def true_sensor_wrenches(self) -> np.ndarray:
         """MuJoCo's noise-free readings (sensor frames: interaction F, T, human F, T) for checks."""
         return self.data.sensordata[:12].copy()
+
+
+def _checked_posture(name: str, posture: np.ndarray) -> np.ndarray:
+    array = np.array(posture, dtype=float)
+    if array.shape != (7,) or not np.all(np.isfinite(array)):
+        raise ValueError(f"{name} must be 7 finite joint angles, got {posture!r}")
+    if np.any(np.abs(array) > POSITION_LIMITS):
+        raise ValueError(f"{name} lies outside the joint limits: {array}")
+    return array
 
 
 def _six_vector_any(name: str, value: np.ndarray) -> np.ndarray:

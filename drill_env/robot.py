@@ -16,8 +16,11 @@ tracks it with its own stiff joint controller. Modelled here, in this order:
    datasheet torque limits (``forcerange``).
 
 The bandwidth and the delay are there on purpose (PARAMETERS.md 1.3, 5.1): they are what makes low
-admittance damping unstable in stiff contact. The defaults (5 ms, 15 Hz, 0.9) are PARAMETERS.md
-7.1's; its ranges are 2-15 ms and 8-25 Hz.
+admittance damping unstable in stiff contact. Latency 5 ms and damping ratio 0.9 are PARAMETERS.md
+7.1's defaults. The servo frequency is not published (working assumption 10-20 Hz, range 8-25 Hz);
+12 Hz is chosen so that the paper's drilling damping, 1000 N s/m, which the paper found stable, is
+stable against the default sheet (k_e = 1e5 N/m) with a margin: the simulated boundary is ~800 N s/m
+at 12 Hz and ~980 N s/m at 15 Hz (docs/stability.md).
 """
 
 from __future__ import annotations
@@ -45,8 +48,8 @@ HOME_POSTURE = np.array([0.0, 0.1390, 0.0, -1.2672, 0.0, 1.7354, 0.0])
 class InnerLoopConfig:
     command_latency: float = 0.005
     """Lumped command-to-motion delay [s]."""
-    servo_frequency: float = 15.0
-    """Natural frequency of each joint servo at the home posture [Hz]."""
+    servo_frequency: float = 12.0
+    """Natural frequency of each joint servo at the home posture [Hz] (see the module docstring)."""
     servo_damping_ratio: float = 0.9
     """Damping ratio of each joint servo at the home posture."""
     ik_damping: float = 0.05
@@ -70,7 +73,7 @@ class InnerLoopConfig:
                 raise ValueError(f"{name} must be a positive finite number, got {value!r}")
 
     def latency_ticks(self, dt: float) -> int:
-        return int(round(self.command_latency / dt))
+        return round(self.command_latency / dt)
 
     def servo_gains(self, joint_inertia: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Stiffness and damping of the joint servos for the given joint-space inertias."""

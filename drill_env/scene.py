@@ -81,7 +81,7 @@ def _add_workpiece(spec: mujoco.MjSpec, workpiece: Workpiece) -> None:
     body.add_geom(name="workpiece_sheet", type=mujoco.mjtGeom.mjGEOM_MESH, meshname="workpiece_sheet",
                   contype=0, conaffinity=0, group=1, rgba=[0.78, 0.8, 0.84, 1.0], mass=0.0)
 
-    x, y, z = workpiece.grid(81, 61)
+    _x, _y, z = workpiece.grid(81, 61)
     z_min, z_max = float(z.min()) - shape.thickness, float(z.max())
     elevation = max(z_max - z_min, 1e-3)
     base = 0.01

@@ -190,9 +190,10 @@ class Workpiece:
         a, b, c, d = index(i, j), index(i + 1, j), index(i + 1, j + 1), index(i, j + 1)
         top_faces = np.concatenate([np.stack([a, b, c], -1), np.stack([a, c, d], -1)]).reshape(-1, 3)
         bottom_faces = top_faces[:, ::-1] + offset
+        # The boundary loop, counter-clockwise seen from above, each corner once.
         rim = np.concatenate([
-            index(np.arange(n_x), 0), index(n_x - 1, np.arange(n_y)),
-            index(np.arange(n_x)[::-1], n_y - 1), index(0, np.arange(n_y)[::-1]),
+            index(np.arange(n_x - 1), 0), index(n_x - 1, np.arange(n_y - 1)),
+            index(np.arange(n_x - 1, 0, -1), n_y - 1), index(0, np.arange(n_y - 1, 0, -1)),
         ])
         rim_next = np.roll(rim, -1)
         edge_faces = np.concatenate([

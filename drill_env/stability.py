@@ -1,0 +1,109 @@
+"""Stability of the admittance loop: what to measure in a run, and what the linear model predicts.
+
+Measured: :func:`oscillation_energy` is the power of a force signal above a cutoff (default 3 Hz,
+above a person's voluntary band, PARAMETERS.md 5.3), from Welch's periodogram. A stable contact
+settles and leaves only sensor noise there; a limit cycle puts tens to thousands of N^2 there.
+
+Predicted: :func:`linear_critical_damping` is the smallest admittance damping for which the 1-DoF
+linear loop of PARAMETERS.md 5.1 is stable,
+
+    L(s) = k_e G_m(s) H(s) exp(-s T) / (s (m s + b)),
+
+with ``G_m`` the joint servo as a second-order lag, ``H`` the sensor's moving average and ``T``
+the command latency plus a one-tick sample-and-hold. With ``G_m = H = 1`` and no hold it reduces to
+the exact continuous-time boundary whose values PARAMETERS.md tabulates (e.g. 496 N s/m for
+k_e = 1e5 N/m, T = 5 ms, m = 50 kg), which a test checks.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import optimize, signal
+
+
+def oscillation_energy(force: np.ndarray, dt: float, cutoff: float = 3.0) -> float:
+    """Power of ``force`` above ``cutoff`` Hz [N^2] (mean removed; Welch, 0.5 s Hann segments)."""
+    force = np.asarray(force, dtype=float)
+    if force.ndim != 1 or force.size < 16:
+        raise ValueError(f"force must be a 1-D signal of at least 16 samples, got shape {force.shape}")
+    if not np.all(np.isfinite(force)):
+        raise ValueError("force must be finite")
+    if dt <= 0.0 or cutoff <= 0.0:
+        raise ValueError(f"dt and cutoff must be positive, got dt={dt!r}, cutoff={cutoff!r}")
+    segment = min(force.size, round(0.5 / dt))
+    frequency, power = signal.welch(force - force.mean(), fs=1.0 / dt, nperseg=segment)
+    band = frequency > cutoff
+    return float(np.trapezoid(power[band], frequency[band]))
+
+
+@dataclass(frozen=True)
+class LinearLoop:
+    """Parameters of the 1-DoF linear loop (defaults: the cell's)."""
+
+    mass: float = 50.0
+    latency: float = 0.005
+    servo_frequency: float | None = 15.0
+    """Natural frequency of the motion loop [Hz]; ``None`` for an ideal one (G_m = 1)."""
+    servo_damping_ratio: float = 0.9
+    filter_length: int = 5
+    """Moving-average length [ticks]; 1 for none."""
+    tick: float = 0.001
+    """Control period [s]; 0 for continuous time (no hold)."""
+    robot_mass: float | None = None
+    """Effective mass of the robot at the tip along the contact normal [kg]. Given, the servo is
+    a spring-damper of that mass pressing on the sheet (its compliance in series with k_e);
+    ``None`` treats the servo as a motion source G_m, as PARAMETERS.md 5.1 does."""
+    contact_damping: float = 0.0
+    """Damping of the sheet, used with ``robot_mass`` [N s/m]."""
+
+    def loop_shape(self, omega: np.ndarray, stiffness: float = 0.0) -> np.ndarray:
+        """Everything in L(j omega) but k_e / (j omega (m j omega + b))."""
+        s = 1j * omega
+        shape = np.exp(-s * (self.latency + self.tick))
+        if self.servo_frequency is not None:
+            wn = 2.0 * np.pi * self.servo_frequency
+            if self.robot_mass is None:
+                shape = shape * wn**2 / (s**2 + 2.0 * self.servo_damping_ratio * wn * s + wn**2)
+            else:
+                # M x'' = K_s (x_ref - x) - D_s x' - k_e x - b_e x'  ->  F_env = k_e x.
+                servo_stiffness = self.robot_mass * wn**2
+                servo_damping = 2.0 * self.servo_damping_ratio * wn * self.robot_mass
+                shape = shape * servo_stiffness / (
+                    self.robot_mass * s**2 + (servo_damping + self.contact_damping) * s
+                    + servo_stiffness + stiffness)
+        if self.filter_length > 1 and self.tick > 0.0:
+            z = np.exp(s * self.tick)
+            n = self.filter_length
+            shape = shape * (1.0 - z**-n) / (n * (1.0 - z**-1))
+        return shape
+
+
+def _gain_at_phase_crossover(loop: LinearLoop, stiffness: float, damping: float) -> float:
+    """|L| where the phase of L first crosses -180 degrees (> 1: unstable)."""
+    omega = np.geomspace(0.01, 2.0 * np.pi * 400.0, 40000)
+    shape = loop.loop_shape(omega, stiffness)
+    # Phase of each factor separately, so that unwrapping starts from a known value.
+    phase = -np.pi / 2.0 - np.arctan2(loop.mass * omega, damping) + np.unwrap(np.angle(shape))
+    crossing = np.nonzero(phase <= -np.pi)[0]
+    if crossing.size == 0:
+        return 0.0
+    w = omega[crossing[0]]
+    return float(stiffness * np.abs(shape[crossing[0]]) / (w * np.hypot(loop.mass * w, damping)))
+
+
+def linear_critical_damping(stiffness: float, loop: LinearLoop | None = None) -> float:
+    """Smallest admittance damping [N s/m] that keeps the linear loop stable against ``stiffness``
+    (Nyquist: the gain at the phase crossover falls to one)."""
+    if not np.isfinite(stiffness) or stiffness <= 0.0:
+        raise ValueError(f"stiffness must be a positive finite number, got {stiffness!r}")
+    loop = loop or LinearLoop()
+
+    def margin(log_damping: float) -> float:
+        return np.log(_gain_at_phase_crossover(loop, stiffness, np.exp(log_damping)) + 1e-300)
+
+    low, high = np.log(1e-2), np.log(1e7)
+    if margin(low) < 0.0:
+        return 0.0
+    return float(np.exp(optimize.brentq(margin, low, high, xtol=1e-6)))

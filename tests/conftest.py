@@ -1,0 +1,20 @@
+"""Shared fixtures: cells are costly to build (scene compile), so tests share them where they can."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from drill_env.cell import DrillingCell
+from drill_env.human import ScriptedWrench
+
+
+@pytest.fixture(scope="session")
+def idle_cell() -> DrillingCell:
+    """A cell nobody touches (reset it before use)."""
+    return DrillingCell(None, seed=0)
+
+
+@pytest.fixture
+def pushed_cell() -> DrillingCell:
+    return DrillingCell(ScriptedWrench(np.array([-20.0, 0.0, 0.0, 0.0, 0.0, 0.0])), seed=0)
