@@ -65,6 +65,19 @@ def admittance_update(
             velocity[i] += wrench[i] * dt / mass[i]
 
 
+@numba.njit(cache=True)
+def ramp_damping(damping: np.ndarray, target: np.ndarray, rate: np.ndarray, dt: float) -> None:
+    """Move ``damping`` toward ``target`` by at most ``rate * dt`` per axis, in place."""
+    for i in range(damping.shape[0]):
+        step = rate[i] * dt
+        gap = target[i] - damping[i]
+        damping[i] += min(max(gap, -step), step)
+
+
+# Rows of AdmittanceController's packed parameters (what the cell's tick reads).
+MASS_ROW, DAMPING_ROW, TARGET_ROW, RATE_ROW, VELOCITY_ROW, AXIS_ROW = range(6)
+
+
 def _six_vector(name: str, value: float | np.ndarray, allow_zero: bool) -> np.ndarray:
     """A 6-vector from a scalar or a 6-sequence, refusing what no admittance can have."""
     array = np.asarray(value, dtype=float)
@@ -96,10 +109,17 @@ class AdmittanceController:
         if not np.isfinite(dt) or dt <= 0.0:
             raise ValueError(f"dt must be a positive finite number of seconds, got {dt!r}")
         self.dt = float(dt)
-        self._mass = _six_vector("mass", mass, allow_zero=False)
-        self._damping = _six_vector("damping", damping, allow_zero=True)
-        self._velocity = np.zeros(6)
-        self._axis = np.array([0.0, 0.0, 1.0])
+        # One array, so that the compiled tick takes it in one argument; named views into it.
+        self.packed = np.zeros((6, 6))
+        self._mass = self.packed[MASS_ROW]
+        self._damping = self.packed[DAMPING_ROW]
+        self._damping_target = self.packed[TARGET_ROW]
+        self._damping_rate = self.packed[RATE_ROW]
+        self._velocity = self.packed[VELOCITY_ROW]
+        self._axis = self.packed[AXIS_ROW, :3]
+        self._mass[:] = _six_vector("mass", mass, allow_zero=False)
+        self.damping = damping
+        self._axis[:] = (0.0, 0.0, 1.0)
         self._axis_constrained = False
 
     @property
@@ -108,6 +128,8 @@ class AdmittanceController:
 
     @mass.setter
     def mass(self, value: float | np.ndarray) -> None:
+        """Set the virtual mass; keeping a time-varying mass passive (dm/dt <= 2 b) is the
+        caller's to respect."""
         self._mass[:] = _six_vector("mass", value, allow_zero=False)
 
     @property
@@ -116,7 +138,24 @@ class AdmittanceController:
 
     @damping.setter
     def damping(self, value: float | np.ndarray) -> None:
+        """Set the damping at once (no ramp)."""
         self._damping[:] = _six_vector("damping", value, allow_zero=True)
+        self._damping_target[:] = self._damping
+        self._damping_rate[:] = np.inf
+
+    @property
+    def damping_target(self) -> np.ndarray:
+        return self._damping_target.copy()
+
+    def ramp_damping(self, target: float | np.ndarray, ramp_time: float) -> None:
+        """Ramp linearly from the current damping to ``target`` over ``ramp_time`` seconds (the
+        paper's 1 s ramps); a later call starts a new ramp from wherever the damping is then."""
+        target = _six_vector("damping target", target, allow_zero=True)
+        if not np.isfinite(ramp_time) or ramp_time < 0.0:
+            raise ValueError(f"ramp_time must be a non-negative number of seconds, got {ramp_time!r}")
+        self._damping_target[:] = target
+        gap = np.abs(target - self._damping)
+        self._damping_rate[:] = np.inf if ramp_time == 0.0 else gap / ramp_time
 
     @property
     def twist(self) -> np.ndarray:
@@ -157,6 +196,7 @@ class AdmittanceController:
             raise ValueError(f"wrench must be a 6-vector, got shape {wrench.shape}")
         if not np.all(np.isfinite(wrench)):
             raise ValueError(f"wrench must be finite, got {wrench}")
+        ramp_damping(self._damping, self._damping_target, self._damping_rate, self.dt)
         admittance_update(self._mass, self._damping, self._velocity, self._axis,
                           self._axis_constrained, wrench, self.dt)
         return self._velocity.copy()

@@ -1,24 +1,27 @@
 """The drilling cell: the iiwa, its drill, the workpiece and an operator, ticking at 1 kHz.
 
-This is the simulation without Gymnasium; the environment wraps it. One :meth:`DrillingCell.step`
-is one control tick of the iiwa's FRI (1 ms): the operator's wrench goes onto the handle, the sheet
-pushes back on the tip, the two F/T sensors are read, the admittance turns the interaction wrench
-into a reference twist at the tip, and the inner loop (latency, IK, joint servos) moves the arm.
-See ``drill_env.tick`` for the order of it all and ``drill_env.robot`` / ``drill_env.sensors`` /
-``drill_env.contact`` for the models.
+This is the simulation without Gymnasium or task logic; the task and the environment drive it.
+One :meth:`DrillingCell.step` is one control tick of the iiwa's FRI (1 ms): the operator's hand
+pushes the handle, the sheet pushes back on the bit (and is drilled when the spindle runs), the two
+F/T sensors are read, the admittance turns the interaction wrench into a reference twist at the
+tip, and the inner loop (latency, IK, joint servos) moves the arm. The operator decides a new hand
+command every ``operator_period`` ticks. See ``drill_env.tick`` for the order of it all.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import mujoco
 import numpy as np
 
-from drill_env import tick
+from drill_env import contact as hole_layout
+from drill_env import hand as hand_layout
+from drill_env import metrics, tick
 from drill_env.admittance import AdmittanceController
-from drill_env.contact import ContactConfig
-from drill_env.human import Operator, ScriptedWrench, ToolState
+from drill_env.contact import ContactConfig, DrillConfig
+from drill_env.hand import RELEASED, HandCommand
+from drill_env.human import Operator, ToolState
 from drill_env.robot import HOME_POSTURE, POSITION_LIMITS, VELOCITY_LIMITS, InnerLoopConfig
 from drill_env.scene import TIMESTEP, build_scene
 from drill_env.sensors import SensorConfig
@@ -50,13 +53,16 @@ class AdmittanceConfig:
 
 @dataclass
 class _Buffers:
-    """Arrays the compiled tick reads and writes; allocated once, reset in place."""
+    """Small arrays the compiled tick reads and writes; allocated once, reset in place."""
 
     state: np.ndarray = field(default_factory=lambda: np.zeros(tick.STATE_SIZE))
     counters: np.ndarray = field(default_factory=lambda: np.zeros(2, dtype=np.int64))
-    modes: np.ndarray = field(default_factory=lambda: np.array([1, 0], dtype=np.int64))
+    modes: np.ndarray = field(default_factory=lambda: np.array([1, 0, 0, 0], dtype=np.int64))
     commanded_twist: np.ndarray = field(default_factory=lambda: np.zeros(6))
     time: np.ndarray = field(default_factory=lambda: np.zeros(1))
+    hand: np.ndarray = field(default_factory=lambda: np.zeros(hand_layout.COMMAND_SIZE))
+    hole: np.ndarray = field(default_factory=lambda: np.zeros(hole_layout.HOLE_SIZE))
+    sums: np.ndarray = field(default_factory=metrics.new_accumulators)
 
 
 class DrillingCell:
@@ -64,7 +70,7 @@ class DrillingCell:
 
     Args:
         operator: who holds the handle (an :class:`~drill_env.human.Operator`); ``None`` for
-            nobody (a zero wrench).
+            nobody.
         workpiece: ``"cylinder"`` (default), ``"saddle"``, or a shape from ``drill_env.workpiece``.
         seed: seeds the sensor noise and bias and the operator; the same seed gives the same run.
         workpiece_pose: where the workpiece frame sits.
@@ -72,7 +78,10 @@ class DrillingCell:
         inner_loop: the robot's motion loop (latency, IK, servo bandwidth).
         sensors: the F/T sensor model (noise, bias, quantisation, filter).
         contact: the sheet's stiffness and damping at the tip.
+        drill: the bit and the thrust law (its sheet thickness is taken from the workpiece).
         initial_posture: joint angles at reset [rad].
+        operator_period: ticks between two decisions of the operator (10: 100 Hz).
+        force_log_seconds: length of the interaction-force log kept for the stability metrics [s].
     """
 
     def __init__(
@@ -86,22 +95,31 @@ class DrillingCell:
         inner_loop: InnerLoopConfig | None = None,
         sensors: SensorConfig | None = None,
         contact: ContactConfig | None = None,
+        drill: DrillConfig | None = None,
         initial_posture: np.ndarray | None = None,
+        operator_period: int = 10,
+        force_log_seconds: float = 300.0,
     ) -> None:
-        if operator is None:
-            operator = ScriptedWrench(np.zeros(6))
-        if not isinstance(operator, Operator):
+        if operator is not None and not isinstance(operator, Operator):
             raise ValueError(
-                f"operator must have reset(rng) and wrench(tool) methods, got {type(operator).__name__}"
+                f"operator must have reset(rng) and act(tool, display) methods, got {type(operator).__name__}"
             )
+        if int(operator_period) < 1:
+            raise ValueError(f"operator_period must be at least 1 tick, got {operator_period!r}")
+        if not np.isfinite(force_log_seconds) or force_log_seconds < 0.0:
+            raise ValueError(f"force_log_seconds must be non-negative, got {force_log_seconds!r}")
         self.operator = operator
+        self.operator_period = int(operator_period)
         self.workpiece = Workpiece(make_shape(workpiece), workpiece_pose or WorkpiecePose())
         self.admittance_config = admittance or AdmittanceConfig()
         self.inner_loop = inner_loop or InnerLoopConfig()
         self.sensor_config = sensors or SensorConfig()
         self.contact_config = contact or ContactConfig()
+        self.drill_config = replace(drill or DrillConfig(), thickness=self.workpiece.shape.thickness)
         self._initial_posture = _checked_posture(
             "initial_posture", HOME_POSTURE if initial_posture is None else initial_posture)
+        self.display: object | None = None
+        """What the guidance shows the operator; set by the task, passed to ``operator.act``."""
 
         scene = build_scene(self.workpiece, self.inner_loop)
         self.model: mujoco.MjModel = scene.model
@@ -135,7 +153,11 @@ class DrillingCell:
                                         self.inner_loop.nullspace_gain])
         self._surface = self.workpiece.kernel_parameters()
         self._contact = self.contact_config.kernel_parameters()
+        self._drill = self.drill_config.kernel_parameters()
+        self._force_log = np.zeros((int(round(force_log_seconds / self.dt)), 3))
         self._noise = np.zeros((NOISE_BLOCK, 12))
+        self._tremor = np.zeros((self.operator_period, 3))
+        self._command: HandCommand | None = None
         self._tick = 0
         self._check_sensor_layout()
         self.reset(seed)
@@ -166,10 +188,11 @@ class DrillingCell:
             self._seed_sequence = np.random.SeedSequence()
         sensor_seed, operator_seed = self._seed_sequence.spawn(2)
         self._rng = np.random.default_rng(sensor_seed)
-        mujoco.mj_resetData(self.model, self.data)
-        self.data.qpos[:7] = self._posture
-        self.data.ctrl[:7] = self._posture
-        mujoco.mj_forward(self.model, self.data)
+        model, data = self.model, self.data
+        mujoco.mj_resetData(model, data)
+        data.qpos[:7] = self._posture
+        data.ctrl[:7] = self._posture
+        mujoco.mj_forward(model, data)
         self._joint_reference[:] = self._posture
         self.admittance.reset()
         self.admittance.release_axis()
@@ -177,22 +200,29 @@ class DrillingCell:
         buffers = self._buffers
         buffers.state[:] = 0.0
         buffers.counters[:] = 0
-        buffers.modes[:] = (1, 0)
+        buffers.modes[:] = (1, 0, 0, 0)
         buffers.commanded_twist[:] = 0.0
         buffers.time[0] = 0.0
+        buffers.sums[:] = 0.0
+        self.new_hole()
+        RELEASED.pack(buffers.hand)
+        self._command = None
+        self._tremor[:] = 0.0
         self._filter_ring[:] = 0.0
         self._latency_ring[:] = 0.0
         bias = self.sensor_config.draw_bias(self._rng)
-        rest = self.data.sensordata[:12].copy()
+        rest = data.sensordata[:12].copy()
         self._sensor_offset[0] = bias
         self._sensor_offset[1] = self.sensor_config.tare(rest, bias, self._rng)
         self._tick = 0
         self._draw_noise()
-        self.operator.reset(np.random.default_rng(operator_seed))
+        self.display = None
+        if self.operator is not None:
+            self.operator.reset(np.random.default_rng(operator_seed))
         # The tool state the operator looks at on the first tick.
-        data = self.data
         tick.tool_kinematics(data.qvel, data.site_xpos, data.xanchor, data.xaxis, self._indices,
                              np.empty((6, 7)), buffers.state)
+        buffers.state[tick.TIP_AXIS] = data.site_xmat[self._indices[tick.TIP_SITE]].reshape(3, 3)[:, 2]
 
     def _draw_noise(self) -> None:
         self._noise[:] = self._rng.standard_normal((NOISE_BLOCK, 12)) * self.sensor_config.noise_scale()
@@ -202,59 +232,102 @@ class DrillingCell:
     def step(self, n_ticks: int = 1) -> None:
         """Advance ``n_ticks`` control ticks of ``dt`` each."""
         model, data = self.model, self.data
+        period = self.operator_period
         for _ in range(n_ticks):
+            if self._tick % period == 0:
+                self._ask_operator()
             mujoco.mj_step1(model, data)
-            self._run_tick(self.operator.wrench(self.tool))
+            self._run_tick()
             mujoco.mj_step2(model, data)
             self._tick += 1
             self._buffers.time[0] = data.time
             if self._tick % NOISE_BLOCK == 0:
                 self._draw_noise()
 
-    def _run_tick(self, human_wrench: np.ndarray) -> None:
+    def _ask_operator(self) -> None:
+        command = RELEASED if self.operator is None else self.operator.act(self.tool, self.display)
+        if command is self._command:
+            return
+        if not isinstance(command, HandCommand):
+            raise ValueError(f"the operator's act() must return a HandCommand, got {type(command).__name__}")
+        command.pack(self._buffers.hand)
+        tremor = getattr(command, "tremor", None)
+        if tremor is None:
+            self._tremor[:] = 0.0
+        else:
+            self._tremor[:] = np.asarray(tremor, dtype=float).reshape(self.operator_period, 3)
+        self._command = command
+
+    def _run_tick(self) -> None:
         data = self.data
         buffers = self._buffers
         admittance = self.admittance
-        buffers.modes[1] = 1 if admittance._axis_constrained else 0
+        buffers.modes[tick.AXIS_CONSTRAINED] = 1 if admittance._axis_constrained else 0
         status = tick.control_tick(
             data.qpos, data.qvel, data.ctrl, data.xfrc_applied, data.site_xpos, data.site_xmat,
-            data.xanchor, data.xaxis, data.xipos, data.sensordata,
+            data.xanchor, data.xaxis, data.xipos, data.sensordata, data.time,
             self._indices, self._payloads, self._noise[self._tick % NOISE_BLOCK],
             self._sensor_offset, self._sensor_resolution, self._filter_ring, buffers.counters,
-            admittance._mass, admittance._damping, admittance._velocity, admittance._axis,
-            buffers.modes, buffers.commanded_twist, self._latency_ring, self._joint_reference,
-            self._posture, self._joint_limits, self._ik_parameters,
-            np.asarray(human_wrench, dtype=np.float64), self._surface, self._contact, buffers.state,
+            admittance.packed, buffers.modes, buffers.commanded_twist, self._latency_ring,
+            self._joint_reference, self._posture, self._joint_limits, self._ik_parameters,
+            buffers.hand, self._tremor[self._tick % self.operator_period],
+            self._surface, self._contact, self._drill, buffers.hole,
+            buffers.sums, self._force_log, buffers.state,
         )
         if status == tick.BAD_HUMAN_WRENCH:
-            raise ValueError(f"the operator's wrench must be 6 finite numbers, got {human_wrench!r}")
+            raise ValueError(f"the operator's hand wrench became non-finite: {self._command!r}")
         if status == tick.BAD_STATE:
             raise FloatingPointError("the reference twist became non-finite: the simulation diverged")
 
     # -- control inputs --------------------------------------------------------------------------
 
-    def set_damping(self, translational: float, rotational: float) -> None:
-        """Admittance damping from the next tick on [N s/m, N m s/rad] (no ramp: schedules ramp)."""
+    def set_damping(self, translational: float, rotational: float, ramp_time: float = 0.0) -> None:
+        """Admittance damping [N s/m, N m s/rad], at once or ramped over ``ramp_time`` seconds."""
         for name, value in (("translational", translational), ("rotational", rotational)):
             if not np.isfinite(value) or value < 0.0:
                 raise ValueError(f"{name} damping must be a non-negative finite number, got {value!r}")
         damping = np.array([translational] * 3 + [rotational] * 3, dtype=float)
-        self.admittance.damping = damping
+        if ramp_time == 0.0:
+            self.admittance.damping = damping
+        else:
+            self.admittance.ramp_damping(damping, ramp_time)
 
     def set_admittance_enabled(self, enabled: bool) -> None:
         """Switch the admittance off (the robot then moves only by the commanded twist) or on."""
-        self._buffers.modes[0] = 1 if enabled else 0
+        self._buffers.modes[tick.ADMITTANCE_ON] = 1 if enabled else 0
 
     def set_commanded_twist(self, twist: np.ndarray) -> None:
         """A twist at the tip (world axes) added to the admittance's, for guidance that moves
         the robot itself (the automatic alignment)."""
-        self._buffers.commanded_twist[:] = _six_vector_any("twist", twist)
+        self._buffers.commanded_twist[:] = _finite_vector("twist", twist, 6)
+
+    def set_spindle(self, running: bool) -> None:
+        """Start or stop the drill's motor: the bit cuts only while it runs."""
+        self._buffers.hole[hole_layout.HOLE_SPINDLE] = 1.0 if running else 0.0
+
+    def new_hole(self) -> None:
+        """Forget the current hole: the next cut starts a new one (the spindle state is kept)."""
+        spindle = self._buffers.hole[hole_layout.HOLE_SPINDLE]
+        self._buffers.hole[:] = 0.0
+        self._buffers.hole[hole_layout.HOLE_SPINDLE] = spindle
+        self._buffers.hole[hole_layout.HOLE_BREAKTHROUGH_TIME] = np.nan
+
+    def set_metrics(self, enabled: bool, phase: int = 0) -> None:
+        """Accumulate the paper's metrics from now on (or stop), attributing ticks to ``phase``."""
+        if not 0 <= phase < metrics.N_PHASES:
+            raise ValueError(f"phase must lie in [0, {metrics.N_PHASES}), got {phase!r}")
+        self._buffers.modes[tick.METRICS_ON] = 1 if enabled else 0
+        self._buffers.modes[tick.PHASE] = phase
 
     # -- readings (copies) -----------------------------------------------------------------------
 
     @property
     def time(self) -> float:
         return float(self.data.time)
+
+    @property
+    def ticks(self) -> int:
+        return self._tick
 
     def _read(self, part: slice) -> np.ndarray:
         return self._buffers.state[part].copy()
@@ -267,7 +340,12 @@ class DrillingCell:
     @property
     def tip_axis(self) -> np.ndarray:
         """Unit vector along the bit, from the chuck toward the tip (world)."""
-        return self.data.site_xmat[self._indices[tick.TIP_SITE]].reshape(3, 3)[:, 2].copy()
+        return self._read(tick.TIP_AXIS)
+
+    @property
+    def tip_rotation(self) -> np.ndarray:
+        """Orientation of the tip frame (z along the bit), as of the last physics step."""
+        return self.data.site_xmat[self._indices[tick.TIP_SITE]].reshape(3, 3).copy()
 
     @property
     def tip_twist(self) -> np.ndarray:
@@ -279,6 +357,10 @@ class DrillingCell:
         return self._read(tick.HANDLE_POSITION)
 
     @property
+    def handle_twist(self) -> np.ndarray:
+        return self._read(tick.HANDLE_TWIST)
+
+    @property
     def interaction_wrench(self) -> np.ndarray:
         """Filtered, compensated interaction sensor wrench about the tip (world axes) [N, N m]."""
         return self._read(tick.INTERACTION_WRENCH)
@@ -287,6 +369,11 @@ class DrillingCell:
     def human_wrench(self) -> np.ndarray:
         """Filtered, compensated human sensor wrench about the handle (world axes) [N, N m]."""
         return self._read(tick.HUMAN_WRENCH)
+
+    @property
+    def applied_hand_wrench(self) -> np.ndarray:
+        """The wrench the hand actually applied this tick (ground truth, about the handle)."""
+        return self._read(tick.APPLIED_HAND_WRENCH)
 
     @property
     def reference_twist(self) -> np.ndarray:
@@ -300,7 +387,7 @@ class DrillingCell:
 
     @property
     def penetration(self) -> float:
-        """Depth of the tip below the sheet surface [m] (0 when not touching)."""
+        """Depth of the tip below the sheet surface (or the hole's entry) [m]; 0 when clear."""
         return float(self._buffers.state[tick.PENETRATION])
 
     @property
@@ -314,6 +401,46 @@ class DrillingCell:
     @property
     def joint_reference(self) -> np.ndarray:
         return self._joint_reference.copy()
+
+    @property
+    def hole(self) -> dict[str, float | bool | np.ndarray]:
+        """The current hole: started, entry point, axis (into the sheet), cut depth, tip depth,
+        thrust, feed rate, complete, breakthrough and start times."""
+        h = self._buffers.hole
+        return {
+            "spindle": bool(h[hole_layout.HOLE_SPINDLE]),
+            "started": bool(h[hole_layout.HOLE_STARTED]),
+            "entry": h[hole_layout.HOLE_ENTRY].copy(),
+            "axis": h[hole_layout.HOLE_AXIS].copy(),
+            "cut_depth": float(h[hole_layout.HOLE_CUT_DEPTH]),
+            "tip_depth": float(h[hole_layout.HOLE_TIP_DEPTH]),
+            "thrust": float(h[hole_layout.HOLE_THRUST]),
+            "feed_rate": float(h[hole_layout.HOLE_FEED_RATE]),
+            "complete": bool(h[hole_layout.HOLE_COMPLETE]),
+            "start_time": float(h[hole_layout.HOLE_START_TIME]),
+            "breakthrough_time": float(h[hole_layout.HOLE_BREAKTHROUGH_TIME]),
+        }
+
+    @property
+    def hole_complete(self) -> bool:
+        return bool(self._buffers.hole[hole_layout.HOLE_COMPLETE])
+
+    @property
+    def hole_started(self) -> bool:
+        return bool(self._buffers.hole[hole_layout.HOLE_STARTED])
+
+    @property
+    def metric_sums(self) -> np.ndarray:
+        return self._buffers.sums.copy()
+
+    def force_log(self) -> np.ndarray:
+        """The interaction force (world, at the tip) of every metered tick, oldest first."""
+        ticks = int(self._buffers.sums[metrics.TICKS])
+        capacity = self._force_log.shape[0]
+        if ticks <= capacity:
+            return self._force_log[:ticks].copy()
+        start = ticks % capacity
+        return np.concatenate([self._force_log[start:], self._force_log[:start]])
 
     def true_sensor_wrenches(self) -> np.ndarray:
         """MuJoCo's noise-free readings (sensor frames: interaction F, T, human F, T) for checks."""
@@ -329,9 +456,8 @@ def _checked_posture(name: str, posture: np.ndarray) -> np.ndarray:
     return array
 
 
-def _six_vector_any(name: str, value: np.ndarray) -> np.ndarray:
+def _finite_vector(name: str, value: np.ndarray, size: int) -> np.ndarray:
     array = np.asarray(value, dtype=float)
-    if array.shape != (6,) or not np.all(np.isfinite(array)):
-        raise ValueError(f"{name} must be 6 finite numbers, got {value!r}")
+    if array.shape != (size,) or not np.all(np.isfinite(array)):
+        raise ValueError(f"{name} must be {size} finite numbers, got {value!r}")
     return array
-

@@ -1,13 +1,13 @@
-"""Operators: whoever holds the handle. One small protocol; the cell asks it for a wrench per tick.
+"""Operators: whoever holds the handle. One small protocol; the cell asks it for a hand command.
 
-An operator sees the tool as a person's hand would (:class:`ToolState`: where the handle and the
-drill tip are and how they move) and returns the wrench it applies at the handle, in world axes,
-``[Fx, Fy, Fz, Tx, Ty, Tz]`` [N, N m], torque about the handle site. The cell applies it to the
-handle body and everything else (what the sensors read, how the robot answers) follows from the
-physics.
+An operator feels the tool as a person's hand would (:class:`ToolState`: where the handle and the
+drill tip are and how they move), sees the guidance display, and decides a
+:class:`~drill_env.hand.HandCommand` (intent, arm impedance, feed-forward push) every
+``operator_period`` ticks; the compiled tick turns it into the wrench at the handle every tick. What
+the sensors read and how the robot answers follow from the physics.
 
-The simulated person (intent, arm impedance, reaction delay, tremor) comes with the task;
-:class:`ScriptedWrench` is a constant wrench for tests and demos.
+:class:`ScriptedWrench` is a constant wrench for tests and demos; the simulated person is
+``drill_env.operator.HumanOperator``.
 """
 
 from __future__ import annotations
@@ -15,6 +15,8 @@ from __future__ import annotations
 from typing import Protocol, runtime_checkable
 
 import numpy as np
+
+from drill_env.hand import HandCommand
 
 
 class ToolState:
@@ -35,6 +37,9 @@ class ToolState:
         self.tip_twist = view(tick.TIP_TWIST)
         self.handle_position = view(tick.HANDLE_POSITION)
         self.handle_twist = view(tick.HANDLE_TWIST)
+        self.tip_axis = view(tick.TIP_AXIS)
+        self.human_wrench = view(tick.HUMAN_WRENCH)
+        """The human sensor's filtered wrench: what the hand feels it applies."""
         self._time = time
 
     @property
@@ -50,13 +55,17 @@ class Operator(Protocol):
         """Start a new episode; draw any randomness from ``rng`` (seeded by the cell)."""
         ...
 
-    def wrench(self, tool: ToolState) -> np.ndarray:
-        """The wrench applied at the handle this tick: a finite 6-vector, world axes."""
+    def act(self, tool: ToolState, display: object | None) -> HandCommand:
+        """Decide the hand's command for the next ``operator_period`` ticks, from the tool as
+        the hand feels it and what the guidance ``display`` shows (``None`` without a task)."""
         ...
 
 
 class ScriptedWrench:
-    """A constant wrench at the handle, in world axes: ``[Fx, Fy, Fz, Tx, Ty, Tz]`` [N, N m]."""
+    """A constant wrench at the handle, in world axes: ``[Fx, Fy, Fz, Tx, Ty, Tz]`` [N, N m].
+
+    A pure force source: no arm impedance, no mass, no reaction, the same in every episode.
+    """
 
     def __init__(self, wrench: np.ndarray | list[float] | tuple[float, ...]) -> None:
         array = np.array(wrench, dtype=float)
@@ -64,14 +73,15 @@ class ScriptedWrench:
             raise ValueError(f"wrench must be a 6-vector [Fx, Fy, Fz, Tx, Ty, Tz], got shape {array.shape}")
         if not np.all(np.isfinite(array)):
             raise ValueError(f"wrench must be finite, got {array}")
-        array.flags.writeable = False
-        self._wrench = array
+        self._command = HandCommand(grasp=True, feedforward=array)
+        self.wrench = array
+        self.wrench.flags.writeable = False
 
     def reset(self, rng: np.random.Generator) -> None:
         """Nothing to draw: the wrench is the same in every episode."""
 
-    def wrench(self, tool: ToolState) -> np.ndarray:
-        return self._wrench
+    def act(self, tool: ToolState, display: object | None) -> HandCommand:
+        return self._command
 
     def __repr__(self) -> str:
-        return f"ScriptedWrench({self._wrench.tolist()})"
+        return f"ScriptedWrench({self.wrench.tolist()})"

@@ -29,8 +29,19 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from drill_env.admittance import admittance_update
-from drill_env.contact import tip_contact_force
+from drill_env import hand as hc
+from drill_env import metrics as mx
+from drill_env.admittance import (
+    AXIS_ROW,
+    DAMPING_ROW,
+    MASS_ROW,
+    RATE_ROW,
+    TARGET_ROW,
+    VELOCITY_ROW,
+    admittance_update,
+    ramp_damping,
+)
+from drill_env.contact import drilling_force
 
 # Offsets in the ``state`` vector the tick writes (read back by DrillingCell's accessors).
 TIP_POSITION = slice(0, 3)
@@ -43,7 +54,12 @@ REFERENCE_TWIST = slice(30, 36)
 CONTACT_FORCE = slice(36, 39)
 PENETRATION = 39
 MANIPULABILITY = 40
-STATE_SIZE = 41
+APPLIED_HAND_WRENCH = slice(41, 47)
+TIP_AXIS = slice(47, 50)
+STATE_SIZE = 50
+
+# Order of ``modes``.
+ADMITTANCE_ON, AXIS_CONSTRAINED, PHASE, METRICS_ON = range(4)
 
 # Order of ``indices``.
 TIP_SITE, HANDLE_SITE, INTERACTION_SITE, HUMAN_SITE, DRILL_BODY, HANDLE_BODY = range(6)
@@ -208,6 +224,73 @@ def tool_kinematics(
 
 
 @numba.njit(cache=True)
+def hand_wrench(
+    command: np.ndarray,
+    tremor: np.ndarray,
+    time: float,
+    handle: np.ndarray,
+    handle_rotation: np.ndarray,
+    handle_twist: np.ndarray,
+    handle_proper_acceleration: np.ndarray,
+    previous_force: float,
+    out: np.ndarray,
+) -> None:
+    """The operator's wrench at the handle this tick (``drill_env.hand``)."""
+    if command[hc.GRASP] == 0.0:
+        out[:] = 0.0
+        return
+    elapsed = time - command[hc.START_TIME]
+    stiffness = command[hc.STIFFNESS]
+    base = (stiffness[0] + stiffness[4] + stiffness[8]) / 3.0
+    scale = 1.0
+    if base > 0.0:
+        scale = 1.0 + command[hc.FORCE_SLOPE] * previous_force / base
+    damping_scale = np.sqrt(scale)
+    error = np.empty(3)
+    rate_error = np.empty(3)
+    for i in range(3):
+        error[i] = command[hc.POSITION.start + i] + command[hc.VELOCITY.start + i] * elapsed - handle[i]
+        rate_error[i] = command[hc.VELOCITY.start + i] - handle_twist[i]
+    mass = command[hc.MASS]
+    force = np.empty(3)
+    for i in range(3):
+        f = command[hc.FEEDFORWARD.start + i] + tremor[i]
+        for j in range(3):
+            f += scale * stiffness[3 * i + j] * error[j]
+            f += damping_scale * command[hc.DAMPING.start + 3 * i + j] * rate_error[j]
+        acceleration = handle_proper_acceleration[i] + (-9.81 if i == 2 else 0.0)
+        force[i] = f - mass * acceleration
+    cap = command[hc.FORCE_CAP]
+    norm = np.sqrt(force[0] ** 2 + force[1] ** 2 + force[2] ** 2)
+    if norm > cap:
+        for i in range(3):
+            force[i] *= cap / norm
+    # Wrist: rotation vector from the handle's frame to the intended one (small-angle form).
+    intended = command[hc.ORIENTATION]
+    rotation_error = np.zeros(3)
+    for c in range(3):
+        a0, a1, a2 = handle_rotation[c], handle_rotation[3 + c], handle_rotation[6 + c]
+        b0, b1, b2 = intended[c], intended[3 + c], intended[6 + c]
+        rotation_error[0] += 0.5 * (a1 * b2 - a2 * b1)
+        rotation_error[1] += 0.5 * (a2 * b0 - a0 * b2)
+        rotation_error[2] += 0.5 * (a0 * b1 - a1 * b0)
+    torque = np.empty(3)
+    for i in range(3):
+        torque[i] = (command[hc.FEEDFORWARD.start + 3 + i]
+                     + command[hc.ROTATIONAL_STIFFNESS] * rotation_error[i]
+                     + command[hc.ROTATIONAL_DAMPING]
+                     * (command[hc.ANGULAR_VELOCITY.start + i] - handle_twist[3 + i]))
+    cap = command[hc.TORQUE_CAP]
+    norm = np.sqrt(torque[0] ** 2 + torque[1] ** 2 + torque[2] ** 2)
+    if norm > cap:
+        for i in range(3):
+            torque[i] *= cap / norm
+    for i in range(3):
+        out[i] = force[i]
+        out[3 + i] = torque[i]
+
+
+@numba.njit(cache=True)
 def control_tick(
     qpos: np.ndarray,
     qvel: np.ndarray,
@@ -219,6 +302,7 @@ def control_tick(
     xaxis: np.ndarray,
     xipos: np.ndarray,
     sensordata: np.ndarray,
+    time: float,
     indices: np.ndarray,
     payloads: np.ndarray,
     sensor_noise: np.ndarray,
@@ -226,10 +310,7 @@ def control_tick(
     sensor_resolution: np.ndarray,
     filter_ring: np.ndarray,
     counters: np.ndarray,
-    admittance_mass: np.ndarray,
-    admittance_damping: np.ndarray,
-    admittance_velocity: np.ndarray,
-    admittance_axis: np.ndarray,
+    admittance: np.ndarray,
     modes: np.ndarray,
     commanded_twist: np.ndarray,
     latency_ring: np.ndarray,
@@ -237,33 +318,52 @@ def control_tick(
     joint_home: np.ndarray,
     joint_limits: np.ndarray,
     ik_parameters: np.ndarray,
-    human_wrench: np.ndarray,
+    hand: np.ndarray,
+    tremor: np.ndarray,
     surface: np.ndarray,
     contact: np.ndarray,
+    drill: np.ndarray,
+    hole: np.ndarray,
+    sums: np.ndarray,
+    force_log: np.ndarray,
     state: np.ndarray,
 ) -> int:
     """Run one control tick (see the module docstring); return OK or an error code.
 
-    ``counters`` = [filter write index, latency write index]; ``modes`` = [admittance on (0/1),
-    axis constrained (0/1)]; ``sensor_offset`` = per-episode bias followed by the tare (2 x 12);
-    ``joint_limits`` rows = lower, upper position limit, velocity limit; ``ik_parameters`` = dt,
-    largest damping, manipulability threshold, null-space gain.
+    ``counters`` = [filter write index, latency write index]; ``modes`` = [admittance on, axis
+    constrained, guidance phase, metrics on]; ``admittance`` is AdmittanceController.packed
+    (mass, damping, damping target, damping rate, reference twist, axis); ``sensor_offset`` = per-episode bias
+    then tare (2 x 12); ``joint_limits`` rows = lower, upper position limit, velocity limit;
+    ``ik_parameters`` = dt, largest damping, manipulability threshold, null-space gain.
     """
-    for i in range(6):
-        if not np.isfinite(human_wrench[i]):
-            return BAD_HUMAN_WRENCH
     dt = ik_parameters[0]
     tip = site_xpos[indices[TIP_SITE]]
     handle = site_xpos[indices[HANDLE_SITE]]
+    tip_rotation = site_xmat[indices[TIP_SITE]]
 
-    # 1. Tip Jacobian (world axes) from the hinge axes, and the tool's twists.
+    # 1. Tip Jacobian (world axes) and the tool's twists.
     jacobian = np.empty((6, N_JOINTS))
     tool_kinematics(qvel, site_xpos, xanchor, xaxis, indices, jacobian, state)
     tip_twist = state[TIP_TWIST]
+    bit_axis = np.empty(3)
+    for i in range(3):
+        bit_axis[i] = tip_rotation[3 * i + 2]
+        state[TIP_AXIS.start + i] = bit_axis[i]
 
-    # 2. Applied forces of this step: the sheet on the tip, the hand on the handle.
+    # 2. Applied forces of this step: the sheet on the bit, the hand on the handle.
     contact_force = np.empty(3)
-    depth = tip_contact_force(surface, contact, tip, tip_twist[:3], contact_force)
+    contact_torque = np.empty(3)
+    depth = drilling_force(surface, contact, drill, hole, tip, tip_twist[:3], bit_axis, time, dt,
+                           contact_force, contact_torque)
+    applied = np.empty(6)
+    previous_force = np.sqrt(state[APPLIED_HAND_WRENCH.start] ** 2 + state[APPLIED_HAND_WRENCH.start + 1] ** 2
+                             + state[APPLIED_HAND_WRENCH.start + 2] ** 2)
+    hand_wrench(hand, tremor, time, handle, site_xmat[indices[HANDLE_SITE]], state[HANDLE_TWIST],
+                sensordata[SENSOR_HUMAN_ACC:SENSOR_HUMAN_ACC + 3], previous_force, applied)
+    for i in range(6):
+        if not np.isfinite(applied[i]):
+            return BAD_HUMAN_WRENCH
+        state[APPLIED_HAND_WRENCH.start + i] = applied[i]
     drill_body = indices[DRILL_BODY]
     handle_body = indices[HANDLE_BODY]
     arm = np.empty(3)
@@ -273,13 +373,13 @@ def control_tick(
     _cross(arm, contact_force, moment)
     for i in range(3):
         xfrc_applied[drill_body, i] = contact_force[i]
-        xfrc_applied[drill_body, 3 + i] = moment[i]
+        xfrc_applied[drill_body, 3 + i] = moment[i] + contact_torque[i]
         arm[i] = handle[i] - xipos[handle_body, i]
         state[CONTACT_FORCE.start + i] = contact_force[i]
-    _cross(arm, human_wrench[:3], moment)
+    _cross(arm, applied[:3], moment)
     for i in range(3):
-        xfrc_applied[handle_body, i] = human_wrench[i]
-        xfrc_applied[handle_body, 3 + i] = human_wrench[3 + i] + moment[i]
+        xfrc_applied[handle_body, i] = applied[i]
+        xfrc_applied[handle_body, 3 + i] = applied[3 + i] + moment[i]
     state[PENETRATION] = depth
 
     # 3. Sensors: the readings of the previous step, as the controller gets them.
@@ -292,14 +392,14 @@ def control_tick(
     compensated = np.empty(12)
     interaction_site = indices[INTERACTION_SITE]
     human_site = indices[HUMAN_SITE]
+    angular_velocity = sensordata[SENSOR_TOOL_ANGVEL:SENSOR_TOOL_ANGVEL + 3]
+    angular_acceleration = sensordata[SENSOR_TOOL_ANGACC:SENSOR_TOOL_ANGACC + 3]
     _payload_wrench(reading[0:6], site_xmat[interaction_site], site_xpos[interaction_site],
                     payloads[0], sensordata[SENSOR_INTERACTION_ACC:SENSOR_INTERACTION_ACC + 3],
-                    sensordata[SENSOR_TOOL_ANGVEL:SENSOR_TOOL_ANGVEL + 3],
-                    sensordata[SENSOR_TOOL_ANGACC:SENSOR_TOOL_ANGACC + 3], tip, compensated[0:6])
+                    angular_velocity, angular_acceleration, tip, compensated[0:6])
     _payload_wrench(reading[6:12], site_xmat[human_site], site_xpos[human_site],
                     payloads[1], sensordata[SENSOR_HUMAN_ACC:SENSOR_HUMAN_ACC + 3],
-                    sensordata[SENSOR_TOOL_ANGVEL:SENSOR_TOOL_ANGVEL + 3],
-                    sensordata[SENSOR_TOOL_ANGACC:SENSOR_TOOL_ANGACC + 3], handle, compensated[6:12])
+                    angular_velocity, angular_acceleration, handle, compensated[6:12])
     n_filter = filter_ring.shape[0]
     slot = counters[0]
     for i in range(12):
@@ -315,15 +415,19 @@ def control_tick(
         state[INTERACTION_WRENCH.start + i] = filtered[i]
         state[HUMAN_WRENCH.start + i] = filtered[6 + i]
 
-    # 4. Admittance on the interaction wrench, plus any commanded twist.
-    if modes[0] != 0:
-        admittance_update(admittance_mass, admittance_damping, admittance_velocity,
-                          admittance_axis, modes[1] != 0, filtered[0:6], dt)
+    # 4. Admittance on the interaction wrench (damping ramps toward its target), plus any
+    #    commanded twist.
+    damping = admittance[DAMPING_ROW]
+    ramp_damping(damping, admittance[TARGET_ROW], admittance[RATE_ROW], dt)
+    velocity = admittance[VELOCITY_ROW]
+    if modes[ADMITTANCE_ON] != 0:
+        admittance_update(admittance[MASS_ROW], damping, velocity, admittance[AXIS_ROW, :3],
+                          modes[AXIS_CONSTRAINED] != 0, filtered[0:6], dt)
     else:
-        admittance_velocity[:] = 0.0
+        velocity[:] = 0.0
     reference = np.empty(6)
     for i in range(6):
-        reference[i] = admittance_velocity[i] + commanded_twist[i]
+        reference[i] = velocity[i] + commanded_twist[i]
         if not np.isfinite(reference[i]):
             return BAD_STATE
 
@@ -391,4 +495,37 @@ def control_tick(
         q = min(max(q, joint_limits[0, j]), joint_limits[1, j])
         joint_reference[j] = q
         ctrl[j] = q
+
+    # 6. Metrics: the paper's sums and the interaction-force log.
+    if modes[METRICS_ON] != 0:
+        handle_twist = state[HANDLE_TWIST]
+        human = filtered[6:12]
+        effort_force = 0.0
+        effort_torque = 0.0
+        for i in range(3):
+            effort_force += abs(human[i] * handle_twist[i]) * dt
+            effort_torque += abs(human[3 + i] * handle_twist[3 + i]) * dt
+        phase = modes[PHASE]
+        sums[mx.TICKS] += 1.0
+        sums[mx.LINEAR_PATH] += np.sqrt(tip_twist[0] ** 2 + tip_twist[1] ** 2 + tip_twist[2] ** 2) * dt
+        sums[mx.ANGULAR_PATH] += np.sqrt(tip_twist[3] ** 2 + tip_twist[4] ** 2 + tip_twist[5] ** 2) * dt
+        sums[mx.EFFORT_FORCE] += effort_force
+        sums[mx.EFFORT_TORQUE] += effort_torque
+        sums[mx.PHASE_TICKS + phase] += 1.0
+        sums[mx.PHASE_EFFORT + phase] += effort_force + effort_torque
+        force_norm = np.sqrt(applied[0] ** 2 + applied[1] ** 2 + applied[2] ** 2)
+        torque_norm = np.sqrt(applied[3] ** 2 + applied[4] ** 2 + applied[5] ** 2)
+        if hand[hc.GRASP] != 0.0:
+            load = np.hypot(force_norm / max(hand[hc.FORCE_CAP], 1e-9),
+                            torque_norm / max(hand[hc.TORQUE_CAP], 1e-9))
+            cocontraction = hand[hc.COCONTRACTION]
+            sums[mx.ACTIVATION] += cocontraction + (1.0 - cocontraction) * min(load, 1.0)
+        interaction = np.sqrt(filtered[0] ** 2 + filtered[1] ** 2 + filtered[2] ** 2)
+        sums[mx.PEAK_INTERACTION_FORCE] = max(sums[mx.PEAK_INTERACTION_FORCE], interaction)
+        sums[mx.PEAK_HUMAN_FORCE] = max(sums[mx.PEAK_HUMAN_FORCE],
+                                        np.sqrt(human[0] ** 2 + human[1] ** 2 + human[2] ** 2))
+        if force_log.shape[0] > 0:
+            row = int(sums[mx.TICKS] - 1.0) % force_log.shape[0]
+            for i in range(3):
+                force_log[row, i] = filtered[i]
     return OK

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from drill_env.cell import AdmittanceConfig, DrillingCell
+from drill_env.hand import HandCommand
 from drill_env.human import ScriptedWrench
 from drill_env.posture import solve_posture
 
@@ -96,8 +97,9 @@ def test_no_mujoco_warnings_under_varied_pushes() -> None:
         def reset(self, rng: np.random.Generator) -> None:
             self.rng = rng
 
-        def wrench(self, tool) -> np.ndarray:
-            return np.concatenate([self.rng.normal(0, 15, 3), self.rng.normal(0, 1, 3)])
+        def act(self, tool, display) -> HandCommand:
+            return HandCommand(feedforward=np.concatenate([self.rng.normal(0, 15, 3),
+                                                           self.rng.normal(0, 1, 3)]))
 
     for workpiece in ("cylinder", "saddle"):
         cell = DrillingCell(Varied(), workpiece=workpiece, seed=0)
@@ -146,11 +148,11 @@ def test_bad_input_is_refused_by_name() -> None:
         def reset(self, rng: np.random.Generator) -> None:
             pass
 
-        def wrench(self, tool) -> np.ndarray:
-            return np.array([0.0, np.inf, 0.0, 0.0, 0.0, 0.0])
+        def act(self, tool, display) -> HandCommand:
+            return HandCommand(feedforward=np.array([0.0, np.inf, 0.0, 0.0, 0.0, 0.0]))
 
     cell = DrillingCell(Broken())
-    with pytest.raises(ValueError, match="operator's wrench"):
+    with pytest.raises(ValueError, match="feedforward"):
         cell.step()
     with pytest.raises(ValueError, match="translational"):
         cell.set_damping(-1.0, 5.0)

@@ -1,0 +1,75 @@
+"""The paper's metrics (III-D) and the stability measures, accumulated every tick.
+
+The tick adds to a small array of sums (:data:`SIZE` numbers, offsets below) and writes the
+interaction force into a log; :func:`summarize` turns them into the per-episode figures:
+
+| key | meaning | unit |
+|---|---|---|
+| ``t_tot`` | time with metrics on | s |
+| ``s_lin_avg`` / ``s_ang_avg`` | mean speed / angular speed of the drill bit | m/s, rad/s |
+| ``E_F`` / ``E_tau`` / ``E_tot`` | integral of sum_i abs(F_h,i v_i) over forces / torques / both | J |
+| ``muscle_activation_proxy`` | mean of u_cc + (1 - u_cc) min(1, hypot(abs(F)/F_cap, abs(T)/T_cap)): a *proxy* for the sEMG of the paper, not a muscle model | - |
+| ``instability`` | power of the interaction force above 3 Hz (sum of the three axes) | N^2 |
+| ``peak_force`` | largest interaction force | N |
+| ``unsafe_events`` | runs of interaction force above ``force_limit`` | count |
+| ``effort_by_phase`` | ``E_tot`` split by guidance phase | J |
+
+``F_h`` is the filtered, compensated human-sensor wrench about the handle and ``v`` the handle's
+twist, both in world axes: the power at the person's hand, as the paper's two-sensor setup
+measures it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from drill_env.stability import oscillation_energy
+
+N_PHASES = 8
+TICKS = 0
+LINEAR_PATH = 1
+ANGULAR_PATH = 2
+EFFORT_FORCE = 3
+EFFORT_TORQUE = 4
+ACTIVATION = 5
+PEAK_INTERACTION_FORCE = 6
+PEAK_HUMAN_FORCE = 7
+PHASE_TICKS = 8
+PHASE_EFFORT = PHASE_TICKS + N_PHASES
+SIZE = PHASE_EFFORT + N_PHASES
+
+
+def new_accumulators() -> np.ndarray:
+    return np.zeros(SIZE)
+
+
+def unsafe_events(force_norm: np.ndarray, limit: float) -> int:
+    """Number of separate runs of ``force_norm`` above ``limit``."""
+    above = force_norm > limit
+    return int(np.count_nonzero(above[1:] & ~above[:-1]) + (1 if above.size and above[0] else 0))
+
+
+def summarize(sums: np.ndarray, force_log: np.ndarray, dt: float, phase_names: list[str],
+              force_limit: float = 150.0) -> dict[str, float | dict[str, float]]:
+    """Episode metrics from the tick's sums and the interaction-force log (ticks x 3)."""
+    ticks = sums[TICKS]
+    duration = ticks * dt
+    inverse = 1.0 / duration if duration > 0.0 else 0.0
+    norm = np.linalg.norm(force_log, axis=1) if force_log.size else np.zeros(0)
+    instability = (sum(oscillation_energy(force_log[:, i], dt) for i in range(3))
+                   if force_log.shape[0] >= 16 else 0.0)
+    return {
+        "t_tot": duration,
+        "s_lin_avg": sums[LINEAR_PATH] * inverse,
+        "s_ang_avg": sums[ANGULAR_PATH] * inverse,
+        "E_F": sums[EFFORT_FORCE],
+        "E_tau": sums[EFFORT_TORQUE],
+        "E_tot": sums[EFFORT_FORCE] + sums[EFFORT_TORQUE],
+        "muscle_activation_proxy": sums[ACTIVATION] / ticks if ticks else 0.0,
+        "instability": float(instability),
+        "peak_force": sums[PEAK_INTERACTION_FORCE],
+        "peak_human_force": sums[PEAK_HUMAN_FORCE],
+        "unsafe_events": unsafe_events(norm, force_limit),
+        "effort_by_phase": {name: float(sums[PHASE_EFFORT + i]) for i, name in enumerate(phase_names)},
+        "time_by_phase": {name: float(sums[PHASE_TICKS + i] * dt) for i, name in enumerate(phase_names)},
+    }
