@@ -131,7 +131,11 @@ class DrillingCell:
         self.admittance = AdmittanceController(self.admittance_config.masses(),
                                                self.admittance_config.dampings(), self.dt)
         self._buffers = _Buffers()
-        self.tool = ToolState(self._buffers.state, self._buffers.time)
+        site_xmat = self.data.site_xmat
+        self.tool = ToolState(self._buffers.state, self._buffers.time,
+                              site_xmat[self.model.site("drill_tip").id].reshape(3, 3),
+                              site_xmat[self.model.site("handle").id].reshape(3, 3))
+        self.tool.decision_ticks = self.operator_period
         self._indices = np.array([
             self.model.site("drill_tip").id, self.model.site("handle").id,
             self.model.site("interaction_ft").id, self.model.site("human_ft").id,
@@ -154,7 +158,7 @@ class DrillingCell:
         self._surface = self.workpiece.kernel_parameters()
         self._contact = self.contact_config.kernel_parameters()
         self._drill = self.drill_config.kernel_parameters()
-        self._force_log = np.zeros((int(round(force_log_seconds / self.dt)), 3))
+        self._force_log = np.zeros((round(force_log_seconds / self.dt), 3))
         self._noise = np.zeros((NOISE_BLOCK, 12))
         self._tremor = np.zeros((self.operator_period, 3))
         self._command: HandCommand | None = None
@@ -255,7 +259,10 @@ class DrillingCell:
         if tremor is None:
             self._tremor[:] = 0.0
         else:
-            self._tremor[:] = np.asarray(tremor, dtype=float).reshape(self.operator_period, 3)
+            tremor = np.asarray(tremor, dtype=float)
+            if tremor.ndim != 2 or tremor.shape[1] != 3 or not np.all(np.isfinite(tremor)):
+                raise ValueError(f"hand command tremor must be a finite (ticks, 3) array, got {tremor.shape}")
+            self._tremor[:] = np.resize(tremor, (self.operator_period, 3))
         self._command = command
 
     def _run_tick(self) -> None:

@@ -1,10 +1,10 @@
-"""Contact of the drill tip with the workpiece sheet, applied as an explicit force.
+"""Contact of the drill tip with the workpiece sheet, and drilling, applied as explicit forces.
 
 MuJoCo's soft contacts are mass-normalised and would make the sheet's stiffness depend on the
 solver; the local stiffness of a 2 mm aluminium sheet on its fixture is a physical parameter of the
 stability problem (PARAMETERS.md 4.3: k_e ~ 1e5 N/m), so the tip force is computed here from the
 tip's penetration below the surface, as a unilateral spring-damper along the surface normal, and
-applied at the tip. The sheet's own mode is not simulated: ``contact_damping`` stands for its
+applied at the tip, with Coulomb friction against sliding. The sheet's own mode is not simulated: ``contact_damping`` stands for its
 losses (a damping ratio of ~0.07 against a few kilograms of tool inertia, inside the 0.02-0.1 of
 PARAMETERS.md 4.3).
 """
@@ -27,15 +27,20 @@ class ContactConfig:
     """Contact damping b_e [N s/m] ([U], see the module docstring)."""
     max_depth: float = 0.02
     """Penetration beyond which the tip is taken to be past the sheet, not pressing it [m]."""
+    friction: float = 0.3
+    """Coulomb friction of the tip on the sheet ([U]: dry steel on aluminium 0.3-0.6)."""
+    friction_speed: float = 0.001
+    """Sliding speed below which friction is viscous (its regularisation) [m/s]."""
 
     def __post_init__(self) -> None:
-        for name in ("stiffness", "damping", "max_depth"):
+        for name in ("stiffness", "damping", "max_depth", "friction", "friction_speed"):
             value = getattr(self, name)
             if not np.isfinite(value) or value < 0.0:
                 raise ValueError(f"contact {name} must be a non-negative finite number, got {value!r}")
 
     def kernel_parameters(self) -> np.ndarray:
-        return np.array([self.stiffness, self.damping, self.max_depth])
+        return np.array([self.stiffness, self.damping, self.max_depth, self.friction,
+                         max(self.friction_speed, 1e-6)])
 
 
 @numba.njit(cache=True)
@@ -95,8 +100,15 @@ def tip_contact_force(
                    + normal[2] * tip_velocity[2])
     magnitude = contact[0] * depth + contact[1] * depth_rate
     if magnitude > 0.0:
+        # Normal force, and friction against sliding (Coulomb, viscous below friction_speed).
+        normal_speed = -depth_rate
+        slide = np.empty(3)
         for i in range(3):
-            force_out[i] = magnitude * normal[i]
+            slide[i] = tip_velocity[i] - normal_speed * normal[i]
+        speed = np.sqrt(slide[0] ** 2 + slide[1] ** 2 + slide[2] ** 2)
+        friction = contact[3] * magnitude / max(speed, contact[4])
+        for i in range(3):
+            force_out[i] = magnitude * normal[i] - friction * slide[i]
     return depth
 
 
@@ -191,6 +203,10 @@ class DrillConfig:
 
 _MIN_ENGAGEMENT = 0.1
 """Engagement of the cutting edges as the point enters (the chisel edge and lip centres)."""
+_HOLE_FORMING_TIME = 0.05
+"""Time constant with which a shallow hole's direction follows the bit [s]."""
+_CHISEL_HOLD = 0.3
+"""Fraction of the in-hole lateral hold the chisel point's own dimple gives from the first cut."""
 
 
 @numba.njit(cache=True)
@@ -224,8 +240,8 @@ def drilling_force(
     running, a push above the chisel threshold starts a hole there, along the bit. In the hole the
     sheet deflects by ``w`` under the tip (``k_e w``) and the material gives way at the feed rate at
     which the thrust law carries that force (quasi-static cutting); at breakthrough the resistance
-    collapses over the point's length. Once the lips are in, a lateral spring and a tilt spring hold
-    the bit on the hole's axis.
+    collapses over the point's length. As the lips cut in, a lateral spring and a tilt spring take
+    hold of the bit, holding it on the hole's axis.
     """
     torque_out[:] = 0.0
     if hole[HOLE_STARTED] == 0.0:
@@ -248,6 +264,18 @@ def drilling_force(
 
     axis = hole[HOLE_AXIS]
     entry = hole[HOLE_ENTRY]
+    engaged = hole[HOLE_CUT_DEPTH] >= 0.5 * drill[6]
+    if not engaged:
+        # A dimple has no direction of its own yet: the hole forms along the bit until the lips
+        # have cut half a diameter deep, and keeps that direction after.
+        rate = min(dt / _HOLE_FORMING_TIME, 1.0)
+        norm = 0.0
+        for i in range(3):
+            axis[i] += rate * (bit_axis[i] - axis[i])
+            norm += axis[i] * axis[i]
+        norm = np.sqrt(norm)
+        for i in range(3):
+            axis[i] /= norm
     relative = np.empty(3)
     for i in range(3):
         relative[i] = tip_position[i] - entry[i]
@@ -274,11 +302,21 @@ def drilling_force(
         hole[HOLE_CUT_DEPTH] = max(cut_depth, tip_depth)
     for i in range(3):
         force_out[i] = -thrust * axis[i]
-    if tip_depth >= hole_depth:
+    if tip_depth >= hole_depth and hole[HOLE_CUT_DEPTH] >= thickness + tip_length:
         hole[HOLE_COMPLETE] = 1.0
-    # In the hole: hold the bit on the axis and parallel to it.
-    if tip_depth > 0.0 and hole[HOLE_CUT_DEPTH] > 0.5 * drill[6]:
-        lateral_stiffness, lateral_damping, tilt_stiffness = drill[7], drill[8], drill[9]
+    # In the hole: hold the bit on the axis and parallel to it, from the chisel's dimple at the
+    # first cut to the full hold once the lips have cut half a diameter deep.
+    if tip_depth > 0.0:
+        off_axis_sq = 0.0
+        for i in range(3):
+            off_axis_sq += (relative[i] - tip_depth * axis[i]) ** 2
+        if off_axis_sq > drill[6] ** 2 and not engaged:
+            # The bit walked off its start a diameter away: no hole there; the sheet again.
+            hole[HOLE_STARTED] = 0.0
+            hole[HOLE_CUT_DEPTH] = 0.0
+            return tip_contact_force(surface, contact, tip_position, tip_velocity, force_out)
+        hold = min(max(hole[HOLE_CUT_DEPTH] / (0.5 * drill[6]), _CHISEL_HOLD), 1.0)
+        lateral_stiffness, lateral_damping, tilt_stiffness = hold * drill[7], hold * drill[8], hold * drill[9]
         for i in range(3):
             off_axis = relative[i] - tip_depth * axis[i]
             off_axis_speed = tip_velocity[i] - axial_speed * axis[i]

@@ -25,7 +25,8 @@ class ToolState:
     The arrays are views into the cell's state and change as it runs: copy what you keep.
     """
 
-    def __init__(self, state: np.ndarray, time: np.ndarray) -> None:
+    def __init__(self, state: np.ndarray, time: np.ndarray, tip_rotation: np.ndarray | None = None,
+                 handle_rotation: np.ndarray | None = None) -> None:
         from drill_env import tick
 
         def view(part: slice) -> np.ndarray:
@@ -40,6 +41,11 @@ class ToolState:
         self.tip_axis = view(tick.TIP_AXIS)
         self.human_wrench = view(tick.HUMAN_WRENCH)
         """The human sensor's filtered wrench: what the hand feels it applies."""
+        self.tip_rotation = np.eye(3) if tip_rotation is None else tip_rotation
+        """Orientation of the tip frame (z along the bit), world."""
+        self.handle_rotation = np.eye(3) if handle_rotation is None else handle_rotation
+        self.decision_ticks = 1
+        """Ticks until the operator is asked again: how long a command is held."""
         self._time = time
 
     @property

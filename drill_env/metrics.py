@@ -8,11 +8,14 @@ interaction force into a log; :func:`summarize` turns them into the per-episode 
 | ``t_tot`` | time with metrics on | s |
 | ``s_lin_avg`` / ``s_ang_avg`` | mean speed / angular speed of the drill bit | m/s, rad/s |
 | ``E_F`` / ``E_tau`` / ``E_tot`` | integral of sum_i abs(F_h,i v_i) over forces / torques / both | J |
-| ``muscle_activation_proxy`` | mean of u_cc + (1 - u_cc) min(1, hypot(abs(F)/F_cap, abs(T)/T_cap)): a *proxy* for the sEMG of the paper, not a muscle model | - |
+| ``muscle_activation_proxy`` | mean of u_cc + (1 - u_cc) min(1, hypot(F/F_cap, T/T_cap)) (*) | - |
 | ``instability`` | power of the interaction force above 3 Hz (sum of the three axes) | N^2 |
 | ``peak_force`` | largest interaction force | N |
 | ``unsafe_events`` | runs of interaction force above ``force_limit`` | count |
 | ``effort_by_phase`` | ``E_tot`` split by guidance phase | J |
+
+(*) a *proxy* for the paper's sEMG of the flexor carpi: co-contraction and load relative to the
+person's force and torque caps, not a muscle model.
 
 ``F_h`` is the filtered, compensated human-sensor wrench about the handle and ``v`` the handle's
 twist, both in world axes: the power at the person's hand, as the paper's two-sensor setup

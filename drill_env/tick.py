@@ -26,8 +26,28 @@ All vectors are world axes; the admittance and the IK act at the drill tip.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numba
 import numpy as np
+
+
+def _drop_stale_kernel_cache() -> None:
+    """Numba's on-disk cache of a function is keyed on its own file only: a change in a compiled
+    function it calls from another module would not be seen. Drop this module's cached kernels
+    when any module they call into is newer than them."""
+    here = Path(__file__).parent
+    sources = ("tick.py", "admittance.py", "contact.py", "hand.py", "metrics.py", "workpiece.py")
+    try:
+        newest = max((here / name).stat().st_mtime for name in sources)
+        for cached in (here / "__pycache__").glob("tick.*.nb[ic]"):
+            if cached.stat().st_mtime < newest:
+                cached.unlink(missing_ok=True)
+    except OSError:
+        pass  # a read-only install: its files do not change under it
+
+
+_drop_stale_kernel_cache()
 
 from drill_env import hand as hc
 from drill_env import metrics as mx

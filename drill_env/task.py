@@ -1,0 +1,204 @@
+"""The drilling task: a cell, its targets, the guidance and an operator, run as the paper's trials.
+
+One trial is the paper's session (III-C): the operator drills the targets one after the other,
+with or without haptic guidance; the metrics of III-D are accumulated every tick from the first
+target shown to the last hole retracted. :class:`DrillingTask` runs it one operator period at a
+time (the Gymnasium environment drives it so) or whole (:meth:`DrillingTask.run`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from drill_env import metrics
+from drill_env.cell import DrillingCell
+from drill_env.guidance import PHASE_NAMES, Display, Guidance, GuidanceConfig, Phase
+from drill_env.human import Operator
+from drill_env.operator import HumanOperator
+from drill_env.targets import PAPER_ANGLES, Target, make_targets
+from drill_env.workpiece import Shape
+
+
+@dataclass
+class HoleRecord:
+    """One drilled hole, as the paper scores it and a bit more."""
+
+    target_index: int
+    phi: float
+    theta: float
+    """The target's angles [deg]."""
+    eps_phi: float = np.nan
+    eps_theta: float = np.nan
+    """Alignment errors of the bit at the start of drilling [deg] (paper III-D)."""
+    axis_error: float = np.nan
+    """Angle between the drilled hole's axis and the target's drilling axis [deg]."""
+    entry_error: float = np.nan
+    """Distance of the hole's entry from the target point [mm]."""
+    entry: np.ndarray = field(default_factory=lambda: np.full(3, np.nan))
+    started_at: float = np.nan
+    drill_started_at: float = np.nan
+    breakthrough_at: float = np.nan
+    completed_at: float = np.nan
+    retracted_at: float = np.nan
+    plunge: float = np.nan
+    """Deepest the tip went past the hole's completion depth before retracting [mm]."""
+    t: float = np.nan
+    E_F: float = np.nan
+    E_tau: float = np.nan
+    E_tot: float = np.nan
+
+    @property
+    def complete(self) -> bool:
+        return bool(np.isfinite(self.completed_at))
+
+
+class DrillingTask:
+    """The paper's drilling session in simulation.
+
+    Args:
+        operator: the person (default: a :class:`~drill_env.operator.HumanOperator` with the
+            population's central parameters).
+        workpiece: ``"cylinder"``, ``"saddle"`` or a shape.
+        guidance: ``True`` (WH), ``False`` (WOH), or a full :class:`GuidanceConfig`.
+        angles: (phi, theta) of the targets [deg] (the paper's Table II by default).
+        locations: where the targets are on the workpiece (its x, y) [m].
+        plane_method: how target tangent planes are found: ``"mesh"``, ``"tip"`` or ``"exact"``.
+        seed: seeds the cell (sensors) and the operator.
+        time_limit: the trial stops here if not done [s].
+        cell_options: keyword arguments for :class:`~drill_env.cell.DrillingCell`.
+    """
+
+    def __init__(
+        self,
+        operator: Operator | None = None,
+        workpiece: str | Shape = "cylinder",
+        guidance: bool | GuidanceConfig = True,
+        angles: tuple[tuple[float, float], ...] = PAPER_ANGLES,
+        locations: tuple[tuple[float, float], ...] | None = None,
+        plane_method: str = "mesh",
+        seed: int | None = 0,
+        time_limit: float = 240.0,
+        **cell_options,
+    ) -> None:
+        if not np.isfinite(time_limit) or time_limit <= 0.0:
+            raise ValueError(f"time_limit must be a positive number of seconds, got {time_limit!r}")
+        self.config = guidance if isinstance(guidance, GuidanceConfig) else GuidanceConfig(
+            haptic_guidance=bool(guidance))
+        self.time_limit = float(time_limit)
+        self.cell = DrillingCell(operator if operator is not None else HumanOperator(), workpiece,
+                                 seed=seed, **cell_options)
+        self.targets: list[Target] = make_targets(self.cell.workpiece, tuple(angles), locations,
+                                                  plane_method)
+        self.guidance = Guidance(self.config, self.targets)
+        self.holes: list[HoleRecord] = []
+        self._sums_at_target_start = metrics.new_accumulators()
+        self.display: Display | None = None
+        self.reset(seed)
+
+    @property
+    def dt(self) -> float:
+        """Time per :meth:`step`: one operator period [s]."""
+        return self.cell.operator_period * self.cell.dt
+
+    @property
+    def phase(self) -> Phase:
+        return self.guidance.phase
+
+    @property
+    def done(self) -> bool:
+        return self.guidance.phase == Phase.DONE
+
+    @property
+    def timed_out(self) -> bool:
+        return self.cell.time >= self.time_limit
+
+    def reset(self, seed: int | None = None) -> None:
+        cell = self.cell
+        cell.reset(seed)
+        self.guidance.reset(cell)
+        cell.set_metrics(True, int(Phase.FREE))
+        self.holes = [HoleRecord(i, np.rad2deg(t.phi), np.rad2deg(t.theta)) for i, t in enumerate(self.targets)]
+        self.holes[0].started_at = cell.time
+        self._sums_at_target_start = cell.metric_sums
+        self._was_started = False
+        self.display = self.guidance.update(cell)
+        cell.display = self.display
+
+    def step(self, n_periods: int = 1) -> None:
+        """Advance ``n_periods`` operator periods: guidance, then the cell's ticks."""
+        cell = self.cell
+        for _ in range(n_periods):
+            if self.done:
+                return
+            index = self.guidance.target_index
+            self.display = self.guidance.update(cell)
+            cell.display = self.display
+            self._record(index)
+            if self.done:
+                cell.set_metrics(False)
+                return
+            cell.set_metrics(True, int(self.guidance.phase))
+            cell.step(cell.operator_period)
+
+    def _record(self, index: int) -> None:
+        """Note what happened to the hole of target ``index`` since the last period."""
+        cell = self.cell
+        hole = self.holes[index]
+        target = self.targets[index]
+        if cell.hole_started and not self._was_started:
+            self._was_started = True
+            info = cell.hole
+            eps_phi, eps_theta = target.angle_errors(info["axis"])
+            hole.eps_phi, hole.eps_theta = float(np.rad2deg(eps_phi)), float(np.rad2deg(eps_theta))
+            hole.axis_error = float(np.rad2deg(target.axis_error(info["axis"])))
+            hole.entry = info["entry"]
+            hole.entry_error = float(np.linalg.norm(info["entry"] - target.point) * 1e3)
+            hole.drill_started_at = info["start_time"]
+        if self._was_started and not hole.complete and cell.hole_complete:
+            info = cell.hole
+            hole.completed_at = cell.time
+            hole.breakthrough_at = info["breakthrough_time"]
+            # The hole as drilled: its final direction and where it entered.
+            hole.axis_error = float(np.rad2deg(target.axis_error(info["axis"])))
+            hole.entry = info["entry"]
+            hole.entry_error = float(np.linalg.norm(info["entry"] - target.point) * 1e3)
+        if hole.complete:
+            depth = (cell.hole["tip_depth"] - cell.drill_config.hole_depth) * 1e3
+            hole.plunge = depth if not np.isfinite(hole.plunge) else max(hole.plunge, depth)
+        if self.guidance.target_index != index:
+            # Retracted: close this hole's books, open the next one's.
+            hole.retracted_at = cell.time
+            sums = cell.metric_sums
+            change = sums - self._sums_at_target_start
+            hole.t = change[metrics.TICKS] * cell.dt
+            hole.E_F = change[metrics.EFFORT_FORCE]
+            hole.E_tau = change[metrics.EFFORT_TORQUE]
+            hole.E_tot = hole.E_F + hole.E_tau
+            self._sums_at_target_start = sums
+            self._was_started = False
+            if self.guidance.target_index < len(self.holes):
+                self.holes[self.guidance.target_index].started_at = cell.time
+
+    def run(self, progress: bool = False) -> dict:
+        """Run the trial to its end (all holes or the time limit); return :meth:`result`."""
+        while not self.done and not self.timed_out:
+            self.step(10)
+        return self.result()
+
+    def metrics(self) -> dict:
+        """The episode's metrics so far (``drill_env.metrics``), plus the holes' alignment."""
+        summary = metrics.summarize(self.cell.metric_sums, self.cell.force_log(), self.cell.dt, PHASE_NAMES)
+        drilled = [h for h in self.holes if h.complete]
+        summary["holes_drilled"] = len(drilled)
+        summary["eps_phi_avg"] = float(np.mean([abs(h.eps_phi) for h in drilled])) if drilled else np.nan
+        summary["eps_theta_avg"] = float(np.mean([abs(h.eps_theta) for h in drilled])) if drilled else np.nan
+        summary["axis_error_avg"] = float(np.mean([h.axis_error for h in drilled])) if drilled else np.nan
+        summary["entry_error_avg"] = float(np.mean([h.entry_error for h in drilled])) if drilled else np.nan
+        summary["completed"] = self.done
+        return summary
+
+    def result(self) -> dict:
+        return {"metrics": self.metrics(), "holes": [vars(h) | {"complete": h.complete} for h in self.holes],
+                "phases": [(t, i, p.name.lower()) for t, i, p in self.guidance.events]}
