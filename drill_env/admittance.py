@@ -197,6 +197,7 @@ class AdmittanceController:
         if not np.all(np.isfinite(wrench)):
             raise ValueError(f"wrench must be finite, got {wrench}")
         ramp_damping(self._damping, self._damping_target, self._damping_rate, self.dt)
-        admittance_update(self._mass, self._damping, self._velocity, self._axis,
-                          self._axis_constrained, wrench, self.dt)
+        admittance_update(
+            self._mass, self._damping, self._velocity, self._axis, self._axis_constrained, wrench, self.dt
+        )
         return self._velocity.copy()

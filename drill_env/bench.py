@@ -41,8 +41,12 @@ def measure(ticks: int, rounds: int) -> dict[str, float]:
             mujoco.mj_step(model, data)
         raw_rates.append(ticks / (time.perf_counter() - start))
     loop, raw = float(np.median(loop_rates)), float(np.median(raw_rates))
-    return {"loop_ticks_per_s": loop, "raw_steps_per_s": raw, "ratio": loop / raw,
-            "real_time_factor": loop * cell.dt}
+    return {
+        "loop_ticks_per_s": loop,
+        "raw_steps_per_s": raw,
+        "ratio": loop / raw,
+        "real_time_factor": loop * cell.dt,
+    }
 
 
 def main(argv: list[str] | None = None) -> None:

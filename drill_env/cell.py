@@ -117,7 +117,8 @@ class DrillingCell:
         self.contact_config = contact or ContactConfig()
         self.drill_config = replace(drill or DrillConfig(), thickness=self.workpiece.shape.thickness)
         self._initial_posture = _checked_posture(
-            "initial_posture", HOME_POSTURE if initial_posture is None else initial_posture)
+            "initial_posture", HOME_POSTURE if initial_posture is None else initial_posture
+        )
         self.display: object | None = None
         """What the guidance shows the operator; set by the task, passed to ``operator.act``."""
 
@@ -128,21 +129,30 @@ class DrillingCell:
         self.joint_inertia = scene.joint_inertia
         self.dt = TIMESTEP
 
-        self.admittance = AdmittanceController(self.admittance_config.masses(),
-                                               self.admittance_config.dampings(), self.dt)
+        self.admittance = AdmittanceController(
+            self.admittance_config.masses(), self.admittance_config.dampings(), self.dt
+        )
         self._buffers = _Buffers()
         site_xmat = self.data.site_xmat
-        self.tool = ToolState(self._buffers.state, self._buffers.time,
-                              site_xmat[self.model.site("drill_tip").id].reshape(3, 3),
-                              site_xmat[self.model.site("handle").id].reshape(3, 3))
+        self.tool = ToolState(
+            self._buffers.state,
+            self._buffers.time,
+            site_xmat[self.model.site("drill_tip").id].reshape(3, 3),
+            site_xmat[self.model.site("handle").id].reshape(3, 3),
+        )
         self.tool.decision_ticks = self.operator_period
-        self._indices = np.array([
-            self.model.site("drill_tip").id, self.model.site("handle").id,
-            self.model.site("interaction_ft").id, self.model.site("human_ft").id,
-            self.model.body("drill").id, self.model.body("handle_body").id,
-        ], dtype=np.int64)
-        self._payloads = np.stack([self.payloads["interaction"].packed(),
-                                   self.payloads["human"].packed()])
+        self._indices = np.array(
+            [
+                self.model.site("drill_tip").id,
+                self.model.site("handle").id,
+                self.model.site("interaction_ft").id,
+                self.model.site("human_ft").id,
+                self.model.body("drill").id,
+                self.model.body("handle_body").id,
+            ],
+            dtype=np.int64,
+        )
+        self._payloads = np.stack([self.payloads["interaction"].packed(), self.payloads["human"].packed()])
         self._sensor_resolution = self.sensor_config.resolution()
         self._sensor_offset = np.zeros((2, 12))
         self._filter_ring = np.zeros((self.sensor_config.filter_length, 12))
@@ -150,11 +160,15 @@ class DrillingCell:
         self._joint_reference = np.zeros(7)
         self._posture = self._initial_posture.copy()
         margin = self.inner_loop.joint_limit_margin
-        self._joint_limits = np.stack([-POSITION_LIMITS + margin, POSITION_LIMITS - margin,
-                                       VELOCITY_LIMITS])
-        self._ik_parameters = np.array([self.dt, self.inner_loop.ik_damping,
-                                        self.inner_loop.manipulability_threshold,
-                                        self.inner_loop.nullspace_gain])
+        self._joint_limits = np.stack([-POSITION_LIMITS + margin, POSITION_LIMITS - margin, VELOCITY_LIMITS])
+        self._ik_parameters = np.array(
+            [
+                self.dt,
+                self.inner_loop.ik_damping,
+                self.inner_loop.manipulability_threshold,
+                self.inner_loop.nullspace_gain,
+            ]
+        )
         self._surface = self.workpiece.kernel_parameters()
         self._contact = self.contact_config.kernel_parameters()
         self._drill = self.drill_config.kernel_parameters()
@@ -168,24 +182,27 @@ class DrillingCell:
 
     def _check_sensor_layout(self) -> None:
         expected = {
-            "interaction_force": tick.SENSOR_INTERACTION, "interaction_torque": tick.SENSOR_INTERACTION + 3,
-            "human_force": tick.SENSOR_HUMAN, "human_torque": tick.SENSOR_HUMAN + 3,
+            "interaction_force": tick.SENSOR_INTERACTION,
+            "interaction_torque": tick.SENSOR_INTERACTION + 3,
+            "human_force": tick.SENSOR_HUMAN,
+            "human_torque": tick.SENSOR_HUMAN + 3,
             "interaction_payload_linacc": tick.SENSOR_INTERACTION_ACC,
             "human_payload_linacc": tick.SENSOR_HUMAN_ACC,
-            "tool_angvel": tick.SENSOR_TOOL_ANGVEL, "tool_angacc": tick.SENSOR_TOOL_ANGACC,
+            "tool_angvel": tick.SENSOR_TOOL_ANGVEL,
+            "tool_angacc": tick.SENSOR_TOOL_ANGACC,
         }
         for name, address in expected.items():
             if self.model.sensor(name).adr[0] != address:
-                raise RuntimeError(f"sensor {name} is at {self.model.sensor(name).adr[0]}, "
-                                   f"the tick expects {address}")
+                raise RuntimeError(
+                    f"sensor {name} is at {self.model.sensor(name).adr[0]}, the tick expects {address}"
+                )
 
     # -- episode ---------------------------------------------------------------------------------
 
     def reset(self, seed: int | None = None, posture: np.ndarray | None = None) -> None:
         """Back to rest in the initial posture, or in ``posture`` for this episode (it is also
         the null-space posture then); re-seed if ``seed`` is given; tare the sensors."""
-        self._posture[:] = (self._initial_posture if posture is None
-                            else _checked_posture("posture", posture))
+        self._posture[:] = self._initial_posture if posture is None else _checked_posture("posture", posture)
         if seed is not None:
             self._seed_sequence = np.random.SeedSequence(seed)
         elif not hasattr(self, "_seed_sequence"):
@@ -224,8 +241,15 @@ class DrillingCell:
         if self.operator is not None:
             self.operator.reset(np.random.default_rng(operator_seed))
         # The tool state the operator looks at on the first tick.
-        tick.tool_kinematics(data.qvel, data.site_xpos, data.xanchor, data.xaxis, self._indices,
-                             np.empty((6, 7)), buffers.state)
+        tick.tool_kinematics(
+            data.qvel,
+            data.site_xpos,
+            data.xanchor,
+            data.xaxis,
+            self._indices,
+            np.empty((6, 7)),
+            buffers.state,
+        )
         buffers.state[tick.TIP_AXIS] = data.site_xmat[self._indices[tick.TIP_SITE]].reshape(3, 3)[:, 2]
 
     def _draw_noise(self) -> None:
@@ -271,15 +295,41 @@ class DrillingCell:
         admittance = self.admittance
         buffers.modes[tick.AXIS_CONSTRAINED] = 1 if admittance._axis_constrained else 0
         status = tick.control_tick(
-            data.qpos, data.qvel, data.ctrl, data.xfrc_applied, data.site_xpos, data.site_xmat,
-            data.xanchor, data.xaxis, data.xipos, data.sensordata, data.time,
-            self._indices, self._payloads, self._noise[self._tick % NOISE_BLOCK],
-            self._sensor_offset, self._sensor_resolution, self._filter_ring, buffers.counters,
-            admittance.packed, buffers.modes, buffers.commanded_twist, self._latency_ring,
-            self._joint_reference, self._posture, self._joint_limits, self._ik_parameters,
-            buffers.hand, self._tremor[self._tick % self.operator_period],
-            self._surface, self._contact, self._drill, buffers.hole,
-            buffers.sums, self._force_log, buffers.state,
+            data.qpos,
+            data.qvel,
+            data.ctrl,
+            data.xfrc_applied,
+            data.site_xpos,
+            data.site_xmat,
+            data.xanchor,
+            data.xaxis,
+            data.xipos,
+            data.sensordata,
+            data.time,
+            self._indices,
+            self._payloads,
+            self._noise[self._tick % NOISE_BLOCK],
+            self._sensor_offset,
+            self._sensor_resolution,
+            self._filter_ring,
+            buffers.counters,
+            admittance.packed,
+            buffers.modes,
+            buffers.commanded_twist,
+            self._latency_ring,
+            self._joint_reference,
+            self._posture,
+            self._joint_limits,
+            self._ik_parameters,
+            buffers.hand,
+            self._tremor[self._tick % self.operator_period],
+            self._surface,
+            self._contact,
+            self._drill,
+            buffers.hole,
+            buffers.sums,
+            self._force_log,
+            buffers.state,
         )
         if status == tick.BAD_HUMAN_WRENCH:
             raise ValueError(f"the operator's hand wrench became non-finite: {self._command!r}")

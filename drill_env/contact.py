@@ -3,10 +3,10 @@
 MuJoCo's soft contacts are mass-normalised and would make the sheet's stiffness depend on the
 solver; the local stiffness of a 2 mm aluminium sheet on its fixture is a physical parameter of the
 stability problem (PARAMETERS.md 4.3: k_e ~ 1e5 N/m), so the tip force is computed here from the
-tip's penetration below the surface, as a unilateral spring-damper along the surface normal, and
-applied at the tip, with Coulomb friction against sliding. The sheet's own mode is not simulated: ``contact_damping`` stands for its
-losses (a damping ratio of ~0.07 against a few kilograms of tool inertia, inside the 0.02-0.1 of
-PARAMETERS.md 4.3).
+tip's penetration below the surface, as a unilateral spring-damper along the surface normal with
+Coulomb friction against sliding, and applied at the tip. The sheet's own mode is not simulated:
+``damping`` stands for its losses (a damping ratio of ~0.07 against a few kilograms of tool
+inertia, inside the 0.02-0.1 of PARAMETERS.md 4.3).
 """
 
 from __future__ import annotations
@@ -39,8 +39,9 @@ class ContactConfig:
                 raise ValueError(f"contact {name} must be a non-negative finite number, got {value!r}")
 
     def kernel_parameters(self) -> np.ndarray:
-        return np.array([self.stiffness, self.damping, self.max_depth, self.friction,
-                         max(self.friction_speed, 1e-6)])
+        return np.array(
+            [self.stiffness, self.damping, self.max_depth, self.friction, max(self.friction_speed, 1e-6)]
+        )
 
 
 @numba.njit(cache=True)
@@ -96,8 +97,7 @@ def tip_contact_force(
     if not (distance < 0.0 and distance > -contact[2]):
         return 0.0
     depth = -distance
-    depth_rate = -(normal[0] * tip_velocity[0] + normal[1] * tip_velocity[1]
-                   + normal[2] * tip_velocity[2])
+    depth_rate = -(normal[0] * tip_velocity[0] + normal[1] * tip_velocity[1] + normal[2] * tip_velocity[2])
     magnitude = contact[0] * depth + contact[1] * depth_rate
     if magnitude > 0.0:
         # Normal force, and friction against sliding (Coulomb, viscous below friction_speed).
@@ -196,9 +196,20 @@ class DrillConfig:
         return chisel * self.chisel_threshold + engagement * self.cutting_coefficient * feed_per_rev**0.8
 
     def kernel_parameters(self) -> np.ndarray:
-        return np.array([self.chisel_threshold, self.cutting_coefficient, self.spindle_speed,
-                         self.thickness, self.tip_length, self.hole_depth, self.diameter,
-                         self.lateral_stiffness, self.lateral_damping, self.tilt_stiffness])
+        return np.array(
+            [
+                self.chisel_threshold,
+                self.cutting_coefficient,
+                self.spindle_speed,
+                self.thickness,
+                self.tip_length,
+                self.hole_depth,
+                self.diameter,
+                self.lateral_stiffness,
+                self.lateral_damping,
+                self.tilt_stiffness,
+            ]
+        )
 
 
 _MIN_ENGAGEMENT = 0.1

@@ -26,8 +26,10 @@ def free_space_guiding(force: float = 20.0, damping: float = 100.0, duration: fl
     cell.set_damping(damping, 1e4)
     cell.step(round(duration / cell.dt))
     speed = float(np.linalg.norm(cell.tip_twist[:3]))
-    print(f"  tip speed after {duration} s: {speed:.4f} m/s   F/b = {force / damping:.4f} m/s "
-          f"({100 * (speed / (force / damping) - 1):+.2f}%)")
+    print(
+        f"  tip speed after {duration} s: {speed:.4f} m/s   F/b = {force / damping:.4f} m/s "
+        f"({100 * (speed / (force / damping) - 1):+.2f}%)"
+    )
     print(f"  interaction sensor, x: {cell.interaction_wrench[0]:+.2f} N (applied {-force:+.1f} N)")
 
 
@@ -37,10 +39,12 @@ def stiff_contact(duration: float = 3.0) -> None:
     energies = {}
     for damping in (100.0, 1000.0):
         force = press_on_sheet(cell, posture, damping, duration)
-        tail = force[force.size // 2:]
+        tail = force[force.size // 2 :]
         energies[damping] = oscillation_energy(tail, cell.dt)
-        print(f"  b = {damping:6.0f} N s/m: contact force {tail.mean():6.2f} +- {tail.std():6.2f} N, "
-              f"peak {force.max():6.1f} N, power above 3 Hz {energies[damping]:.3g} N^2")
+        print(
+            f"  b = {damping:6.0f} N s/m: contact force {tail.mean():6.2f} +- {tail.std():6.2f} N, "
+            f"peak {force.max():6.1f} N, power above 3 Hz {energies[damping]:.3g} N^2"
+        )
     print(f"  ratio of oscillation power, b = 100 over b = 1000: {energies[100.0] / energies[1000.0]:.3g}")
 
 

@@ -93,14 +93,24 @@ class GuidanceConfig:
     schedule: DampingSchedule = field(default_factory=DampingSchedule)
 
     def __post_init__(self) -> None:
-        for name in ("near_radius", "lock_radius", "standoff", "alignment_time", "retract_distance",
-                     "hysteresis", "alignment_position_gain", "alignment_orientation_gain", "settle_time"):
+        for name in (
+            "near_radius",
+            "lock_radius",
+            "standoff",
+            "alignment_time",
+            "retract_distance",
+            "hysteresis",
+            "alignment_position_gain",
+            "alignment_orientation_gain",
+            "settle_time",
+        ):
             value = getattr(self, name)
             if not np.isfinite(value) or value < 0.0:
                 raise ValueError(f"guidance {name} must be a non-negative number, got {value!r}")
         if self.haptic_guidance and self.lock_radius > self.near_radius:
-            raise ValueError(f"lock_radius ({self.lock_radius}) must not exceed near_radius "
-                             f"({self.near_radius})")
+            raise ValueError(
+                f"lock_radius ({self.lock_radius}) must not exceed near_radius ({self.near_radius})"
+            )
 
 
 @dataclass
@@ -129,8 +139,9 @@ def rotation_vector(rotation: np.ndarray) -> np.ndarray:
     """Axis-angle vector of a rotation matrix."""
     cosine = np.clip((np.trace(rotation) - 1.0) / 2.0, -1.0, 1.0)
     angle = np.arccos(cosine)
-    skew = np.array([rotation[2, 1] - rotation[1, 2], rotation[0, 2] - rotation[2, 0],
-                     rotation[1, 0] - rotation[0, 1]])
+    skew = np.array(
+        [rotation[2, 1] - rotation[1, 2], rotation[0, 2] - rotation[2, 0], rotation[1, 0] - rotation[0, 1]]
+    )
     if angle < 1e-9:
         return 0.5 * skew
     if np.pi - angle < 1e-6:
@@ -248,9 +259,15 @@ class Guidance:
         errors = None
         if not guided and target is not None:
             errors = target.angle_errors(cell.tip_axis)
-        return Display(self.phase, guided, self.target_index, target,
-                       hands_off=self.phase == Phase.ALIGN, angle_errors=errors,
-                       hole_complete=self.phase == Phase.RETRACT)
+        return Display(
+            self.phase,
+            guided,
+            self.target_index,
+            target,
+            hands_off=self.phase == Phase.ALIGN,
+            angle_errors=errors,
+            hole_complete=self.phase == Phase.RETRACT,
+        )
 
     def _hold_on_axis(self, cell, target: Target) -> None:
         """The virtual fixture: the admittance moves the tool along the axis only; this twist
@@ -260,10 +277,14 @@ class Guidance:
         lateral = offset - (offset @ target.axis) * target.axis
         goal_rotation = rotation_from_vector(self._alignment.rotation_change) @ self._alignment.start_rotation
         orientation_error = rotation_vector(goal_rotation @ cell.tip_rotation.T)
-        cell.set_commanded_twist(np.concatenate([
-            -self.config.alignment_position_gain * lateral,
-            self.config.alignment_orientation_gain * orientation_error,
-        ]))
+        cell.set_commanded_twist(
+            np.concatenate(
+                [
+                    -self.config.alignment_position_gain * lateral,
+                    self.config.alignment_orientation_gain * orientation_error,
+                ]
+            )
+        )
 
     def _next_target(self, cell) -> None:
         cell.set_commanded_twist(np.zeros(6))
@@ -277,7 +298,9 @@ class Guidance:
         start_rotation = cell.tip_rotation
         goal_rotation = align_rotation(start_rotation, -target.axis)
         self._alignment = _Alignment(
-            start_time=cell.time, start_position=cell.tip_position, start_rotation=start_rotation,
+            start_time=cell.time,
+            start_position=cell.tip_position,
+            start_rotation=start_rotation,
             goal_position=target.point_on_axis(self.config.standoff),
             rotation_change=rotation_vector(goal_rotation @ start_rotation.T),
         )
@@ -290,8 +313,10 @@ class Guidance:
         elapsed = cell.time - plan.start_time
         if elapsed >= duration:
             goal_rotation = rotation_from_vector(plan.rotation_change) @ plan.start_rotation
-            settled = (np.linalg.norm(plan.goal_position - cell.tip_position) < 2e-4
-                       and np.linalg.norm(rotation_vector(goal_rotation @ cell.tip_rotation.T)) < 1e-3)
+            settled = (
+                np.linalg.norm(plan.goal_position - cell.tip_position) < 2e-4
+                and np.linalg.norm(rotation_vector(goal_rotation @ cell.tip_rotation.T)) < 1e-3
+            )
             if settled or elapsed >= duration + self.config.settle_time:
                 return True
         # Look ahead by one operator period: the commanded twist is held until the next update.
@@ -307,9 +332,11 @@ class Guidance:
         angular_velocity = rate * plan.rotation_change
         position_error = reference_position - cell.tip_position
         orientation_error = rotation_vector(reference_rotation @ cell.tip_rotation.T)
-        twist = np.concatenate([
-            velocity + self.config.alignment_position_gain * position_error,
-            angular_velocity + self.config.alignment_orientation_gain * orientation_error,
-        ])
+        twist = np.concatenate(
+            [
+                velocity + self.config.alignment_position_gain * position_error,
+                angular_velocity + self.config.alignment_orientation_gain * orientation_error,
+            ]
+        )
         cell.set_commanded_twist(twist)
         return False

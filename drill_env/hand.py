@@ -90,16 +90,22 @@ class HandCommand:
         stiffness = _matrix("stiffness", self.stiffness)
         damping = _matrix("damping", self.damping)
         orientation = np.asarray(self.orientation, dtype=float)
-        for name, value, shape in (("position", self.position, (3,)), ("velocity", self.velocity, (3,)),
-                                   ("orientation", orientation, (3, 3)),
-                                   ("angular_velocity", self.angular_velocity, (3,)),
-                                   ("feedforward", self.feedforward, (6,))):
+        for name, value, shape in (
+            ("position", self.position, (3,)),
+            ("velocity", self.velocity, (3,)),
+            ("orientation", orientation, (3, 3)),
+            ("angular_velocity", self.angular_velocity, (3,)),
+            ("feedforward", self.feedforward, (6,)),
+        ):
             value = np.asarray(value, dtype=float)
             if value.shape != shape or not np.all(np.isfinite(value)):
                 raise ValueError(f"hand command {name} must be finite with shape {shape}, got {value!r}")
-        scalars = {"rotational_stiffness": self.rotational_stiffness,
-                   "rotational_damping": self.rotational_damping, "mass": self.mass,
-                   "force_slope": self.force_slope}
+        scalars = {
+            "rotational_stiffness": self.rotational_stiffness,
+            "rotational_damping": self.rotational_damping,
+            "mass": self.mass,
+            "force_slope": self.force_slope,
+        }
         for name, value in scalars.items():
             if not np.isfinite(value) or value < 0.0:
                 raise ValueError(f"hand command {name} must be non-negative and finite, got {value!r}")

@@ -25,8 +25,13 @@ class ToolState:
     The arrays are views into the cell's state and change as it runs: copy what you keep.
     """
 
-    def __init__(self, state: np.ndarray, time: np.ndarray, tip_rotation: np.ndarray | None = None,
-                 handle_rotation: np.ndarray | None = None) -> None:
+    def __init__(
+        self,
+        state: np.ndarray,
+        time: np.ndarray,
+        tip_rotation: np.ndarray | None = None,
+        handle_rotation: np.ndarray | None = None,
+    ) -> None:
         from drill_env import tick
 
         def view(part: slice) -> np.ndarray:

@@ -46,6 +46,12 @@ APPROACH_SPEED = (0.004, 0.025)
 """Slowest and fastest speed at which a person brings the bit onto the sheet [m/s] ([U])."""
 APPROACH_TIME = 0.6
 """The approach speed aims to close the remaining gap in about this time [s]."""
+PATIENCE = 20.0
+"""Aligning by hand, the tolerance a person accepts doubles every this many seconds [s]."""
+PLUNGE_PAUSE = 1.0
+"""After feeling the bit give way, a person holds still this long before pushing on [s]."""
+APPROACH_TOLERANCE = 0.005
+"""Without guidance, the person starts drilling once the tip looks this close to the mark [m]."""
 APPROACH_GAIN = 2000.0
 """How fast the push is adjusted to the approach speed wanted [N/s per m/s]."""
 
@@ -106,14 +112,18 @@ class OperatorParameters:
     """The person stops correcting when the displayed errors look smaller than this [rad]."""
     correction_gain: float = 0.8
     """Fraction of a perceived error a corrective sub-movement removes."""
+    precision_cocontraction: float = 0.3
+    """Co-contraction while aligning and aiming by hand, u_cc in [0, 1]: people stiffen the arm
+    for accuracy (Gribble et al. 2003, J Neurophysiol 89:2396)."""
 
     def __post_init__(self) -> None:
         for f in fields(self):
             value = getattr(self, f.name)
             low, high = PHYSICAL_RANGES[f.name]
             if not np.isfinite(value) or not low <= value <= high:
-                raise ValueError(f"operator {f.name} = {value!r} is outside its physical range "
-                                 f"[{low}, {high}]")
+                raise ValueError(
+                    f"operator {f.name} = {value!r} is outside its physical range [{low}, {high}]"
+                )
 
     def stiffness_matrix(self, extra: float = 0.0) -> np.ndarray:
         """Anisotropic stiffness [N/m] plus an isotropic ``extra`` (co-contraction)."""
@@ -134,17 +144,33 @@ class OperatorParameters:
 
 # What a person can physically be (wider than the population); outside: ValueError.
 PHYSICAL_RANGES: dict[str, tuple[float, float]] = {
-    "hand_mass": (0.1, 10.0), "stiffness": (10.0, 10_000.0), "anisotropy": (1.0, 10.0),
-    "anisotropy_angle": (-np.pi, np.pi), "force_slope": (0.0, 100.0), "damping_ratio": (0.01, 2.0),
-    "rotational_stiffness": (0.1, 100.0), "rotational_damping": (0.0, 5.0),
-    "cocontraction": (0.0, 1.0), "cocontraction_stiffness": (0.0, 5000.0),
-    "cocontraction_rise": (0.01, 2.0), "reaction_delay": (0.05, 0.5), "movement_time": (0.2, 5.0),
-    "endpoint_noise": (0.0, 0.05), "orientation_noise": (0.0, np.deg2rad(20.0)),
-    "force_cap": (5.0, 300.0), "torque_cap": (0.5, 30.0), "drilling_push": (0.0, 300.0),
-    "push_ramp": (0.01, 5.0), "lateral_push_fraction": (0.0, 1.0), "tremor_frequency": (3.0, 15.0),
-    "tremor_amplitude": (0.0, 2.0), "rough_alignment_error": (0.0, np.deg2rad(30.0)),
-    "perception_noise": (0.0, np.deg2rad(10.0)), "alignment_tolerance": (np.deg2rad(0.2), np.deg2rad(20.0)),
+    "hand_mass": (0.1, 10.0),
+    "stiffness": (10.0, 10_000.0),
+    "anisotropy": (1.0, 10.0),
+    "anisotropy_angle": (-np.pi, np.pi),
+    "force_slope": (0.0, 100.0),
+    "damping_ratio": (0.01, 2.0),
+    "rotational_stiffness": (0.1, 100.0),
+    "rotational_damping": (0.0, 5.0),
+    "cocontraction": (0.0, 1.0),
+    "cocontraction_stiffness": (0.0, 5000.0),
+    "cocontraction_rise": (0.01, 2.0),
+    "reaction_delay": (0.05, 0.5),
+    "movement_time": (0.2, 5.0),
+    "endpoint_noise": (0.0, 0.05),
+    "orientation_noise": (0.0, np.deg2rad(20.0)),
+    "force_cap": (5.0, 300.0),
+    "torque_cap": (0.5, 30.0),
+    "drilling_push": (0.0, 300.0),
+    "push_ramp": (0.01, 5.0),
+    "lateral_push_fraction": (0.0, 1.0),
+    "tremor_frequency": (3.0, 15.0),
+    "tremor_amplitude": (0.0, 2.0),
+    "rough_alignment_error": (0.0, np.deg2rad(30.0)),
+    "perception_noise": (0.0, np.deg2rad(10.0)),
+    "alignment_tolerance": (np.deg2rad(0.2), np.deg2rad(20.0)),
     "correction_gain": (0.1, 1.5),
+    "precision_cocontraction": (0.0, 1.0),
 }
 
 # The population a simulated operator is drawn from (PARAMETERS.md 7.2; [U] unless noted there):
@@ -172,7 +198,14 @@ POPULATION: dict[str, tuple[float, float, str]] = {
     "perception_noise": (np.deg2rad(0.5), np.deg2rad(3.0), "linear"),
     "alignment_tolerance": (np.deg2rad(1.5), np.deg2rad(6.0), "linear"),
     "correction_gain": (0.6, 1.0, "linear"),
+    "precision_cocontraction": (0.1, 0.5, "linear"),
 }
+
+
+HELD_OUT_SEED_START = 1_000_000
+"""Population seeds from here on are kept for evaluation (Experiment I, comparisons of schedules);
+tuning and learning draw operators below it, so that no schedule is scored on the people it was
+fitted to."""
 
 
 def sample_parameters(seed: int) -> OperatorParameters:
@@ -251,6 +284,9 @@ class HumanOperator:
         self._slow_since = np.inf
         self._lateral = np.zeros(3)
         self._felt_contact = False
+        self._aligning_since = np.inf
+        self._plunge_felt_at: float | None = None
+        self._guided = True
         self._anchor: tuple[np.ndarray, np.ndarray] | None = None
         self._contact_felt_at = np.inf
         self._approached = False
@@ -272,9 +308,15 @@ class HumanOperator:
     def _perceive(self, tool: ToolState, display: Display | None) -> _Perceived:
         """Record what is sensed now; return what the person acts on: as it was a reaction delay
         ago (the oldest record if the episode is younger)."""
-        now = _Perceived(tool.time, tool.tip_position.copy(), tool.tip_rotation.copy(),
-                         tool.tip_twist[:3].copy(), tool.handle_position.copy(),
-                         tool.handle_rotation.copy(), display)
+        now = _Perceived(
+            tool.time,
+            tool.tip_position.copy(),
+            tool.tip_rotation.copy(),
+            tool.tip_twist[:3].copy(),
+            tool.handle_position.copy(),
+            tool.handle_rotation.copy(),
+            display,
+        )
         self._history.append(now)
         while len(self._history) > 1 and self._history[1].time <= now.time - self.params.reaction_delay:
             self._history.popleft()
@@ -293,6 +335,7 @@ class HumanOperator:
             return self._command(tool, tool.handle_position.copy(), tool.handle_rotation.copy(), now)
         if shown.target_index != self._target_index:
             self._new_target(shown)
+        self._guided = shown.haptic_guidance
         phase = shown.phase
         if phase == Phase.ALIGN:
             self._intent = _Intent.HANDS_OFF
@@ -309,6 +352,7 @@ class HumanOperator:
     def _new_target(self, shown: Display) -> None:
         """A new target: decide how this reach's rough alignment will be off."""
         self._target_index = shown.target_index
+        self._aligning_since = np.inf
         self._intent = _Intent.IDLE
         self._movement = None
         self._push = 0.0
@@ -316,7 +360,9 @@ class HumanOperator:
         direction = self._rng.normal(size=3)
         direction -= (direction @ shown.target.axis) * shown.target.axis
         direction /= np.linalg.norm(direction)
-        angle = abs(self._rng.normal(self.params.rough_alignment_error, 0.3 * self.params.rough_alignment_error))
+        angle = abs(
+            self._rng.normal(self.params.rough_alignment_error, 0.3 * self.params.rough_alignment_error)
+        )
         self._rough_rotation = rotation_from_vector(angle * direction)
         lateral = self._rng.normal(size=3)
         lateral -= (lateral @ shown.target.axis) * shown.target.axis
@@ -333,9 +379,16 @@ class HumanOperator:
         """The sub-movement is over, the tool has come to rest, and not where it should be."""
         return self._stalled(seen, now) and float(np.linalg.norm(seen.tip - goal_tip)) > 0.015
 
-    def _start_movement(self, seen: _Perceived, goal_tip: np.ndarray, goal_rotation: np.ndarray,
-                        now: float, noisy: bool = True, duration: float | None = None,
-                        from_intent: bool = False) -> None:
+    def _start_movement(
+        self,
+        seen: _Perceived,
+        goal_tip: np.ndarray,
+        goal_rotation: np.ndarray,
+        now: float,
+        noisy: bool = True,
+        duration: float | None = None,
+        from_intent: bool = False,
+    ) -> None:
         """A minimum-jerk sub-movement of the intent toward a goal tip pose. It starts where the
         tool was seen, or, for a correction (``from_intent``), where the intent already is, moved
         on by the error that is left, so that the hand pulls harder on a tool that lags."""
@@ -345,12 +398,20 @@ class HumanOperator:
             intent_tip = previous.goal_tip
             intent_rotation = rotation_from_vector(previous.rotation_change) @ previous.start_rotation
             goal_tip = intent_tip + (goal_tip - seen.tip)
-            self._movement = _Movement(now, max(0.5 * p.movement_time, 0.4), intent_tip, goal_tip,
-                                       intent_rotation, rotation_vector(goal_rotation @ seen.tip_rotation.T))
+            self._movement = _Movement(
+                now,
+                max(0.5 * p.movement_time, 0.4),
+                intent_tip,
+                goal_tip,
+                intent_rotation,
+                rotation_vector(goal_rotation @ seen.tip_rotation.T),
+            )
             return
         if noisy:
             goal_tip = goal_tip + self._rng.normal(0.0, p.endpoint_noise, 3)
-            goal_rotation = rotation_from_vector(self._rng.normal(0.0, p.orientation_noise, 3)) @ goal_rotation
+            goal_rotation = (
+                rotation_from_vector(self._rng.normal(0.0, p.orientation_noise, 3)) @ goal_rotation
+            )
         distance = float(np.linalg.norm(goal_tip - seen.tip))
         turn = rotation_vector(goal_rotation @ seen.tip_rotation.T)
         if duration is None:
@@ -370,14 +431,21 @@ class HumanOperator:
                 self._intent = _Intent.REACH
                 self._start_movement(seen, goal_tip, self._rough_rotation @ axis_rotation, now)
             elif self._stalled_off_goal(seen, goal_tip, now):
-                self._start_movement(seen, goal_tip, self._rough_rotation @ axis_rotation, now,
-                                     from_intent=True)
+                self._start_movement(
+                    seen, goal_tip, self._rough_rotation @ axis_rotation, now, from_intent=True
+                )
             return
         # Without guidance: reach, then align finely from the display, then approach the surface.
-        if self._intent == _Intent.PUSH:
-            self._plan_push(seen, shown, now)
-            return
-        if self._intent in (_Intent.IDLE, _Intent.HANDS_OFF, _Intent.RETRACT):
+        if self._intent == _Intent.PUSH and shown.phase == Phase.NEAR:
+            if self._wandered(seen, shown):
+                # The bit skids or tilts away from the mark: stop, align again, aim again.
+                self._intent = _Intent.FINE_ALIGN
+                self._push = 0.0
+                self._movement = None
+            else:
+                self._plan_push(seen, shown, now)
+                return
+        if self._intent in (_Intent.IDLE, _Intent.HANDS_OFF, _Intent.RETRACT, _Intent.PUSH):
             self._intent = _Intent.REACH
             self._approached = False
             self._start_movement(seen, goal_tip, self._rough_rotation @ axis_rotation, now)
@@ -386,8 +454,9 @@ class HumanOperator:
             return
         if self._intent == _Intent.REACH:
             if self._stalled_off_goal(seen, goal_tip, now):
-                self._start_movement(seen, goal_tip, self._rough_rotation @ axis_rotation, now,
-                                     from_intent=True)
+                self._start_movement(
+                    seen, goal_tip, self._rough_rotation @ axis_rotation, now, from_intent=True
+                )
                 return
             if np.linalg.norm(seen.tip - goal_tip) > 0.015:
                 return  # still on its way
@@ -396,7 +465,11 @@ class HumanOperator:
             eps_phi, eps_theta = np.array(shown.angle_errors) + self._rng.normal(0.0, p.perception_noise, 2)
             # The errors as read; small polar angles make the azimuth bar unreliable, as on the AR bars.
             apparent = np.hypot(eps_phi, np.sin(target.phi + eps_phi) * eps_theta)
-            if apparent < p.alignment_tolerance:
+            # Patience: the longer aligning takes, the less exact the person insists on being.
+            if not np.isfinite(self._aligning_since):
+                self._aligning_since = now
+            tolerance = p.alignment_tolerance * (1.0 + (now - self._aligning_since) / PATIENCE)
+            if apparent < tolerance:
                 self._intent = _Intent.APPROACH
                 self._approached = False
             else:
@@ -412,30 +485,53 @@ class HumanOperator:
                 self._movement.rotation_change += self._rng.normal(0.0, p.orientation_noise / 2, 3)
                 return
         if self._intent == _Intent.APPROACH:
-            if self._movement_done(now) and self._movement is not None and self._approached:
-                # On the sheet: push to drill (the phase turns to DRILL once the bit cuts).
-                self._plan_push(seen, shown, now)
-                return
-            # Bring the tip onto the target point (seen on the part), keeping the orientation.
             goal_tip = target.point + 0.002 * seen.tip_rotation[:, 2]
-            goal_tip = goal_tip + self._rng.normal(0.0, p.endpoint_noise / 2.0, 3)
-            self._start_movement(seen, goal_tip, seen.tip_rotation.copy(), now, noisy=False,
-                                 duration=max(0.6 * p.movement_time, 0.5))
-            self._approached = True
+            if not self._approached:
+                # Bring the tip onto the target point (seen on the part), keeping the orientation.
+                self._approached = True
+                noisy_goal = goal_tip + self._rng.normal(0.0, p.endpoint_noise / 2.0, 3)
+                self._start_movement(
+                    seen,
+                    noisy_goal,
+                    seen.tip_rotation.copy(),
+                    now,
+                    noisy=False,
+                    duration=max(0.6 * p.movement_time, 0.5),
+                )
+            elif self._stalled(seen, now):
+                if float(np.linalg.norm(seen.tip - target.point)) < APPROACH_TOLERANCE:
+                    self._plan_push(seen, shown, now)  # on the mark: push to drill
+                else:
+                    self._start_movement(seen, goal_tip, seen.tip_rotation.copy(), now, from_intent=True)
+
+    def _wandered(self, seen: _Perceived, shown: Display) -> bool:
+        """Without guidance, before the bit bites: has it skidded or tilted visibly off the mark?"""
+        p = self.params
+        off_mark = float(np.linalg.norm(seen.tip - shown.target.point)) > 2.0 * APPROACH_TOLERANCE
+        tilted = (
+            shown.angle_errors is not None
+            and float(np.hypot(*shown.angle_errors)) > 2.0 * p.alignment_tolerance
+        )
+        return off_mark or tilted
 
     def _plan_push(self, seen: _Perceived, shown: Display, now: float) -> None:
         p = self.params
         if self._intent != _Intent.PUSH:
             self._intent = _Intent.PUSH
             self._anchor = None
+            self._plunge_felt_at = None
             self._push_started = now
             self._slow_since = np.inf
             self._felt_contact = False
             self._movement = None
-        if not np.isfinite(self._push_started):
-            return  # the breakthrough was felt: no more pushing on this hole
+        if self._plunge_felt_at is not None:
+            if now - self._plunge_felt_at < PLUNGE_PAUSE:
+                return  # it gave way: hold still and look
+            # The display does not say the hole is through: lean in again.
+            self._plunge_felt_at = None
+            self._contact_felt_at = now
+            self._push = 0.0
         feed = float(seen.tip_velocity @ seen.tip_rotation[:, 2])
-        pushing_for = now - self._push_started
         if not self._felt_contact:
             # Bring the bit onto the sheet: push as hard as it takes to move at a speed that slows
             # as the gap to the target closes (seen on the display), then lean in.
@@ -443,9 +539,10 @@ class HumanOperator:
             gap = max(float((shown.target.point - seen.tip) @ bit), 0.0)
             wanted = float(np.clip(gap / APPROACH_TIME, APPROACH_SPEED[0], APPROACH_SPEED[1]))
             step = now - self._last_time
-            self._push = float(np.clip(self._push + APPROACH_GAIN * (wanted - feed) * step, 0.0,
-                                       p.drilling_push))
-            if abs(feed) < 0.002 and self._push > 3.0:
+            self._push = float(
+                np.clip(self._push + APPROACH_GAIN * (wanted - feed) * step, 0.0, p.drilling_push)
+            )
+            if (abs(feed) < 0.002 and self._push > 3.0) or gap < 0.001:
                 if not np.isfinite(self._slow_since):
                     self._slow_since = now
                 elif now - self._slow_since > 0.3:
@@ -467,10 +564,10 @@ class HumanOperator:
         else:
             self._slow_since = np.inf
         self._push = max(self._push, base)
-        if self._felt_contact and feed > 0.01:
+        if self._felt_contact and feed > 0.01 and now - self._contact_felt_at > p.push_ramp:
             # A sudden plunge after the bit was held by the sheet: the breakthrough. Stop pushing.
             self._push = 0.0
-            self._push_started = np.inf
+            self._plunge_felt_at = now
             self._cocontraction = 0.0
             return
         self._cocontraction = p.cocontraction * min(1.0, (now - self._contact_felt_at) / p.cocontraction_rise)
@@ -504,7 +601,18 @@ class HumanOperator:
             feed_velocity = float(tool.handle_twist[:3] @ bit)
             intent = anchor + (along + feed_velocity * p.reaction_delay) * bit
             push = self._push * (bit + p.lateral_push_fraction * self._lateral)
-            return self._command(tool, intent, anchor_rotation, now, velocity=feed_velocity * bit, push=push)
+            # Push through the bit: the wrist cancels the moment the side handle's offset gives the
+            # push about the tip, as people learn to with a side-handle drill.
+            counter_moment = -np.cross(tool.handle_position - tool.tip_position, push)
+            return self._command(
+                tool,
+                intent,
+                anchor_rotation,
+                now,
+                velocity=feed_velocity * bit,
+                push=push,
+                push_torque=counter_moment,
+            )
         movement = self._movement
         if movement is None:
             return self._command(tool, tool.handle_position.copy(), tool.handle_rotation.copy(), now)
@@ -517,30 +625,59 @@ class HumanOperator:
         angular_velocity = rate * movement.rotation_change
         handle = tip + rotation @ tip_to_handle
         handle_velocity = tip_velocity + np.cross(angular_velocity, rotation @ tip_to_handle)
-        return self._command(tool, handle, rotation @ tip_to_handle_rotation, now, velocity=handle_velocity,
-                             angular_velocity=angular_velocity)
+        return self._command(
+            tool,
+            handle,
+            rotation @ tip_to_handle_rotation,
+            now,
+            velocity=handle_velocity,
+            angular_velocity=angular_velocity,
+        )
 
-    def _command(self, tool: ToolState, position: np.ndarray, rotation: np.ndarray, now: float,
-                 velocity: np.ndarray | None = None, angular_velocity: np.ndarray | None = None,
-                 push: np.ndarray | None = None) -> HandCommand:
+    def _command(
+        self,
+        tool: ToolState,
+        position: np.ndarray,
+        rotation: np.ndarray,
+        now: float,
+        velocity: np.ndarray | None = None,
+        angular_velocity: np.ndarray | None = None,
+        push: np.ndarray | None = None,
+        push_torque: np.ndarray | None = None,
+    ) -> HandCommand:
         p = self.params
         u = self._cocontraction
+        aiming = self._intent in (_Intent.FINE_ALIGN, _Intent.APPROACH) or (
+            self._intent == _Intent.PUSH and not self._felt_contact and not self._guided
+        )
+        if aiming:
+            u = max(u, p.precision_cocontraction)
         extra = p.cocontraction_stiffness * u
         feedforward = np.zeros(6)
         if push is not None:
             feedforward[:3] = push
+        if push_torque is not None:
+            feedforward[3:] = push_torque
         period = tool.decision_ticks
         start = self._tremor_index
         indices = (start + np.arange(period)) % self._tremor.shape[0]
         self._tremor_index = (start + period) % self._tremor.shape[0]
         return HandCommand(
-            grasp=True, position=position, velocity=np.zeros(3) if velocity is None else velocity,
+            grasp=True,
+            position=position,
+            velocity=np.zeros(3) if velocity is None else velocity,
             orientation=rotation,
             angular_velocity=np.zeros(3) if angular_velocity is None else angular_velocity,
-            stiffness=p.stiffness_matrix(extra), damping=p.damping_matrix(extra),
+            stiffness=p.stiffness_matrix(extra),
+            damping=p.damping_matrix(extra),
             rotational_stiffness=p.rotational_stiffness * (1.0 + 2.0 * u),
             rotational_damping=p.rotational_damping * (1.0 + 2.0 * u),
-            mass=p.hand_mass, force_slope=p.force_slope,
-            force_cap=max(p.force_cap, p.drilling_push), torque_cap=p.torque_cap,
-            feedforward=feedforward, start_time=now, tremor=self._tremor[indices], cocontraction=u,
+            mass=p.hand_mass,
+            force_slope=p.force_slope,
+            force_cap=max(p.force_cap, p.drilling_push),
+            torque_cap=p.torque_cap,
+            feedforward=feedforward,
+            start_time=now,
+            tremor=self._tremor[indices],
+            cocontraction=u,
         )

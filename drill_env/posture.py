@@ -73,8 +73,10 @@ def solve_posture(
         null = (np.eye(7) - pseudo_inverse @ jacobian) @ (np.asarray(initial) - q)
         q = q + step + 0.1 * null
     if error @ error > 1e-8:
-        raise ValueError(f"tip pose {target.tolist()} along {axis.tolist()} is out of reach "
-                         f"(residual {np.linalg.norm(error):.2e})")
+        raise ValueError(
+            f"tip pose {target.tolist()} along {axis.tolist()} is out of reach "
+            f"(residual {np.linalg.norm(error):.2e})"
+        )
     if np.any(np.abs(q) > POSITION_LIMITS):
         raise ValueError(f"tip pose {target.tolist()} needs joints beyond their limits: {q.round(3)}")
     return q

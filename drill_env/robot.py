@@ -62,8 +62,13 @@ class InnerLoopConfig:
     """The reference keeps this far inside the datasheet position limits [rad]."""
 
     def __post_init__(self) -> None:
-        for name in ("command_latency", "ik_damping", "manipulability_threshold",
-                     "nullspace_gain", "joint_limit_margin"):
+        for name in (
+            "command_latency",
+            "ik_damping",
+            "manipulability_threshold",
+            "nullspace_gain",
+            "joint_limit_margin",
+        ):
             value = getattr(self, name)
             if not np.isfinite(value) or value < 0.0:
                 raise ValueError(f"{name} must be a non-negative finite number, got {value!r}")

@@ -43,8 +43,9 @@ class Payload:
         return np.concatenate([[self.mass], self.center_of_mass, self.inertia.ravel()])
 
 
-def _payload(model: mujoco.MjModel, data: mujoco.MjData, sensor_body: str,
-             bodies: tuple[str, ...]) -> Payload:
+def _payload(
+    model: mujoco.MjModel, data: mujoco.MjData, sensor_body: str, bodies: tuple[str, ...]
+) -> Payload:
     """Composite mass properties of ``bodies`` in the frame of ``sensor_body`` (any posture)."""
     frame_pos = data.body(sensor_body).xpos
     frame_rot = data.body(sensor_body).xmat.reshape(3, 3)
@@ -78,26 +79,47 @@ def _add_workpiece(spec: mujoco.MjSpec, workpiece: Workpiece) -> None:
     mesh.uservert = vertices.ravel().tolist()
     mesh.userface = faces.ravel().tolist()
     mesh.inertia = mujoco.mjtMeshInertia.mjMESH_INERTIA_SHELL
-    body.add_geom(name="workpiece_sheet", type=mujoco.mjtGeom.mjGEOM_MESH, meshname="workpiece_sheet",
-                  contype=0, conaffinity=0, group=1, rgba=[0.78, 0.8, 0.84, 1.0], mass=0.0)
+    body.add_geom(
+        name="workpiece_sheet",
+        type=mujoco.mjtGeom.mjGEOM_MESH,
+        meshname="workpiece_sheet",
+        contype=0,
+        conaffinity=0,
+        group=1,
+        rgba=[0.78, 0.8, 0.84, 1.0],
+        mass=0.0,
+    )
 
     _x, _y, z = workpiece.grid(81, 61)
     z_min, z_max = float(z.min()) - shape.thickness, float(z.max())
     elevation = max(z_max - z_min, 1e-3)
     base = 0.01
-    field = spec.add_hfield(name="workpiece_surface", nrow=z.shape[1], ncol=z.shape[0],
-                            size=[half_x, half_y, elevation, base])
+    field = spec.add_hfield(
+        name="workpiece_surface", nrow=z.shape[1], ncol=z.shape[0], size=[half_x, half_y, elevation, base]
+    )
     # MuJoCo height fields are row-major with rows along y and columns along x.
     field.userdata = ((z.T - z_min) / elevation).ravel().tolist()
-    body.add_geom(name="workpiece_collision", type=mujoco.mjtGeom.mjGEOM_HFIELD,
-                  hfieldname="workpiece_surface", pos=[0.0, 0.0, z_min], contype=0, conaffinity=1,
-                  group=3, rgba=[0.5, 0.5, 0.5, 0.3])
+    body.add_geom(
+        name="workpiece_collision",
+        type=mujoco.mjtGeom.mjGEOM_HFIELD,
+        hfieldname="workpiece_surface",
+        pos=[0.0, 0.0, z_min],
+        contype=0,
+        conaffinity=1,
+        group=3,
+        rgba=[0.5, 0.5, 0.5, 0.3],
+    )
     # The fixture: two rails under the sheet's edges and a base plate down to the floor.
     plate_top = pose.position[2] + z_min - base
     spec.worldbody.add_geom(
-        name="fixture_base", type=mujoco.mjtGeom.mjGEOM_BOX, contype=0, conaffinity=1,
+        name="fixture_base",
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        contype=0,
+        conaffinity=1,
         pos=[pose.position[0], pose.position[1], plate_top / 2],
-        size=[half_x * 0.9, half_y * 0.9, plate_top / 2], rgba=[0.35, 0.37, 0.4, 1.0], group=1,
+        size=[half_x * 0.9, half_y * 0.9, plate_top / 2],
+        rgba=[0.35, 0.37, 0.4, 1.0],
+        group=1,
     )
 
 
@@ -125,8 +147,15 @@ def build_spec(workpiece: Workpiece) -> mujoco.MjSpec:
 
     spec.worldbody.add_light(pos=[0.5, -0.5, 2.5], dir=[0, 0.3, -1], diffuse=[0.7, 0.7, 0.7])
     spec.worldbody.add_light(pos=[-1.0, 1.0, 2.0], dir=[0.5, -0.5, -1], diffuse=[0.3, 0.3, 0.3])
-    spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[2, 2, 0.05],
-                            contype=0, conaffinity=1, rgba=[0.55, 0.57, 0.6, 1.0], group=0)
+    spec.worldbody.add_geom(
+        name="floor",
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[2, 2, 0.05],
+        contype=0,
+        conaffinity=1,
+        rgba=[0.55, 0.57, 0.6, 1.0],
+        group=0,
+    )
     _add_workpiece(spec, workpiece)
 
     # Payload accelerometers for the sensors' inertia compensation (sites placed after compile).
@@ -164,8 +193,7 @@ def build_scene(workpiece: Workpiece, inner_loop: InnerLoopConfig) -> Scene:
     mujoco.mj_resetDataKeyframe(model, data, 0)
     mujoco.mj_forward(model, data)
     payloads = {
-        "interaction": _payload(model, data, "drill", ("drill", "human_ft_body",
-                                                            "handle_body")),
+        "interaction": _payload(model, data, "drill", ("drill", "human_ft_body", "handle_body")),
         "human": _payload(model, data, "handle_body", ("handle_body",)),
     }
     spec.site("interaction_payload_com").pos = payloads["interaction"].center_of_mass.tolist()

@@ -43,8 +43,7 @@ class SensorConfig:
     """Length of the moving-average filter [samples]."""
 
     def __post_init__(self) -> None:
-        for name in ("force_noise", "torque_noise", "force_resolution", "torque_resolution",
-                     "bias_range"):
+        for name in ("force_noise", "torque_noise", "force_resolution", "torque_resolution", "bias_range"):
             value = getattr(self, name)
             if not np.isfinite(value) or value < 0.0:
                 raise ValueError(f"{name} must be a non-negative finite number, got {value!r}")

@@ -1,7 +1,8 @@
 """Stability of the admittance loop: what to measure in a run, and what the linear model predicts.
 
-Measured: :func:`oscillation_energy` is the power of a force signal above a cutoff (default 3 Hz,
-above a person's voluntary band, PARAMETERS.md 5.3), from Welch's periodogram. A stable contact
+Measured: :func:`oscillation_energy` is the power of a force signal in the band 3-20 Hz (above a
+person's voluntary band, below the sensor's noise floor; PARAMETERS.md 5.3), from Welch's
+periodogram. A stable contact
 settles and leaves only sensor noise there; a limit cycle puts tens to thousands of N^2 there.
 
 Predicted: :func:`linear_critical_damping` is the smallest admittance damping for which the 1-DoF
@@ -23,19 +24,69 @@ import numpy as np
 from scipy import optimize, signal
 
 
-def oscillation_energy(force: np.ndarray, dt: float, cutoff: float = 3.0) -> float:
-    """Power of ``force`` above ``cutoff`` Hz [N^2] (mean removed; Welch, 0.5 s Hann segments)."""
+def oscillation_energy(force: np.ndarray, dt: float, cutoff: float = 3.0, upper: float = 20.0) -> float:
+    """Power of ``force`` between ``cutoff`` and ``upper`` Hz [N^2] (Welch, 0.5 s Hann segments,
+    each detrended linearly so that slow pushes and single steps weigh little: what is left is
+    oscillation, tremor and sensor noise)."""
     force = np.asarray(force, dtype=float)
     if force.ndim != 1 or force.size < 16:
         raise ValueError(f"force must be a 1-D signal of at least 16 samples, got shape {force.shape}")
     if not np.all(np.isfinite(force)):
         raise ValueError("force must be finite")
-    if dt <= 0.0 or cutoff <= 0.0:
-        raise ValueError(f"dt and cutoff must be positive, got dt={dt!r}, cutoff={cutoff!r}")
+    if dt <= 0.0 or cutoff <= 0.0 or upper <= cutoff:
+        raise ValueError(
+            f"need dt > 0 and 0 < cutoff < upper, got dt={dt!r}, cutoff={cutoff!r}, upper={upper!r}"
+        )
     segment = min(force.size, round(0.5 / dt))
-    frequency, power = signal.welch(force - force.mean(), fs=1.0 / dt, nperseg=segment)
-    band = frequency > cutoff
+    frequency, power = signal.welch(force, fs=1.0 / dt, nperseg=segment, detrend="linear")
+    band = (frequency > cutoff) & (frequency <= upper)
     return float(np.trapezoid(power[band], frequency[band]))
+
+
+def oscillation_detector(
+    force: np.ndarray,
+    dt: float,
+    band: tuple[float, float] = (3.0, 20.0),
+    rms: float = 1.0,
+    ratio: float = 0.3,
+    window: float = 0.25,
+    sustain: float = 0.2,
+) -> dict[str, float]:
+    """An oscillation detector for a force log (ticks x axes), after PARAMETERS.md 5.3.
+
+    The force's power in the band (3-20 Hz) and below it (0.1-3 Hz), each from a zero-phase
+    Butterworth band-pass summed over the axes and averaged over ``window`` (the slow one over four
+    windows), counts as oscillation where the band holds more than ``ratio`` of the two *and* more
+    than ``rms``^2, for at least ``sustain`` seconds. A push, a release or a breakthrough is a step,
+    whose power lies mostly below the band, so the ratio test leaves it out; tremor and sensor
+    noise stay well under 1 N RMS. Returns ``instability``, the band power while oscillating
+    averaged over the whole log [N^2], and ``oscillation_time`` [s].
+    """
+    force = np.asarray(force, dtype=float)
+    if force.ndim == 1:
+        force = force[:, None]
+    if force.shape[0] < round(4 * window / dt):
+        return {"instability": 0.0, "oscillation_time": 0.0}
+    size = max(round(window / dt), 1)
+
+    def band_power(low: float, high: float, span: int) -> np.ndarray:
+        sos = signal.butter(2, (low, high), btype="bandpass", fs=1.0 / dt, output="sos")
+        power = np.sum(signal.sosfiltfilt(sos, force, axis=0) ** 2, axis=1)
+        return np.convolve(power, np.ones(span) / span, mode="same")
+
+    envelope = band_power(band[0], band[1], size)
+    slow = band_power(0.1, band[0], 4 * size)
+    above = (envelope > rms**2) & (envelope > ratio * (envelope + slow))
+    # Keep only runs that last.
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], above.astype(np.int8), [0]])))
+    sustained = np.zeros_like(above)
+    for start, stop in zip(edges[::2], edges[1::2], strict=True):
+        if (stop - start) * dt >= sustain:
+            sustained[start:stop] = True
+    return {
+        "instability": float(np.mean(np.where(sustained, envelope, 0.0))),
+        "oscillation_time": float(np.count_nonzero(sustained) * dt),
+    }
 
 
 @dataclass(frozen=True)
@@ -70,9 +121,16 @@ class LinearLoop:
                 # M x'' = K_s (x_ref - x) - D_s x' - k_e x - b_e x'  ->  F_env = k_e x.
                 servo_stiffness = self.robot_mass * wn**2
                 servo_damping = 2.0 * self.servo_damping_ratio * wn * self.robot_mass
-                shape = shape * servo_stiffness / (
-                    self.robot_mass * s**2 + (servo_damping + self.contact_damping) * s
-                    + servo_stiffness + stiffness)
+                shape = (
+                    shape
+                    * servo_stiffness
+                    / (
+                        self.robot_mass * s**2
+                        + (servo_damping + self.contact_damping) * s
+                        + servo_stiffness
+                        + stiffness
+                    )
+                )
         if self.filter_length > 1 and self.tick > 0.0:
             z = np.exp(s * self.tick)
             n = self.filter_length

@@ -30,8 +30,9 @@ APEX_ABOVE = np.array([0.60, 0.0, 0.201])
 """1 mm above the default cylinder's apex (workpiece frame origin at (0.60, 0, 0.20))."""
 
 
-def press_on_sheet(cell: DrillingCell, posture: np.ndarray, damping: float, duration: float,
-                   seed: int = 0) -> np.ndarray:
+def press_on_sheet(
+    cell: DrillingCell, posture: np.ndarray, damping: float, duration: float, seed: int = 0
+) -> np.ndarray:
     """Contact force along z [N], one sample per tick, while the operator pushes the tip down."""
     cell.reset(seed=seed, posture=posture)
     cell.set_damping(damping, 50.0)
@@ -44,14 +45,16 @@ def press_on_sheet(cell: DrillingCell, posture: np.ndarray, damping: float, dura
 
 def contact_energy(cell: DrillingCell, posture: np.ndarray, damping: float, duration: float) -> float:
     force = press_on_sheet(cell, posture, damping, duration)
-    return oscillation_energy(force[force.size // 2:], cell.dt)
+    return oscillation_energy(force[force.size // 2 :], cell.dt)
 
 
-def simulated_critical_damping(stiffness: float, duration: float = 3.0, threshold: float = 0.1,
-                               iterations: int = 10) -> float:
+def simulated_critical_damping(
+    stiffness: float, duration: float = 3.0, threshold: float = 0.1, iterations: int = 10
+) -> float:
     """Smallest damping [N s/m] at which the pressed contact does not oscillate."""
-    cell = DrillingCell(ScriptedWrench([0.0, 0.0, -20.0, 0.0, 0.0, 0.0]),
-                        contact=ContactConfig(stiffness=stiffness))
+    cell = DrillingCell(
+        ScriptedWrench([0.0, 0.0, -20.0, 0.0, 0.0, 0.0]), contact=ContactConfig(stiffness=stiffness)
+    )
     posture = solve_posture(cell.model, APEX_ABOVE)
     low, high = np.log(10.0), np.log(1e5)
     if contact_energy(cell, posture, np.exp(high), duration) > threshold:
@@ -82,11 +85,17 @@ def effective_tip_mass(cell: DrillingCell, posture: np.ndarray) -> float:
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--stiffness", type=float, nargs="+", default=[1e4, 3e4, 1e5, 3e5, 1e6],
-                        help="contact stiffnesses to map [N/m]")
+    parser.add_argument(
+        "--stiffness",
+        type=float,
+        nargs="+",
+        default=[1e4, 3e4, 1e5, 3e5, 1e6],
+        help="contact stiffnesses to map [N/m]",
+    )
     parser.add_argument("--duration", type=float, default=3.0, help="length of each press [s]")
-    parser.add_argument("--threshold", type=float, default=0.1,
-                        help="power above 3 Hz that counts as oscillating [N^2]")
+    parser.add_argument(
+        "--threshold", type=float, default=0.1, help="power above 3 Hz that counts as oscillating [N^2]"
+    )
     parser.add_argument("--out", type=Path, default=Path("results/stability_boundary"))
     args = parser.parse_args(argv)
     if any(k <= 0 for k in args.stiffness):
@@ -96,36 +105,47 @@ def main(argv: list[str] | None = None) -> None:
     probe = DrillingCell()
     tip_mass = effective_tip_mass(probe, solve_posture(probe.model, APEX_ABOVE))
     loop = probe.inner_loop
-    cell_loop = LinearLoop(mass=probe.admittance_config.mass, latency=loop.command_latency,
-                           servo_frequency=loop.servo_frequency,
-                           servo_damping_ratio=loop.servo_damping_ratio,
-                           filter_length=probe.sensor_config.filter_length, tick=probe.dt)
+    cell_loop = LinearLoop(
+        mass=probe.admittance_config.mass,
+        latency=loop.command_latency,
+        servo_frequency=loop.servo_frequency,
+        servo_damping_ratio=loop.servo_damping_ratio,
+        filter_length=probe.sensor_config.filter_length,
+        tick=probe.dt,
+    )
     models = {
         "rule_of_thumb": None,
         "linear_delay_only": replace(cell_loop, servo_frequency=None, filter_length=1, tick=0.0),
         "linear_servo_as_motion_source": cell_loop,
-        "linear_servo_in_series": replace(cell_loop, robot_mass=tip_mass,
-                                          contact_damping=probe.contact_config.damping),
+        "linear_servo_in_series": replace(
+            cell_loop, robot_mass=tip_mass, contact_damping=probe.contact_config.damping
+        ),
     }
     servo_lag = 2.0 * loop.servo_damping_ratio / (2.0 * np.pi * loop.servo_frequency)
     filter_lag = (probe.sensor_config.filter_length - 1) / 2 * probe.dt
     effective_delay = loop.command_latency + filter_lag + probe.dt / 2 + servo_lag
     rows = []
     for stiffness in tqdm(args.stiffness, desc="stiffness", unit="k_e"):
-        row = {"stiffness": stiffness,
-               "simulated": simulated_critical_damping(stiffness, args.duration, args.threshold)}
+        row = {
+            "stiffness": stiffness,
+            "simulated": simulated_critical_damping(stiffness, args.duration, args.threshold),
+        }
         for name, model in models.items():
-            row[name] = (stiffness * effective_delay if model is None
-                         else linear_critical_damping(stiffness, model))
+            row[name] = (
+                stiffness * effective_delay if model is None else linear_critical_damping(stiffness, model)
+            )
         rows.append(row)
     with open(args.out / "boundary.csv", "w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
     (args.out / "command.txt").write_text(
-        "python -m drill_env.stability_map " + " ".join(argv if argv is not None else sys.argv[1:]) + "\n"
+        "python -m drill_env.stability_map "
+        + " ".join(argv if argv is not None else sys.argv[1:])
+        + "\n"
         + f"effective tip mass along z at the apex: {tip_mass:.2f} kg; "
-        + f"rule-of-thumb T_eff = {effective_delay * 1e3:.1f} ms\n")
+        + f"rule-of-thumb T_eff = {effective_delay * 1e3:.1f} ms\n"
+    )
     _plot(rows, args.out / "boundary.png")
     for row in rows:
         print("  ".join(f"{key}={value:.4g}" for key, value in row.items()))
@@ -151,12 +171,12 @@ def _plot(rows: list[dict[str, float]], path: Path) -> None:
     axes.axhline(1000.0, color="tab:red", lw=0.8)
     axes.text(stiffness[-1], 1080.0, "paper's drilling damping", color="tab:red", fontsize=8, ha="right")
     axes.axhline(100.0, color="tab:purple", lw=0.8)
-    axes.text(stiffness[-1], 108.0, "paper's free-motion damping", color="tab:purple", fontsize=8,
-              ha="right")
+    axes.text(stiffness[-1], 108.0, "paper's free-motion damping", color="tab:purple", fontsize=8, ha="right")
     axes.set_xlabel("contact stiffness k_e [N/m]")
     axes.set_ylabel("smallest stable damping b [N s/m]")
-    axes.set_title("Stiff-contact stability boundary\n(m = 50 kg, 5 ms latency, 12 Hz servo, 20 N push)",
-                   fontsize=10)
+    axes.set_title(
+        "Stiff-contact stability boundary\n(m = 50 kg, 5 ms latency, 12 Hz servo, 20 N push)", fontsize=10
+    )
     axes.grid(True, which="both", alpha=0.3)
     axes.legend(fontsize=8, loc="upper left")
     figure.tight_layout()

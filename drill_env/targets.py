@@ -46,8 +46,9 @@ def tangent_plane_from_points(points: np.ndarray) -> tuple[np.ndarray, np.ndarra
     return centroid, normal if normal[2] >= 0.0 else -normal
 
 
-def tangent_plane_from_mesh(vertices: np.ndarray, point: np.ndarray,
-                            radius: float = 0.03) -> tuple[np.ndarray, np.ndarray]:
+def tangent_plane_from_mesh(
+    vertices: np.ndarray, point: np.ndarray, radius: float = 0.03
+) -> tuple[np.ndarray, np.ndarray]:
     """Surface point and unit normal at ``point`` from mesh ``vertices`` (world) near it.
 
     A plane through the vertices within ``radius`` gives a local frame; a quadric height function
@@ -59,8 +60,10 @@ def tangent_plane_from_mesh(vertices: np.ndarray, point: np.ndarray,
         raise ValueError(f"radius must be positive, got {radius!r}")
     near = vertices[np.linalg.norm(vertices - point, axis=1) < radius]
     if near.shape[0] < 6:
-        raise ValueError(f"point {point.tolist()} is off the mesh: only {near.shape[0]} vertices "
-                         f"within {radius} m (need 6)")
+        raise ValueError(
+            f"point {point.tolist()} is off the mesh: only {near.shape[0]} vertices "
+            f"within {radius} m (need 6)"
+        )
     _, normal = tangent_plane_from_points(near)
     e1 = _unit(np.cross(normal, [1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 1.0, 0.0]))
     e2 = np.cross(normal, e1)
@@ -74,8 +77,14 @@ def tangent_plane_from_mesh(vertices: np.ndarray, point: np.ndarray,
     return surface_point, world_normal
 
 
-def sample_tip_points(workpiece: Workpiece, x: float, y: float, rng: np.random.Generator,
-                      spread: float = 0.10, noise: float = 0.0005) -> np.ndarray:
+def sample_tip_points(
+    workpiece: Workpiece,
+    x: float,
+    y: float,
+    rng: np.random.Generator,
+    spread: float = 0.10,
+    noise: float = 0.0005,
+) -> np.ndarray:
     """Five points touched with the drill tip: the target and four around it, ``spread`` away
     along the surface in two perpendicular tangent directions, each measured with isotropic
     Gaussian ``noise`` (world, 5 x 3)."""
@@ -102,8 +111,7 @@ def drilling_axis(normal: np.ndarray, tangent: np.ndarray, phi: float, theta: fl
     normal = _unit(np.asarray(normal, dtype=float))
     tangent = _unit(np.asarray(tangent, dtype=float))
     bitangent = np.cross(normal, tangent)
-    return (np.sin(phi) * (np.cos(theta) * tangent + np.sin(theta) * bitangent)
-            + np.cos(phi) * normal)
+    return np.sin(phi) * (np.cos(theta) * tangent + np.sin(theta) * bitangent) + np.cos(phi) * normal
 
 
 @dataclass(frozen=True)
@@ -155,8 +163,13 @@ class Target:
         return self.point + distance * self.axis
 
 
-def make_target(point: np.ndarray, normal: np.ndarray, phi_deg: float, theta_deg: float,
-                reference: np.ndarray = (0.0, 1.0, 0.0)) -> Target:
+def make_target(
+    point: np.ndarray,
+    normal: np.ndarray,
+    phi_deg: float,
+    theta_deg: float,
+    reference: np.ndarray = (0.0, 1.0, 0.0),
+) -> Target:
     """A target at ``point`` with ``normal``; ``u_d`` is ``reference`` projected on the plane."""
     if not np.isfinite(phi_deg) or not 0.0 <= phi_deg < 90.0:
         raise ValueError(f"phi must lie in [0, 90) degrees, got {phi_deg!r}")
@@ -167,13 +180,18 @@ def make_target(point: np.ndarray, normal: np.ndarray, phi_deg: float, theta_deg
     tangent = reference - (reference @ normal) * normal
     if np.linalg.norm(tangent) < 1e-6:
         raise ValueError("reference direction is parallel to the normal; pick another")
-    return Target(np.asarray(point, dtype=float), normal, _unit(tangent),
-                  np.deg2rad(phi_deg), np.deg2rad(theta_deg))
+    return Target(
+        np.asarray(point, dtype=float), normal, _unit(tangent), np.deg2rad(phi_deg), np.deg2rad(theta_deg)
+    )
 
 
-def make_targets(workpiece: Workpiece, angles: tuple[tuple[float, float], ...] = PAPER_ANGLES,
-                 locations: tuple[tuple[float, float], ...] | None = None,
-                 method: str = "mesh", rng: np.random.Generator | None = None) -> list[Target]:
+def make_targets(
+    workpiece: Workpiece,
+    angles: tuple[tuple[float, float], ...] = PAPER_ANGLES,
+    locations: tuple[tuple[float, float], ...] | None = None,
+    method: str = "mesh",
+    rng: np.random.Generator | None = None,
+) -> list[Target]:
     """Targets at ``locations`` (workpiece x, y) with ``angles`` (phi, theta, degrees).
 
     ``method`` is how the tangent plane is found: ``"exact"`` (closed form), ``"mesh"`` (from the

@@ -84,13 +84,16 @@ class DrillingTask:
     ) -> None:
         if not np.isfinite(time_limit) or time_limit <= 0.0:
             raise ValueError(f"time_limit must be a positive number of seconds, got {time_limit!r}")
-        self.config = guidance if isinstance(guidance, GuidanceConfig) else GuidanceConfig(
-            haptic_guidance=bool(guidance))
+        self.config = (
+            guidance
+            if isinstance(guidance, GuidanceConfig)
+            else GuidanceConfig(haptic_guidance=bool(guidance))
+        )
         self.time_limit = float(time_limit)
-        self.cell = DrillingCell(operator if operator is not None else HumanOperator(), workpiece,
-                                 seed=seed, **cell_options)
-        self.targets: list[Target] = make_targets(self.cell.workpiece, tuple(angles), locations,
-                                                  plane_method)
+        self.cell = DrillingCell(
+            operator if operator is not None else HumanOperator(), workpiece, seed=seed, **cell_options
+        )
+        self.targets: list[Target] = make_targets(self.cell.workpiece, tuple(angles), locations, plane_method)
         self.guidance = Guidance(self.config, self.targets)
         self.holes: list[HoleRecord] = []
         self._sums_at_target_start = metrics.new_accumulators()
@@ -119,7 +122,9 @@ class DrillingTask:
         cell.reset(seed)
         self.guidance.reset(cell)
         cell.set_metrics(True, int(Phase.FREE))
-        self.holes = [HoleRecord(i, np.rad2deg(t.phi), np.rad2deg(t.theta)) for i, t in enumerate(self.targets)]
+        self.holes = [
+            HoleRecord(i, np.rad2deg(t.phi), np.rad2deg(t.theta)) for i, t in enumerate(self.targets)
+        ]
         self.holes[0].started_at = cell.time
         self._sums_at_target_start = cell.metric_sums
         self._was_started = False
@@ -200,5 +205,8 @@ class DrillingTask:
         return summary
 
     def result(self) -> dict:
-        return {"metrics": self.metrics(), "holes": [vars(h) | {"complete": h.complete} for h in self.holes],
-                "phases": [(t, i, p.name.lower()) for t, i, p in self.guidance.events]}
+        return {
+            "metrics": self.metrics(),
+            "holes": [vars(h) | {"complete": h.complete} for h in self.holes],
+            "phases": [(t, i, p.name.lower()) for t, i, p in self.guidance.events],
+        }

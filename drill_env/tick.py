@@ -31,6 +31,20 @@ from pathlib import Path
 import numba
 import numpy as np
 
+from drill_env import hand as hc
+from drill_env import metrics as mx
+from drill_env.admittance import (
+    AXIS_ROW,
+    DAMPING_ROW,
+    MASS_ROW,
+    RATE_ROW,
+    TARGET_ROW,
+    VELOCITY_ROW,
+    admittance_update,
+    ramp_damping,
+)
+from drill_env.contact import drilling_force
+
 
 def _drop_stale_kernel_cache() -> None:
     """Numba's on-disk cache of a function is keyed on its own file only: a change in a compiled
@@ -47,21 +61,7 @@ def _drop_stale_kernel_cache() -> None:
         pass  # a read-only install: its files do not change under it
 
 
-_drop_stale_kernel_cache()
-
-from drill_env import hand as hc
-from drill_env import metrics as mx
-from drill_env.admittance import (
-    AXIS_ROW,
-    DAMPING_ROW,
-    MASS_ROW,
-    RATE_ROW,
-    TARGET_ROW,
-    VELOCITY_ROW,
-    admittance_update,
-    ramp_damping,
-)
-from drill_env.contact import drilling_force
+_drop_stale_kernel_cache()  # before any kernel of this module is first called (and loaded)
 
 # Offsets in the ``state`` vector the tick writes (read back by DrillingCell's accessors).
 TIP_POSITION = slice(0, 3)
@@ -162,12 +162,15 @@ def _payload_wrench(
     torque_parent = np.empty(3)
     lever = np.empty(3)
     for i in range(3):
-        force_parent[i] = (rotation[3 * i] * reading[0] + rotation[3 * i + 1] * reading[1]
-                           + rotation[3 * i + 2] * reading[2])
-        torque_parent[i] = (rotation[3 * i] * reading[3] + rotation[3 * i + 1] * reading[4]
-                            + rotation[3 * i + 2] * reading[5])
-        lever[i] = (rotation[3 * i] * payload[1] + rotation[3 * i + 1] * payload[2]
-                    + rotation[3 * i + 2] * payload[3])
+        force_parent[i] = (
+            rotation[3 * i] * reading[0] + rotation[3 * i + 1] * reading[1] + rotation[3 * i + 2] * reading[2]
+        )
+        torque_parent[i] = (
+            rotation[3 * i] * reading[3] + rotation[3 * i + 1] * reading[4] + rotation[3 * i + 2] * reading[5]
+        )
+        lever[i] = (
+            rotation[3 * i] * payload[1] + rotation[3 * i + 1] * payload[2] + rotation[3 * i + 2] * payload[3]
+        )
     inertial_force = np.empty(3)
     for i in range(3):
         inertial_force[i] = mass * proper_acceleration[i]
@@ -175,10 +178,16 @@ def _payload_wrench(
     body_alpha = np.empty(3)
     body_omega = np.empty(3)
     for i in range(3):
-        body_alpha[i] = (rotation[i] * angular_acceleration[0] + rotation[3 + i] * angular_acceleration[1]
-                         + rotation[6 + i] * angular_acceleration[2])
-        body_omega[i] = (rotation[i] * angular_velocity[0] + rotation[3 + i] * angular_velocity[1]
-                         + rotation[6 + i] * angular_velocity[2])
+        body_alpha[i] = (
+            rotation[i] * angular_acceleration[0]
+            + rotation[3 + i] * angular_acceleration[1]
+            + rotation[6 + i] * angular_acceleration[2]
+        )
+        body_omega[i] = (
+            rotation[i] * angular_velocity[0]
+            + rotation[3 + i] * angular_velocity[1]
+            + rotation[6 + i] * angular_velocity[2]
+        )
     body_moment = np.zeros(3)
     body_momentum = np.zeros(3)
     for i in range(3):
@@ -196,9 +205,11 @@ def _payload_wrench(
     moment_arm = np.empty(3)
     _cross(transport, out[:3], moment_arm)
     for i in range(3):
-        body_term = (rotation[3 * i] * (body_moment[0] + gyroscopic[0])
-                     + rotation[3 * i + 1] * (body_moment[1] + gyroscopic[1])
-                     + rotation[3 * i + 2] * (body_moment[2] + gyroscopic[2]))
+        body_term = (
+            rotation[3 * i] * (body_moment[0] + gyroscopic[0])
+            + rotation[3 * i + 1] * (body_moment[1] + gyroscopic[1])
+            + rotation[3 * i + 2] * (body_moment[2] + gyroscopic[2])
+        )
         out[3 + i] = body_term + lever_moment[i] - torque_parent[i] + moment_arm[i]
 
 
@@ -296,10 +307,11 @@ def hand_wrench(
         rotation_error[2] += 0.5 * (a0 * b1 - a1 * b0)
     torque = np.empty(3)
     for i in range(3):
-        torque[i] = (command[hc.FEEDFORWARD.start + 3 + i]
-                     + command[hc.ROTATIONAL_STIFFNESS] * rotation_error[i]
-                     + command[hc.ROTATIONAL_DAMPING]
-                     * (command[hc.ANGULAR_VELOCITY.start + i] - handle_twist[3 + i]))
+        torque[i] = (
+            command[hc.FEEDFORWARD.start + 3 + i]
+            + command[hc.ROTATIONAL_STIFFNESS] * rotation_error[i]
+            + command[hc.ROTATIONAL_DAMPING] * (command[hc.ANGULAR_VELOCITY.start + i] - handle_twist[3 + i])
+        )
     cap = command[hc.TORQUE_CAP]
     norm = np.sqrt(torque[0] ** 2 + torque[1] ** 2 + torque[2] ** 2)
     if norm > cap:
@@ -373,13 +385,26 @@ def control_tick(
     # 2. Applied forces of this step: the sheet on the bit, the hand on the handle.
     contact_force = np.empty(3)
     contact_torque = np.empty(3)
-    depth = drilling_force(surface, contact, drill, hole, tip, tip_twist[:3], bit_axis, time, dt,
-                           contact_force, contact_torque)
+    depth = drilling_force(
+        surface, contact, drill, hole, tip, tip_twist[:3], bit_axis, time, dt, contact_force, contact_torque
+    )
     applied = np.empty(6)
-    previous_force = np.sqrt(state[APPLIED_HAND_WRENCH.start] ** 2 + state[APPLIED_HAND_WRENCH.start + 1] ** 2
-                             + state[APPLIED_HAND_WRENCH.start + 2] ** 2)
-    hand_wrench(hand, tremor, time, handle, site_xmat[indices[HANDLE_SITE]], state[HANDLE_TWIST],
-                sensordata[SENSOR_HUMAN_ACC:SENSOR_HUMAN_ACC + 3], previous_force, applied)
+    previous_force = np.sqrt(
+        state[APPLIED_HAND_WRENCH.start] ** 2
+        + state[APPLIED_HAND_WRENCH.start + 1] ** 2
+        + state[APPLIED_HAND_WRENCH.start + 2] ** 2
+    )
+    hand_wrench(
+        hand,
+        tremor,
+        time,
+        handle,
+        site_xmat[indices[HANDLE_SITE]],
+        state[HANDLE_TWIST],
+        sensordata[SENSOR_HUMAN_ACC : SENSOR_HUMAN_ACC + 3],
+        previous_force,
+        applied,
+    )
     for i in range(6):
         if not np.isfinite(applied[i]):
             return BAD_HUMAN_WRENCH
@@ -412,14 +437,30 @@ def control_tick(
     compensated = np.empty(12)
     interaction_site = indices[INTERACTION_SITE]
     human_site = indices[HUMAN_SITE]
-    angular_velocity = sensordata[SENSOR_TOOL_ANGVEL:SENSOR_TOOL_ANGVEL + 3]
-    angular_acceleration = sensordata[SENSOR_TOOL_ANGACC:SENSOR_TOOL_ANGACC + 3]
-    _payload_wrench(reading[0:6], site_xmat[interaction_site], site_xpos[interaction_site],
-                    payloads[0], sensordata[SENSOR_INTERACTION_ACC:SENSOR_INTERACTION_ACC + 3],
-                    angular_velocity, angular_acceleration, tip, compensated[0:6])
-    _payload_wrench(reading[6:12], site_xmat[human_site], site_xpos[human_site],
-                    payloads[1], sensordata[SENSOR_HUMAN_ACC:SENSOR_HUMAN_ACC + 3],
-                    angular_velocity, angular_acceleration, handle, compensated[6:12])
+    angular_velocity = sensordata[SENSOR_TOOL_ANGVEL : SENSOR_TOOL_ANGVEL + 3]
+    angular_acceleration = sensordata[SENSOR_TOOL_ANGACC : SENSOR_TOOL_ANGACC + 3]
+    _payload_wrench(
+        reading[0:6],
+        site_xmat[interaction_site],
+        site_xpos[interaction_site],
+        payloads[0],
+        sensordata[SENSOR_INTERACTION_ACC : SENSOR_INTERACTION_ACC + 3],
+        angular_velocity,
+        angular_acceleration,
+        tip,
+        compensated[0:6],
+    )
+    _payload_wrench(
+        reading[6:12],
+        site_xmat[human_site],
+        site_xpos[human_site],
+        payloads[1],
+        sensordata[SENSOR_HUMAN_ACC : SENSOR_HUMAN_ACC + 3],
+        angular_velocity,
+        angular_acceleration,
+        handle,
+        compensated[6:12],
+    )
     n_filter = filter_ring.shape[0]
     slot = counters[0]
     for i in range(12):
@@ -441,8 +482,15 @@ def control_tick(
     ramp_damping(damping, admittance[TARGET_ROW], admittance[RATE_ROW], dt)
     velocity = admittance[VELOCITY_ROW]
     if modes[ADMITTANCE_ON] != 0:
-        admittance_update(admittance[MASS_ROW], damping, velocity, admittance[AXIS_ROW, :3],
-                          modes[AXIS_CONSTRAINED] != 0, filtered[0:6], dt)
+        admittance_update(
+            admittance[MASS_ROW],
+            damping,
+            velocity,
+            admittance[AXIS_ROW, :3],
+            modes[AXIS_CONSTRAINED] != 0,
+            filtered[0:6],
+            dt,
+        )
     else:
         velocity[:] = 0.0
     reference = np.empty(6)
@@ -536,14 +584,16 @@ def control_tick(
         force_norm = np.sqrt(applied[0] ** 2 + applied[1] ** 2 + applied[2] ** 2)
         torque_norm = np.sqrt(applied[3] ** 2 + applied[4] ** 2 + applied[5] ** 2)
         if hand[hc.GRASP] != 0.0:
-            load = np.hypot(force_norm / max(hand[hc.FORCE_CAP], 1e-9),
-                            torque_norm / max(hand[hc.TORQUE_CAP], 1e-9))
+            load = np.hypot(
+                force_norm / max(hand[hc.FORCE_CAP], 1e-9), torque_norm / max(hand[hc.TORQUE_CAP], 1e-9)
+            )
             cocontraction = hand[hc.COCONTRACTION]
             sums[mx.ACTIVATION] += cocontraction + (1.0 - cocontraction) * min(load, 1.0)
         interaction = np.sqrt(filtered[0] ** 2 + filtered[1] ** 2 + filtered[2] ** 2)
         sums[mx.PEAK_INTERACTION_FORCE] = max(sums[mx.PEAK_INTERACTION_FORCE], interaction)
-        sums[mx.PEAK_HUMAN_FORCE] = max(sums[mx.PEAK_HUMAN_FORCE],
-                                        np.sqrt(human[0] ** 2 + human[1] ** 2 + human[2] ** 2))
+        sums[mx.PEAK_HUMAN_FORCE] = max(
+            sums[mx.PEAK_HUMAN_FORCE], np.sqrt(human[0] ** 2 + human[1] ** 2 + human[2] ** 2)
+        )
         if force_log.shape[0] > 0:
             row = int(sums[mx.TICKS] - 1.0) % force_log.shape[0]
             for i in range(3):

@@ -115,8 +115,9 @@ class Saddle:
         return n / np.linalg.norm(n, axis=-1, keepdims=True)
 
     def kernel_parameters(self) -> np.ndarray:
-        return np.array([self.kind, self.radius_x, self.radius_y, self.half_size, self.half_size,
-                         self.thickness])
+        return np.array(
+            [self.kind, self.radius_x, self.radius_y, self.half_size, self.half_size, self.thickness]
+        )
 
 
 Shape = CylinderSection | Saddle
@@ -133,8 +134,7 @@ def make_shape(workpiece: str | Shape) -> Shape:
         return workpiece
     if not isinstance(workpiece, str) or workpiece not in WORKPIECE_SHAPES:
         raise ValueError(
-            f"workpiece must be one of {sorted(WORKPIECE_SHAPES)} or a shape object, "
-            f"got {workpiece!r}"
+            f"workpiece must be one of {sorted(WORKPIECE_SHAPES)} or a shape object, got {workpiece!r}"
         )
     return WORKPIECE_SHAPES[workpiece]()
 
@@ -191,14 +191,20 @@ class Workpiece:
         top_faces = np.concatenate([np.stack([a, b, c], -1), np.stack([a, c, d], -1)]).reshape(-1, 3)
         bottom_faces = top_faces[:, ::-1] + offset
         # The boundary loop, counter-clockwise seen from above, each corner once.
-        rim = np.concatenate([
-            index(np.arange(n_x - 1), 0), index(n_x - 1, np.arange(n_y - 1)),
-            index(np.arange(n_x - 1, 0, -1), n_y - 1), index(0, np.arange(n_y - 1, 0, -1)),
-        ])
+        rim = np.concatenate(
+            [
+                index(np.arange(n_x - 1), 0),
+                index(n_x - 1, np.arange(n_y - 1)),
+                index(np.arange(n_x - 1, 0, -1), n_y - 1),
+                index(0, np.arange(n_y - 1, 0, -1)),
+            ]
+        )
         rim_next = np.roll(rim, -1)
-        edge_faces = np.concatenate([
-            np.stack([rim, rim_next + offset, rim_next], -1),
-            np.stack([rim, rim + offset, rim_next + offset], -1),
-        ])
+        edge_faces = np.concatenate(
+            [
+                np.stack([rim, rim_next + offset, rim_next], -1),
+                np.stack([rim, rim + offset, rim_next + offset], -1),
+            ]
+        )
         faces = np.concatenate([top_faces, bottom_faces, edge_faces])
         return vertices, faces.astype(np.int32)

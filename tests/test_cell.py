@@ -98,8 +98,9 @@ def test_no_mujoco_warnings_under_varied_pushes() -> None:
             self.rng = rng
 
         def act(self, tool, display) -> HandCommand:
-            return HandCommand(feedforward=np.concatenate([self.rng.normal(0, 15, 3),
-                                                           self.rng.normal(0, 1, 3)]))
+            return HandCommand(
+                feedforward=np.concatenate([self.rng.normal(0, 15, 3), self.rng.normal(0, 1, 3)])
+            )
 
     for workpiece in ("cylinder", "saddle"):
         cell = DrillingCell(Varied(), workpiece=workpiece, seed=0)
@@ -116,8 +117,11 @@ def test_joint_reference_never_outruns_the_velocity_limits(push: float) -> None:
     person can backdrive a real arm, but the reference still keeps to its limits."""
     from drill_env.robot import VELOCITY_LIMITS
 
-    cell = DrillingCell(ScriptedWrench([0.0, push, 0.0, 0.0, 0.0, 0.0]), seed=0,
-                        admittance=AdmittanceConfig(mass=10.0, damping=10.0, rotational_damping=1e4))
+    cell = DrillingCell(
+        ScriptedWrench([0.0, push, 0.0, 0.0, 0.0, 0.0]),
+        seed=0,
+        admittance=AdmittanceConfig(mass=10.0, damping=10.0, rotational_damping=1e4),
+    )
     reference_rate = np.zeros(7)
     actual_rate = np.zeros(7)
     previous = cell.joint_reference

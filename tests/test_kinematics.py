@@ -64,8 +64,9 @@ def test_cell_keeps_the_robot_names_and_limits(idle_cell) -> None:
     for name in ("interaction_force", "interaction_torque", "human_force", "human_torque"):
         assert model.sensor(name).dim[0] == 3
     for j, name in enumerate(robot.ACTUATOR_NAMES):
-        np.testing.assert_allclose(model.actuator(name).forcerange,
-                                   [-DATASHEET_TORQUE_NM[j], DATASHEET_TORQUE_NM[j]])
+        np.testing.assert_allclose(
+            model.actuator(name).forcerange, [-DATASHEET_TORQUE_NM[j], DATASHEET_TORQUE_NM[j]]
+        )
         assert model.jnt_actgravcomp[j]
 
 
@@ -98,16 +99,18 @@ def test_compiled_tip_jacobian_matches_mujoco(idle_cell) -> None:
         mujoco.mj_forward(model, data)
         jacobian = np.empty((6, 7))
         state = np.zeros(tick.STATE_SIZE)
-        tick.tool_kinematics(data.qvel, data.site_xpos, data.xanchor, data.xaxis,
-                             idle_cell._indices, jacobian, state)
+        tick.tool_kinematics(
+            data.qvel, data.site_xpos, data.xanchor, data.xaxis, idle_cell._indices, jacobian, state
+        )
         jac_position = np.zeros((3, model.nv))
         jac_rotation = np.zeros((3, model.nv))
         mujoco.mj_jacSite(model, data, jac_position, jac_rotation, site)
         np.testing.assert_allclose(jacobian, np.vstack([jac_position, jac_rotation]), atol=1e-12)
         velocity = np.zeros(6)
         mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_SITE, site, velocity, 0)
-        np.testing.assert_allclose(state[tick.TIP_TWIST], np.concatenate([velocity[3:], velocity[:3]]),
-                                   atol=1e-10)
+        np.testing.assert_allclose(
+            state[tick.TIP_TWIST], np.concatenate([velocity[3:], velocity[:3]]), atol=1e-10
+        )
 
 
 def test_posture_solver_reaches_tilted_poses(idle_cell) -> None:

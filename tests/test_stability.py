@@ -44,8 +44,16 @@ def test_oscillation_energy_of_known_signals() -> None:
 @pytest.mark.parametrize(
     ("stiffness", "delay", "published"),
     # PARAMETERS.md 5.1: exact continuous-time b_crit, m = 50 kg, M_h = B_h = 0.
-    [(1e3, 0.005, 5), (3e3, 0.02, 60), (1e4, 0.05, 467), (1e5, 0.005, 496), (1e5, 0.01, 970),
-     (1e5, 0.02, 1812), (1e6, 0.005, 4671), (1e6, 0.05, 32766)],
+    [
+        (1e3, 0.005, 5),
+        (3e3, 0.02, 60),
+        (1e4, 0.05, 467),
+        (1e5, 0.005, 496),
+        (1e5, 0.01, 970),
+        (1e5, 0.02, 1812),
+        (1e6, 0.005, 4671),
+        (1e6, 0.05, 32766),
+    ],
 )
 def test_linear_boundary_matches_the_published_table(
     stiffness: float, delay: float, published: float
