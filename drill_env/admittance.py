@@ -74,7 +74,8 @@ def ramp_damping(damping: np.ndarray, target: np.ndarray, rate: np.ndarray, dt: 
         damping[i] += min(max(gap, -step), step)
 
 
-# Rows of AdmittanceController's packed parameters (what the cell's tick reads).
+# Rows of AdmittanceController's packed parameters (what the cell's tick reads); the axis row
+# holds the unit axis, then the axis-constrained flag.
 MASS_ROW, DAMPING_ROW, TARGET_ROW, RATE_ROW, VELOCITY_ROW, AXIS_ROW = range(6)
 
 
@@ -117,10 +118,10 @@ class AdmittanceController:
         self._damping_rate = self.packed[RATE_ROW]
         self._velocity = self.packed[VELOCITY_ROW]
         self._axis = self.packed[AXIS_ROW, :3]
+        self._flags = self.packed[AXIS_ROW, 3:]  # [axis constrained (0/1), unused, unused]
         self._mass[:] = _six_vector("mass", mass, allow_zero=False)
         self.damping = damping
         self._axis[:] = (0.0, 0.0, 1.0)
-        self._axis_constrained = False
 
     @property
     def mass(self) -> np.ndarray:
@@ -165,7 +166,11 @@ class AdmittanceController:
     @property
     def axis(self) -> np.ndarray | None:
         """The unit axis motion is confined to, or ``None`` in the free 6-DoF mode."""
-        return self._axis.copy() if self._axis_constrained else None
+        return self._axis.copy() if self.axis_constrained else None
+
+    @property
+    def axis_constrained(self) -> bool:
+        return bool(self._flags[0])
 
     def constrain_to_axis(self, axis: np.ndarray) -> None:
         """Keep only translation along ``axis`` (normalised here) from now on."""
@@ -176,14 +181,14 @@ class AdmittanceController:
         if norm < 1e-9:
             raise ValueError("axis must not be the zero vector")
         self._axis[:] = axis / norm
-        self._axis_constrained = True
+        self._flags[0] = 1.0
         along = self._axis @ self._velocity[:3]
         self._velocity[:3] = along * self._axis
         self._velocity[3:] = 0.0
 
     def release_axis(self) -> None:
         """Back to the free 6-DoF mode."""
-        self._axis_constrained = False
+        self._flags[0] = 0.0
 
     def reset(self) -> None:
         """Zero the reference twist (mass, damping and mode are kept)."""
@@ -198,6 +203,6 @@ class AdmittanceController:
             raise ValueError(f"wrench must be finite, got {wrench}")
         ramp_damping(self._damping, self._damping_target, self._damping_rate, self.dt)
         admittance_update(
-            self._mass, self._damping, self._velocity, self._axis, self._axis_constrained, wrench, self.dt
+            self._mass, self._damping, self._velocity, self._axis, self.axis_constrained, wrench, self.dt
         )
         return self._velocity.copy()

@@ -56,8 +56,8 @@ class _Buffers:
     """Small arrays the compiled tick reads and writes; allocated once, reset in place."""
 
     state: np.ndarray = field(default_factory=lambda: np.zeros(tick.STATE_SIZE))
-    counters: np.ndarray = field(default_factory=lambda: np.zeros(2, dtype=np.int64))
-    modes: np.ndarray = field(default_factory=lambda: np.array([1, 0, 0, 0], dtype=np.int64))
+    counters: np.ndarray = field(default_factory=lambda: np.zeros(3, dtype=np.int64))
+    modes: np.ndarray = field(default_factory=lambda: np.array([1, 0, 0], dtype=np.int64))
     commanded_twist: np.ndarray = field(default_factory=lambda: np.zeros(6))
     time: np.ndarray = field(default_factory=lambda: np.zeros(1))
     hand: np.ndarray = field(default_factory=lambda: np.zeros(hand_layout.COMMAND_SIZE))
@@ -80,7 +80,8 @@ class DrillingCell:
         contact: the sheet's stiffness and damping at the tip.
         drill: the bit and the thrust law (its sheet thickness is taken from the workpiece).
         initial_posture: joint angles at reset [rad].
-        operator_period: ticks between two decisions of the operator (10: 100 Hz).
+        operator_period: ticks between two decisions of the operator (20: 50 Hz, well above the
+            bandwidth of voluntary control; the arm's impedance acts every tick).
         force_log_seconds: length of the interaction-force log kept for the stability metrics [s].
     """
 
@@ -97,7 +98,7 @@ class DrillingCell:
         contact: ContactConfig | None = None,
         drill: DrillConfig | None = None,
         initial_posture: np.ndarray | None = None,
-        operator_period: int = 10,
+        operator_period: int = 20,
         force_log_seconds: float = 300.0,
     ) -> None:
         if operator is not None and not isinstance(operator, Operator):
@@ -178,6 +179,7 @@ class DrillingCell:
         self._command: HandCommand | None = None
         self._tick = 0
         self._check_sensor_layout()
+        self._arguments = self._tick_arguments()
         self.reset(seed)
 
     def _check_sensor_layout(self) -> None:
@@ -221,7 +223,7 @@ class DrillingCell:
         buffers = self._buffers
         buffers.state[:] = 0.0
         buffers.counters[:] = 0
-        buffers.modes[:] = (1, 0, 0, 0)
+        buffers.modes[:] = (1, 0, 0)
         buffers.commanded_twist[:] = 0.0
         buffers.time[0] = 0.0
         buffers.sums[:] = 0.0
@@ -286,51 +288,30 @@ class DrillingCell:
             tremor = np.asarray(tremor, dtype=float)
             if tremor.ndim != 2 or tremor.shape[1] != 3 or not np.all(np.isfinite(tremor)):
                 raise ValueError(f"hand command tremor must be a finite (ticks, 3) array, got {tremor.shape}")
-            self._tremor[:] = np.resize(tremor, (self.operator_period, 3))
+            if tremor.shape[0] == self.operator_period:
+                self._tremor[:] = tremor
+            else:
+                self._tremor[:] = np.resize(tremor, (self.operator_period, 3))
         self._command = command
 
-    def _run_tick(self) -> None:
+    def _tick_arguments(self) -> list:
+        """The compiled tick's arguments, bound once: all arrays it reads and writes in place."""
         data = self.data
         buffers = self._buffers
-        admittance = self.admittance
-        buffers.modes[tick.AXIS_CONSTRAINED] = 1 if admittance._axis_constrained else 0
-        status = tick.control_tick(
-            data.qpos,
-            data.qvel,
-            data.ctrl,
-            data.xfrc_applied,
-            data.site_xpos,
-            data.site_xmat,
-            data.xanchor,
-            data.xaxis,
-            data.xipos,
-            data.sensordata,
-            data.time,
-            self._indices,
-            self._payloads,
-            self._noise[self._tick % NOISE_BLOCK],
-            self._sensor_offset,
-            self._sensor_resolution,
-            self._filter_ring,
-            buffers.counters,
-            admittance.packed,
-            buffers.modes,
-            buffers.commanded_twist,
-            self._latency_ring,
-            self._joint_reference,
-            self._posture,
-            self._joint_limits,
-            self._ik_parameters,
-            buffers.hand,
-            self._tremor[self._tick % self.operator_period],
-            self._surface,
-            self._contact,
-            self._drill,
-            buffers.hole,
-            buffers.sums,
-            self._force_log,
-            buffers.state,
-        )
+        return [
+            data.qpos, data.qvel, data.ctrl, data.xfrc_applied, data.site_xpos, data.site_xmat,
+            data.xanchor, data.xaxis, data.xipos, data.sensordata,
+            self._indices, self._payloads, self._noise,
+            self._sensor_offset, self._sensor_resolution, self._filter_ring, buffers.counters,
+            self.admittance.packed, buffers.modes, buffers.commanded_twist, self._latency_ring,
+            self._joint_reference, self._posture, self._joint_limits, self._ik_parameters,
+            buffers.hand, self._tremor,
+            self._surface, self._contact, self._drill, buffers.hole,
+            buffers.sums, self._force_log, buffers.state,
+        ]  # fmt: skip
+
+    def _run_tick(self) -> None:
+        status = tick.control_tick(*self._arguments)
         if status == tick.BAD_HUMAN_WRENCH:
             raise ValueError(f"the operator's hand wrench became non-finite: {self._command!r}")
         if status == tick.BAD_STATE:

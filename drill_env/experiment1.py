@@ -58,6 +58,8 @@ LABELS = {
     "instability": "instability [N^2]",
     "peak_force": "peak F [N]",
 }
+FIGURE8_METRICS = METRICS[:9]
+"""The metrics of the paper's Fig. 8 (with the activation proxy for its sEMG)."""
 PAPER_PERCENT = {"t_tot": -26.0, "E_tot": -16.0, "muscle_activation_proxy": -27.0}
 """The paper's headline differences, WH relative to WOH (abstract and Fig. 8)."""
 CONDITIONS = ("WH", "WOH")
@@ -151,9 +153,11 @@ def summarize(records: list[dict]) -> list[dict]:
             entry[f"{condition}_mean"] = mean
             entry[f"{condition}_ci95"] = half
         wide = per_operator.pivot(index="operator", columns="condition", values=metric)
-        percent = 100.0 * (wide["WH"] - wide["WOH"]) / wide["WOH"]
+        # Per operator, relative to their own WOH; undefined where that is zero.
+        percent = 100.0 * (wide["WH"] - wide["WOH"]) / wide["WOH"].where(wide["WOH"] != 0.0)
         entry["percent_difference_mean"] = float(percent.mean())
-        entry["percent_difference_sd"] = float(percent.std(ddof=1)) if len(percent) > 1 else np.nan
+        entry["percent_difference_sd"] = float(percent.std(ddof=1)) if percent.count() > 1 else np.nan
+        entry["operators_compared"] = int(percent.count())
         entry["paper_percent_difference"] = PAPER_PERCENT.get(metric, np.nan)
         try:
             anova = AnovaRM(
@@ -192,13 +196,14 @@ def _plots(summary: list[dict], out: Path) -> None:
     plt.close(figure)
 
     figure, ax = plt.subplots(figsize=(8.5, 4.2))
-    names = [LABELS[e["metric"]] for e in summary]
-    values = [e["percent_difference_mean"] for e in summary]
-    spread = [e["percent_difference_sd"] for e in summary]
+    shown = [e for e in summary if e["metric"] in FIGURE8_METRICS]
+    names = [LABELS[e["metric"]] for e in shown]
+    values = [e["percent_difference_mean"] for e in shown]
+    spread = [e["percent_difference_sd"] for e in shown]
     ax.bar(
         names, values, yerr=spread, capsize=4, color="tab:blue", label="simulation (mean, SD over operators)"
     )
-    paper = [e["paper_percent_difference"] for e in summary]
+    paper = [e["paper_percent_difference"] for e in shown]
     ax.scatter(names, paper, color="tab:red", marker="D", zorder=3, label="paper (Madani et al. 2022)")
     ax.axhline(0.0, color="k", lw=0.8)
     ax.set_ylabel("WH relative to WOH [%]")

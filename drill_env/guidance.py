@@ -24,6 +24,7 @@ from enum import IntEnum
 import numpy as np
 
 from drill_env.targets import Target
+from drill_env.vectors import cross
 
 
 class Phase(IntEnum):
@@ -164,7 +165,7 @@ def align_rotation(rotation: np.ndarray, axis: np.ndarray) -> np.ndarray:
     """``rotation`` turned by the smallest rotation that takes its z column onto ``axis``."""
     z = rotation[:, 2]
     axis = axis / np.linalg.norm(axis)
-    v = np.cross(z, axis)
+    v = cross(z, axis)
     c = float(z @ axis)
     if c < -1.0 + 1e-9:
         raise ValueError("cannot align a frame to the opposite of its axis by a smallest rotation")

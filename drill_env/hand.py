@@ -39,15 +39,6 @@ COCONTRACTION = 50
 COMMAND_SIZE = 51
 
 
-def _matrix(name: str, value: float | np.ndarray) -> np.ndarray:
-    array = np.asarray(value, dtype=float)
-    if array.ndim == 0:
-        array = np.eye(3) * float(array)
-    if array.shape != (3, 3) or not np.all(np.isfinite(array)):
-        raise ValueError(f"{name} must be a finite scalar or 3x3 matrix, got {value!r}")
-    return array
-
-
 @dataclass
 class HandCommand:
     """One decision of the operator's hand, held until the next one."""
@@ -86,48 +77,45 @@ class HandCommand:
     stiffening it causes is already in ``stiffness``)."""
 
     def pack(self, out: np.ndarray) -> None:
-        """Write the command in the tick's layout, checking it on the way."""
-        stiffness = _matrix("stiffness", self.stiffness)
-        damping = _matrix("damping", self.damping)
-        orientation = np.asarray(self.orientation, dtype=float)
-        for name, value, shape in (
-            ("position", self.position, (3,)),
-            ("velocity", self.velocity, (3,)),
-            ("orientation", orientation, (3, 3)),
-            ("angular_velocity", self.angular_velocity, (3,)),
-            ("feedforward", self.feedforward, (6,)),
-        ):
-            value = np.asarray(value, dtype=float)
-            if value.shape != shape or not np.all(np.isfinite(value)):
-                raise ValueError(f"hand command {name} must be finite with shape {shape}, got {value!r}")
-        scalars = {
-            "rotational_stiffness": self.rotational_stiffness,
-            "rotational_damping": self.rotational_damping,
-            "mass": self.mass,
-            "force_slope": self.force_slope,
-        }
-        for name, value in scalars.items():
-            if not np.isfinite(value) or value < 0.0:
-                raise ValueError(f"hand command {name} must be non-negative and finite, got {value!r}")
-        for name, value in (("force_cap", self.force_cap), ("torque_cap", self.torque_cap)):
-            if np.isnan(value) or value < 0.0:
-                raise ValueError(f"hand command {name} must be non-negative, got {value!r}")
+        """Write the command in the tick's layout, checking it on the way (one finiteness check
+        for all of it: this runs every operator period)."""
+        fields = (
+            ("position", POSITION, self.position),
+            ("velocity", VELOCITY, self.velocity),
+            ("orientation", ORIENTATION, self.orientation),
+            ("angular_velocity", ANGULAR_VELOCITY, self.angular_velocity),
+            ("stiffness", STIFFNESS, self.stiffness),
+            ("damping", DAMPING, self.damping),
+            ("feedforward", FEEDFORWARD, self.feedforward),
+        )
+        for name, part, value in fields:
+            try:
+                if np.ndim(value) == 0 and name in ("stiffness", "damping"):
+                    out[part] = (np.eye(3) * float(value)).ravel()
+                else:
+                    out[part] = np.reshape(value, -1)
+            except (ValueError, TypeError):
+                raise ValueError(f"hand command {name} has the wrong shape: {value!r}") from None
         out[GRASP] = 1.0 if self.grasp else 0.0
-        out[POSITION] = self.position
-        out[VELOCITY] = self.velocity
-        out[ORIENTATION] = orientation.ravel()
-        out[ANGULAR_VELOCITY] = self.angular_velocity
-        out[STIFFNESS] = stiffness.ravel()
-        out[DAMPING] = damping.ravel()
-        out[ROTATIONAL_STIFFNESS] = self.rotational_stiffness
-        out[ROTATIONAL_DAMPING] = self.rotational_damping
-        out[MASS] = self.mass
-        out[FORCE_SLOPE] = self.force_slope
-        out[FORCE_CAP] = self.force_cap
-        out[TORQUE_CAP] = self.torque_cap
-        out[FEEDFORWARD] = self.feedforward
+        scalars = (
+            ("rotational_stiffness", ROTATIONAL_STIFFNESS, self.rotational_stiffness),
+            ("rotational_damping", ROTATIONAL_DAMPING, self.rotational_damping),
+            ("mass", MASS, self.mass),
+            ("force_slope", FORCE_SLOPE, self.force_slope),
+            ("force_cap", FORCE_CAP, self.force_cap),
+            ("torque_cap", TORQUE_CAP, self.torque_cap),
+        )
+        for name, index, value in scalars:
+            if not value >= 0.0:  # also refuses NaN
+                raise ValueError(f"hand command {name} must be non-negative, got {value!r}")
+            out[index] = value
         out[START_TIME] = self.start_time
         out[COCONTRACTION] = min(max(self.cocontraction, 0.0), 1.0)
+        finite = np.isfinite(out)
+        finite[FORCE_CAP] = finite[TORQUE_CAP] = True  # caps may be infinite
+        if not finite.all():
+            names = [name for name, part, _ in fields if not finite[part].all()]
+            raise ValueError(f"hand command {', '.join(names) or 'start_time'} must be finite")
 
 
 RELEASED = HandCommand(grasp=False)

@@ -39,6 +39,7 @@ from drill_env.guidance import (
 )
 from drill_env.hand import RELEASED, HandCommand
 from drill_env.human import ToolState
+from drill_env.vectors import cross
 
 TREMOR_SECONDS = 60.0
 """Tremor is drawn for this long at reset and then repeats."""
@@ -125,21 +126,23 @@ class OperatorParameters:
                     f"operator {f.name} = {value!r} is outside its physical range [{low}, {high}]"
                 )
 
-    def stiffness_matrix(self, extra: float = 0.0) -> np.ndarray:
-        """Anisotropic stiffness [N/m] plus an isotropic ``extra`` (co-contraction)."""
+    def _principal(self) -> tuple[np.ndarray, np.ndarray]:
+        """Principal stiffnesses and axes of the stiffness ellipse."""
         root = np.sqrt(self.anisotropy)
         c, s = np.cos(self.anisotropy_angle), np.sin(self.anisotropy_angle)
         rotation = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-        principal = self.stiffness * np.array([root, 1.0 / root, 1.0]) + extra
-        return rotation @ np.diag(principal) @ rotation.T
+        return self.stiffness * np.array([root, 1.0 / root, 1.0]), rotation
+
+    def stiffness_matrix(self, extra: float = 0.0) -> np.ndarray:
+        """Anisotropic stiffness [N/m] plus an isotropic ``extra`` (co-contraction)."""
+        principal, rotation = self._principal()
+        return (rotation * (principal + extra)) @ rotation.T
 
     def damping_matrix(self, extra: float = 0.0) -> np.ndarray:
         """Damping at the damping ratio for the stiffness with ``extra``: 2 zeta sqrt(M K)."""
-        root = np.sqrt(self.anisotropy)
-        c, s = np.cos(self.anisotropy_angle), np.sin(self.anisotropy_angle)
-        rotation = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-        principal = self.stiffness * np.array([root, 1.0 / root, 1.0]) + extra
-        return rotation @ np.diag(2.0 * self.damping_ratio * np.sqrt(self.hand_mass * principal)) @ rotation.T
+        principal, rotation = self._principal()
+        damping = 2.0 * self.damping_ratio * np.sqrt(self.hand_mass * (principal + extra))
+        return (rotation * damping) @ rotation.T
 
 
 # What a person can physically be (wider than the population); outside: ValueError.
@@ -603,7 +606,7 @@ class HumanOperator:
             push = self._push * (bit + p.lateral_push_fraction * self._lateral)
             # Push through the bit: the wrist cancels the moment the side handle's offset gives the
             # push about the tip, as people learn to with a side-handle drill.
-            counter_moment = -np.cross(tool.handle_position - tool.tip_position, push)
+            counter_moment = -cross(tool.handle_position - tool.tip_position, push)
             return self._command(
                 tool,
                 intent,
@@ -624,7 +627,7 @@ class HumanOperator:
         tip_velocity = rate * (movement.goal_tip - movement.start_tip)
         angular_velocity = rate * movement.rotation_change
         handle = tip + rotation @ tip_to_handle
-        handle_velocity = tip_velocity + np.cross(angular_velocity, rotation @ tip_to_handle)
+        handle_velocity = tip_velocity + cross(angular_velocity, rotation @ tip_to_handle)
         return self._command(
             tool,
             handle,

@@ -20,9 +20,11 @@ negative. The paper's Table II angles are the defaults, at three points of the w
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
+from drill_env.vectors import cross
 from drill_env.workpiece import Workpiece
 
 PAPER_ANGLES = ((5.0, 0.0), (30.0, 10.0), (45.0, 10.0))
@@ -65,8 +67,8 @@ def tangent_plane_from_mesh(
             f"within {radius} m (need 6)"
         )
     _, normal = tangent_plane_from_points(near)
-    e1 = _unit(np.cross(normal, [1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 1.0, 0.0]))
-    e2 = np.cross(normal, e1)
+    e1 = _unit(cross(normal, [1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 1.0, 0.0]))
+    e2 = cross(normal, e1)
     local = (near - point) @ np.stack([e1, e2, normal]).T
     x, y, h = local.T
     design = np.stack([np.ones_like(x), x, y, x * x, x * y, y * y], axis=1)
@@ -91,7 +93,7 @@ def sample_tip_points(
     target, normal = workpiece.surface_point(x, y)
     u = workpiece.pose.rotation()[:, 0]
     u = _unit(u - (u @ normal) * normal)
-    v = np.cross(normal, u)
+    v = cross(normal, u)
     points = [target]
     for direction in (u, -u, v, -v):
         # Step along the tangent, then back onto the surface along its normal (a person slides
@@ -110,7 +112,7 @@ def drilling_axis(normal: np.ndarray, tangent: np.ndarray, phi: float, theta: fl
     (``tangent``, ``normal x tangent``, ``normal``)."""
     normal = _unit(np.asarray(normal, dtype=float))
     tangent = _unit(np.asarray(tangent, dtype=float))
-    bitangent = np.cross(normal, tangent)
+    bitangent = cross(normal, tangent)
     return np.sin(phi) * (np.cos(theta) * tangent + np.sin(theta) * bitangent) + np.cos(phi) * normal
 
 
@@ -129,24 +131,30 @@ class Target:
     theta: float
     """Azimuth of the axis from u_d about n_d [rad]."""
 
-    @property
+    @cached_property
     def bitangent(self) -> np.ndarray:
-        return np.cross(self.normal, self.tangent)
+        return cross(self.normal, self.tangent)
 
-    @property
+    @cached_property
     def axis(self) -> np.ndarray:
         """Unit drilling axis out of the surface; the bit moves along ``-axis`` to drill."""
         return drilling_axis(self.normal, self.tangent, self.phi, self.theta)
 
+    @cached_property
+    def _frame(self) -> np.ndarray:
+        return np.stack([self.tangent, self.bitangent, self.normal], axis=1)
+
     def frame(self) -> np.ndarray:
         """Rotation whose columns are u_d, v_d, n_d."""
-        return np.stack([self.tangent, self.bitangent, self.normal], axis=1)
+        return self._frame.copy()
 
     def angles_of(self, outward_axis: np.ndarray) -> tuple[float, float]:
         """(phi, theta) [rad] of an axis pointing out of the surface, in this target's frame."""
         a = _unit(np.asarray(outward_axis, dtype=float))
-        local = self.frame().T @ a
-        return float(np.arccos(np.clip(local[2], -1.0, 1.0))), float(np.arctan2(local[1], local[0]))
+        local = self._frame.T @ a
+        return float(np.arctan2(np.hypot(local[0], local[1]), local[2])), float(
+            np.arctan2(local[1], local[0])
+        )
 
     def angle_errors(self, bit_axis: np.ndarray) -> tuple[float, float]:
         """(eps_phi, eps_theta) [rad] of the bit (pointing into the sheet) against the target's
@@ -156,7 +164,8 @@ class Target:
 
     def axis_error(self, bit_axis: np.ndarray) -> float:
         """Angle between the bit and the drilling axis [rad]."""
-        return float(np.arccos(np.clip(-np.asarray(bit_axis) @ self.axis, -1.0, 1.0)))
+        outward = -np.asarray(bit_axis, dtype=float)
+        return float(np.arctan2(np.linalg.norm(cross(outward, self.axis)), outward @ self.axis))
 
     def point_on_axis(self, distance: float) -> np.ndarray:
         """The point ``distance`` out from the target along the axis (the pre-drill point)."""

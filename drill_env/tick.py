@@ -79,7 +79,9 @@ TIP_AXIS = slice(47, 50)
 STATE_SIZE = 50
 
 # Order of ``modes``.
-ADMITTANCE_ON, AXIS_CONSTRAINED, PHASE, METRICS_ON = range(4)
+ADMITTANCE_ON, PHASE, METRICS_ON = range(3)
+# Order of ``counters``.
+FILTER_SLOT, LATENCY_SLOT, TICK = range(3)
 
 # Order of ``indices``.
 TIP_SITE, HANDLE_SITE, INTERACTION_SITE, HUMAN_SITE, DRILL_BODY, HANDLE_BODY = range(6)
@@ -334,10 +336,9 @@ def control_tick(
     xaxis: np.ndarray,
     xipos: np.ndarray,
     sensordata: np.ndarray,
-    time: float,
     indices: np.ndarray,
     payloads: np.ndarray,
-    sensor_noise: np.ndarray,
+    noise: np.ndarray,
     sensor_offset: np.ndarray,
     sensor_resolution: np.ndarray,
     filter_ring: np.ndarray,
@@ -351,7 +352,7 @@ def control_tick(
     joint_limits: np.ndarray,
     ik_parameters: np.ndarray,
     hand: np.ndarray,
-    tremor: np.ndarray,
+    tremor_block: np.ndarray,
     surface: np.ndarray,
     contact: np.ndarray,
     drill: np.ndarray,
@@ -362,13 +363,19 @@ def control_tick(
 ) -> int:
     """Run one control tick (see the module docstring); return OK or an error code.
 
-    ``counters`` = [filter write index, latency write index]; ``modes`` = [admittance on, axis
-    constrained, guidance phase, metrics on]; ``admittance`` is AdmittanceController.packed
+    ``counters`` = [filter write index, latency write index, tick]; ``noise`` and
+    ``tremor_block`` hold one row per tick, cycled; ``modes`` = [admittance on, guidance phase,
+    metrics on]; ``admittance`` is AdmittanceController.packed
     (mass, damping, damping target, damping rate, reference twist, axis); ``sensor_offset`` = per-episode bias
     then tare (2 x 12); ``joint_limits`` rows = lower, upper position limit, velocity limit;
     ``ik_parameters`` = dt, largest damping, manipulability threshold, null-space gain.
     """
     dt = ik_parameters[0]
+    tick = counters[TICK]
+    time = tick * dt
+    counters[TICK] = tick + 1
+    sensor_noise = noise[tick % noise.shape[0]]
+    tremor = tremor_block[tick % tremor_block.shape[0]]
     tip = site_xpos[indices[TIP_SITE]]
     handle = site_xpos[indices[HANDLE_SITE]]
     tip_rotation = site_xmat[indices[TIP_SITE]]
@@ -462,10 +469,10 @@ def control_tick(
         compensated[6:12],
     )
     n_filter = filter_ring.shape[0]
-    slot = counters[0]
+    slot = counters[FILTER_SLOT]
     for i in range(12):
         filter_ring[slot, i] = compensated[i]
-    counters[0] = (slot + 1) % n_filter
+    counters[FILTER_SLOT] = (slot + 1) % n_filter
     filtered = np.zeros(12)
     for k in range(n_filter):
         for i in range(12):
@@ -487,7 +494,7 @@ def control_tick(
             damping,
             velocity,
             admittance[AXIS_ROW, :3],
-            modes[AXIS_CONSTRAINED] != 0,
+            admittance[AXIS_ROW, 3] != 0.0,
             filtered[0:6],
             dt,
         )
@@ -502,10 +509,10 @@ def control_tick(
     # 5. Latency, then resolved-rate IK at the tip with a null-space posture task.
     n_latency = latency_ring.shape[0]
     if n_latency > 0:
-        slot = counters[1]
+        slot = counters[LATENCY_SLOT]
         delayed = latency_ring[slot].copy()
         latency_ring[slot] = reference
-        counters[1] = (slot + 1) % n_latency
+        counters[LATENCY_SLOT] = (slot + 1) % n_latency
     else:
         delayed = reference
     for i in range(6):

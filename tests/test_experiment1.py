@@ -1,0 +1,29 @@
+"""The Experiment I command, on a tiny budget: it writes its results and resumes."""
+
+from __future__ import annotations
+
+import csv
+
+from drill_env import experiment1
+
+
+def test_experiment_writes_results_and_resumes(tmp_path) -> None:
+    args = ["--operators", "2", "--trials", "1", "--jobs", "1", "--out", str(tmp_path)]
+    experiment1.main(args)
+    for name in (
+        "trials.csv",
+        "summary.csv",
+        "table.md",
+        "metrics.png",
+        "percent_difference.png",
+        "command.txt",
+    ):
+        assert (tmp_path / name).stat().st_size > 0, name
+    sessions = sorted((tmp_path / "trials").glob("*.json"))
+    assert len(sessions) == 4
+    rows = list(csv.DictReader(open(tmp_path / "summary.csv")))
+    assert {row["metric"] for row in rows} >= {"t_tot", "E_tot", "muscle_activation_proxy"}
+    # A rerun finds the sessions done and does not redo them.
+    stamps = [p.stat().st_mtime_ns for p in sessions]
+    experiment1.main(args)
+    assert [p.stat().st_mtime_ns for p in sessions] == stamps
