@@ -188,7 +188,8 @@ def _plots(summary: list[dict], out: Path) -> None:
         ax.bar(CONDITIONS, means, yerr=errors, capsize=5, color=["tab:blue", "tab:orange"])
         ax.set_title(LABELS[entry["metric"]], fontsize=9)
         if np.isfinite(entry["p"]) and entry["p"] < 0.05:
-            ax.text(0.5, 0.92, f"* p={entry['p']:.3f}", transform=ax.transAxes, ha="center", fontsize=8)
+            label = "p<0.001" if entry["p"] < 0.001 else f"p={entry['p']:.3f}"
+            ax.text(0.5, 0.92, f"* {label}", transform=ax.transAxes, ha="center", fontsize=8)
         ax.tick_params(labelsize=8)
     figure.suptitle("Experiment I in simulation: means over operators, 95% CI", fontsize=11)
     figure.tight_layout()
