@@ -1,0 +1,80 @@
+"""Policies that set the admittance damping of ``drill_env``: the paper's schedule, learned ones.
+
+``load_policy(spec)`` gives any of them from a short spec:
+
+| spec | policy |
+|---|---|
+| ``"baseline"`` | the paper's Table I schedule (``agents.baseline.PaperSchedule``) |
+| ``"ppo:PATH"`` | a stable-baselines3 PPO model zip (with ``vecnormalize.pkl`` beside it, if saved) |
+| ``"sac:PATH"`` | a stable-baselines3 SAC model zip (same) |
+
+Every policy has stable-baselines3's ``predict(obs, state, episode_start, deterministic)``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+POLICY_KINDS = ("baseline", "ppo:PATH", "sac:PATH")
+
+
+class NormalizedPolicy:
+    """A stable-baselines3 model behind the observation normalisation it was trained with."""
+
+    def __init__(self, model, normalizer) -> None:
+        self.model = model
+        self.normalizer = normalizer
+
+    def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
+        observation = np.asarray(observation, dtype=np.float32)
+        if self.normalizer is not None:
+            observation = self.normalizer.normalize_obs(observation)
+        return self.model.predict(
+            observation, state=state, episode_start=episode_start, deterministic=deterministic
+        )
+
+
+def load_policy(spec: str, **options):
+    """A policy from ``spec`` (see the module docstring); ``options`` go to ``PaperSchedule``."""
+    if not isinstance(spec, str):
+        raise ValueError(f"policy spec must be a string, one of {POLICY_KINDS}; got {spec!r}")
+    if spec == "baseline":
+        from agents.baseline import PaperSchedule
+
+        return PaperSchedule(**options)
+    kind, _, path = spec.partition(":")
+    if kind not in ("ppo", "sac") or not path:
+        raise ValueError(f"unknown policy spec {spec!r}; the kinds are {', '.join(POLICY_KINDS)}")
+    file = Path(path)
+    if not file.is_file():
+        raise ValueError(
+            f"policy file {file} for {spec!r} does not exist or is not a file "
+            f"(the kinds are {', '.join(POLICY_KINDS)})"
+        )
+    from stable_baselines3 import PPO, SAC
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    algorithm = {"ppo": PPO, "sac": SAC}[kind]
+    try:
+        model = algorithm.load(file, device="cpu")
+    except Exception as error:
+        raise ValueError(
+            f"cannot read {file} as a stable-baselines3 {kind.upper()} model: {error}"
+        ) from error
+    normalizer = None
+    statistics = file.with_name("vecnormalize.pkl")
+    if statistics.is_file():
+        import pickle
+
+        try:
+            with open(statistics, "rb") as handle:
+                normalizer = pickle.load(handle)
+        except Exception as error:
+            raise ValueError(f"cannot read the normalisation statistics {statistics}: {error}") from error
+        if not isinstance(normalizer, VecNormalize):
+            raise ValueError(f"{statistics} does not hold VecNormalize statistics")
+        normalizer.training = False
+        normalizer.norm_reward = False
+    return NormalizedPolicy(model, normalizer)

@@ -1,12 +1,28 @@
 """drill_env: simulated cobot-assisted drilling on curved surfaces (Madani et al., IROS 2022).
 
 The KUKA LBR iiwa 7 R800 carrying a drill, guided by a person's hand through a 6-DoF admittance
-controller, in MuJoCo. ``drill_env.cell.DrillingCell`` is the simulation; the Gymnasium
-environment that wraps it comes with the task.
+controller, in MuJoCo. ``drill_env.cell.DrillingCell`` is the simulation, ``drill_env.task`` the
+paper's drilling session, and ``gymnasium.make("drill_env/CurvedSurfaceDrilling-v0")`` the
+environment in which an agent sets the admittance damping (registered on import).
 """
+
+import os
+
+# Offscreen rendering on a machine without a display needs EGL, chosen before MuJoCo is imported.
+if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
+    os.environ["MUJOCO_GL"] = "egl"
+
+import gymnasium
 
 from drill_env.admittance import AdmittanceController
 from drill_env.cell import DrillingCell
 from drill_env.human import Operator, ScriptedWrench
 
-__all__ = ["AdmittanceController", "DrillingCell", "Operator", "ScriptedWrench"]
+ENV_ID = "drill_env/CurvedSurfaceDrilling-v0"
+
+if ENV_ID not in gymnasium.registry:
+    # The time limit is the env's own (``time_limit`` seconds, whatever ``policy_hz``), so no
+    # step-count TimeLimit wrapper is registered.
+    gymnasium.register(id=ENV_ID, entry_point="drill_env.env:CurvedSurfaceDrillingEnv")
+
+__all__ = ["ENV_ID", "AdmittanceController", "DrillingCell", "Operator", "ScriptedWrench"]

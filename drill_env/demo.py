@@ -54,7 +54,7 @@ def main() -> None:
     print("2. Stiff contact (20 N push, k_e = 1e5 N/m)")
     stiff_contact()
     print("3. Speed of the 1 kHz loop")
-    bench.main(["--ticks", "10000", "--rounds", "3"])
+    bench.main(["--ticks", "10000", "--rounds", "3", "--env-steps", "0"])
 
 
 if __name__ == "__main__":

@@ -91,7 +91,8 @@ class GuidanceConfig:
     """Feedback of the alignment's orientation error [1/s]."""
     settle_time: float = 0.5
     """Longest the robot holds the aligned pose after ``alignment_time`` to settle on it [s]."""
-    schedule: DampingSchedule = field(default_factory=DampingSchedule)
+    schedule: DampingSchedule | None = field(default_factory=DampingSchedule)
+    """The damping by phase; ``None`` leaves the damping to someone else (an agent)."""
 
     def __post_init__(self) -> None:
         for name in (
@@ -212,14 +213,16 @@ class Guidance:
         cell.set_commanded_twist(np.zeros(6))
         cell.set_spindle(False)
         cell.new_hole()
-        translational, rotational = self.config.schedule.free
-        cell.set_damping(translational, rotational)
+        if self.config.schedule is not None:
+            cell.set_damping(*self.config.schedule.free)
 
     def _enter(self, cell, phase: Phase) -> None:
         self.phase = phase
         self.events.append((cell.time, self.target_index, phase))
-        translational, rotational = self.config.schedule.damping(phase, self.config.haptic_guidance)
-        cell.set_damping(translational, rotational, self.config.schedule.ramp_time)
+        schedule = self.config.schedule
+        if schedule is not None:
+            translational, rotational = schedule.damping(phase, self.config.haptic_guidance)
+            cell.set_damping(translational, rotational, schedule.ramp_time)
 
     def update(self, cell) -> Display:
         config = self.config

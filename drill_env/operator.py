@@ -228,6 +228,13 @@ def sample_operator(seed: int) -> HumanOperator:
     return HumanOperator(sample_parameters(seed))
 
 
+def _apparent_error(angle_errors: tuple[float, float], phi: float) -> float:
+    """How far off the axis the bit looks from the two error bars [rad]: an azimuth error weighs
+    by the sine of the polar angle (at phi = 5 degrees a large azimuth error is a small tilt)."""
+    eps_phi, eps_theta = angle_errors
+    return float(np.hypot(eps_phi, np.sin(phi + eps_phi) * eps_theta))
+
+
 class _Intent(Enum):
     IDLE = auto()
     REACH = auto()
@@ -294,6 +301,7 @@ class HumanOperator:
         self._contact_felt_at = np.inf
         self._approached = False
         self._last_time = 0.0
+        self._period = 0.0
         self._tremor = self._draw_tremor(rng) if p.tremor_amplitude > 0.0 else np.zeros((1, 3))
         self._tremor_index = 0
 
@@ -331,6 +339,7 @@ class HumanOperator:
         display = display if isinstance(display, Display) else None
         seen = self._perceive(tool, display)
         now = tool.time
+        self._period, self._last_time = now - self._last_time, now  # time since the last decision
         shown = seen.display
         if shown is None or shown.target is None or shown.phase == Phase.DONE:
             if shown is not None and shown.phase == Phase.DONE:
@@ -466,8 +475,7 @@ class HumanOperator:
             self._intent = _Intent.FINE_ALIGN
         if self._intent == _Intent.FINE_ALIGN and shown.angle_errors is not None:
             eps_phi, eps_theta = np.array(shown.angle_errors) + self._rng.normal(0.0, p.perception_noise, 2)
-            # The errors as read; small polar angles make the azimuth bar unreliable, as on the AR bars.
-            apparent = np.hypot(eps_phi, np.sin(target.phi + eps_phi) * eps_theta)
+            apparent = _apparent_error((eps_phi, eps_theta), target.phi)
             # Patience: the longer aligning takes, the less exact the person insists on being.
             if not np.isfinite(self._aligning_since):
                 self._aligning_since = now
@@ -513,7 +521,7 @@ class HumanOperator:
         off_mark = float(np.linalg.norm(seen.tip - shown.target.point)) > 2.0 * APPROACH_TOLERANCE
         tilted = (
             shown.angle_errors is not None
-            and float(np.hypot(*shown.angle_errors)) > 2.0 * p.alignment_tolerance
+            and _apparent_error(shown.angle_errors, shown.target.phi) > 2.0 * p.alignment_tolerance
         )
         return off_mark or tilted
 
@@ -541,7 +549,7 @@ class HumanOperator:
             bit = seen.tip_rotation[:, 2]
             gap = max(float((shown.target.point - seen.tip) @ bit), 0.0)
             wanted = float(np.clip(gap / APPROACH_TIME, APPROACH_SPEED[0], APPROACH_SPEED[1]))
-            step = now - self._last_time
+            step = self._period
             self._push = float(
                 np.clip(self._push + APPROACH_GAIN * (wanted - feed) * step, 0.0, p.drilling_push)
             )
@@ -563,7 +571,7 @@ class HumanOperator:
             elif now - self._slow_since > 1.0:
                 # The bit hardly advances: push harder, up to what the arm can give.
                 cap = max(p.force_cap, p.drilling_push)
-                self._push = min(self._push + 10.0 * (now - self._last_time), 0.9 * cap)
+                self._push = min(self._push + 10.0 * self._period, 0.9 * cap)
         else:
             self._slow_since = np.inf
         self._push = max(self._push, base)
@@ -588,7 +596,6 @@ class HumanOperator:
 
     def _follow(self, tool: ToolState, now: float) -> HandCommand:
         """The hand command for the current intent."""
-        self._last_time = now
         tip_to_handle = tool.tip_rotation.T @ (tool.handle_position - tool.tip_position)
         tip_to_handle_rotation = tool.tip_rotation.T @ tool.handle_rotation
         if self._intent == _Intent.PUSH:

@@ -100,6 +100,13 @@ class DrillingTask:
         self.display: Display | None = None
         self.reset(seed)
 
+    def set_targets(self, targets: list[Target]) -> None:
+        """New targets, used from the next reset on."""
+        if not targets:
+            raise ValueError("targets must hold at least one target")
+        self.targets = list(targets)
+        self.guidance.targets = self.targets
+
     @property
     def dt(self) -> float:
         """Time per :meth:`step`: one operator period [s]."""
@@ -133,19 +140,25 @@ class DrillingTask:
 
     def step(self, n_periods: int = 1) -> None:
         """Advance ``n_periods`` operator periods: guidance, then the cell's ticks."""
+        self.advance(n_periods * self.cell.operator_period)
+
+    def advance(self, n_ticks: int) -> None:
+        """Advance ``n_ticks`` ticks; the guidance updates at each operator period's start."""
         cell = self.cell
-        for _ in range(n_periods):
-            if self.done:
-                return
-            index = self.guidance.target_index
-            self.display = self.guidance.update(cell)
-            cell.display = self.display
-            self._record(index)
-            if self.done:
-                cell.set_metrics(False)
-                return
-            cell.set_metrics(True, int(self.guidance.phase))
-            cell.step(cell.operator_period)
+        period = cell.operator_period
+        while n_ticks > 0 and not self.done:
+            if cell.ticks % period == 0:
+                index = self.guidance.target_index
+                self.display = self.guidance.update(cell)
+                cell.display = self.display
+                self._record(index)
+                if self.done:
+                    cell.set_metrics(False)
+                    return
+                cell.set_metrics(True, int(self.guidance.phase))
+            chunk = min(n_ticks, period - cell.ticks % period)
+            cell.step(chunk)
+            n_ticks -= chunk
 
     def _record(self, index: int) -> None:
         """Note what happened to the hole of target ``index`` since the last period."""

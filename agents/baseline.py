@@ -1,0 +1,117 @@
+"""The paper's damping schedule as a policy: Table I with 1 s ramps, from the observation alone.
+
+The schedule itself lives in ``drill_env.guidance.DampingSchedule`` (the cell's default when no
+agent acts); this is its face for the Gymnasium environment, with stable-baselines3's policy
+interface, so that ``stable_baselines3.common.evaluation.evaluate_policy`` runs it and every
+schedule, hand-made, tuned or learned, acts through the same action space.
+
+From each observation it reads the guidance phase (one-hot), the distance to the target, whether
+haptic guidance is on, and the damping applied now; it asks for the table's value for the phase,
+reached by a linear ramp of ``ramp_time`` (the paper's 1 s) from the damping applied when the
+table's value changed.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from drill_env.env import OBSERVATION_NAMES, action_from_damping
+from drill_env.guidance import DampingSchedule, Phase
+
+_INDEX = {name: i for i, name in enumerate(OBSERVATION_NAMES)}
+_PHASES = [_INDEX[f"phase_{phase.name.lower()}"] for phase in Phase]
+
+
+class PaperSchedule:
+    """Table I of the paper as a policy (see the module docstring).
+
+    Args:
+        free_damping: (translational, rotational) far from the target [N s/m, N m s/rad].
+        near_damping: within ``near_radius`` with guidance.
+        drill_damping: translational while aligning, drilling and retracting (and within the near
+            radius without guidance) [N s/m]; the rotational value there is ``near_damping``'s.
+        ramp_time: length of the linear ramps between values [s].
+        near_radius: distance of the NEAR phase [m] (the env's guidance switches phases itself;
+            this is for observations whose phase is FREE but the tip is already near).
+        policy_hz: how often the policy acts (the env's ``policy_hz``), for the ramps.
+        control_mass: the env was made with ``control_mass=True``: also ask for the paper's virtual
+            mass (50 kg, 10 kg m^2).
+    """
+
+    def __init__(
+        self,
+        free_damping: tuple[float, float] = (100.0, 5.0),
+        near_damping: tuple[float, float] = (600.0, 20.0),
+        drill_damping: float = 1000.0,
+        ramp_time: float = 1.0,
+        near_radius: float = 0.10,
+        policy_hz: float = 10.0,
+        control_mass: bool = False,
+    ) -> None:
+        if not np.isfinite(policy_hz) or policy_hz <= 0.0:
+            raise ValueError(f"policy_hz must be positive, got {policy_hz!r}")
+        if not np.isfinite(near_radius) or near_radius < 0.0:
+            raise ValueError(f"near_radius must be non-negative, got {near_radius!r}")
+        self.schedule = DampingSchedule(
+            free=tuple(free_damping),
+            near=tuple(near_damping),
+            drill=(float(drill_damping), float(near_damping[1])),
+            near_without_guidance=(float(drill_damping), float(near_damping[1])),
+            ramp_time=ramp_time,
+        )
+        self.near_radius = float(near_radius)
+        self.dt = 1.0 / float(policy_hz)
+        self.control_mass = bool(control_mass)
+
+    def wanted(self, observation: np.ndarray) -> np.ndarray:
+        """The table's (translational, rotational) damping for this observation's phase."""
+        phase = Phase(int(np.argmax(observation[_PHASES])))
+        guided = observation[_INDEX["haptic_guidance"]] > 0.5
+        if phase == Phase.FREE and observation[_INDEX["distance"]] < self.near_radius:
+            phase = Phase.NEAR
+        return np.array(self.schedule.damping(phase, guided), dtype=float)
+
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: np.ndarray | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ):
+        """stable-baselines3's interface: actions for one observation or a batch.
+
+        ``state`` carries each environment's ramp (start value, target, time into it); pass back
+        what the last call returned, as ``evaluate_policy`` does. Without it, every call starts a
+        ramp from the applied damping, which turns the 1 s linear ramps into 1 s exponential ones.
+        """
+        observation = np.asarray(observation, dtype=float)
+        batch = observation.reshape(-1, observation.shape[-1])
+        n = batch.shape[0]
+        applied = 10.0 ** batch[:, [_INDEX["log_damping"], _INDEX["log_rotational_damping"]]]
+        if state is None or np.shape(state) != (n, 5):
+            state = np.concatenate([applied, applied, np.full((n, 1), np.inf)], axis=1)
+        state = np.array(state, dtype=float)
+        if episode_start is not None:
+            restart = np.asarray(episode_start, dtype=bool).reshape(n)
+            state[restart] = np.concatenate(
+                [applied[restart], applied[restart], np.full((restart.sum(), 1), np.inf)], axis=1
+            )
+        actions = []
+        ramp = self.schedule.ramp_time
+        for row in range(n):
+            wanted = self.wanted(batch[row])
+            if not np.allclose(wanted, state[row, 2:4]):
+                state[row] = [*applied[row], *wanted, 0.0]  # a new ramp, from where the damping is
+            state[row, 4] += self.dt
+            fraction = 1.0 if ramp == 0.0 else min(state[row, 4] / ramp, 1.0)
+            value = state[row, 0:2] + fraction * (state[row, 2:4] - state[row, 0:2])
+            action = action_from_damping(*value)
+            if self.control_mass:
+                action = np.concatenate([action, _PAPER_MASS_ACTION]).astype(np.float32)
+            actions.append(action)
+        actions = np.stack(actions)
+        return (actions if observation.ndim > 1 else actions[0]), state
+
+
+_PAPER_MASS_ACTION = np.array([2.0 * (50.0 - 10.0) / 90.0 - 1.0, 2.0 * (10.0 - 1.0) / 19.0 - 1.0])
+"""The action that asks for the paper's 50 kg and 10 kg m^2 (TRANSLATIONAL/ROTATIONAL_MASS_BOUNDS)."""
