@@ -18,10 +18,10 @@ FORCE_SCALE = 0.005
 
 def default_camera() -> mujoco.MjvCamera:
     camera = mujoco.MjvCamera()
-    camera.lookat[:] = (0.5, 0.0, 0.3)
-    camera.distance = 1.5
-    camera.azimuth = 135.0
-    camera.elevation = -25.0
+    camera.lookat[:] = (0.52, 0.0, 0.28)
+    camera.distance = 1.1
+    camera.azimuth = 140.0
+    camera.elevation = -22.0
     return camera
 
 
@@ -103,3 +103,45 @@ def record_episode(
             frames.append(env.render())
             next_frame += 1.0 / fps
     return write_video(frames, path, fps)
+
+
+def record_task(
+    task, path: str | Path, seconds: float, fps: float = 15.0, width: int = 480, height: int = 360
+) -> Path:
+    """Run a ``DrillingTask`` (its own guidance and the paper's schedule, no agent) for
+    ``seconds`` or to its end, and write it to an mp4."""
+    renderer = mujoco.Renderer(task.cell.model, height, width)
+    frames = [render_frame(renderer, task)]
+    ticks_per_frame = max(round(1.0 / (fps * task.cell.dt)), 1)
+    while task.cell.time < seconds and not task.done:
+        task.advance(ticks_per_frame)
+        frames.append(render_frame(renderer, task))
+    renderer.close()
+    return write_video(frames, path, fps)
+
+
+def main(argv: list[str] | None = None) -> None:
+    """``python -m drill_env.rendering``: a video of a simulated operator drilling."""
+    import argparse
+    import sys
+
+    from drill_env.operator import HELD_OUT_SEED_START, sample_operator
+    from drill_env.task import DrillingTask
+
+    parser = argparse.ArgumentParser(description=main.__doc__)
+    parser.add_argument("--out", type=Path, default=Path("results/videos/first_hole_WH.mp4"))
+    parser.add_argument("--seconds", type=float, default=22.0, help="simulated time to record")
+    parser.add_argument("--operator", type=int, default=HELD_OUT_SEED_START + 1, help="population seed")
+    parser.add_argument("--without-guidance", action="store_true", help="WOH instead of WH")
+    parser.add_argument("--fps", type=float, default=15.0)
+    args = parser.parse_args(argv)
+    task = DrillingTask(operator=sample_operator(args.operator), guidance=not args.without_guidance, seed=0)
+    path = record_task(task, args.out, args.seconds, args.fps)
+    (path.parent / (path.stem + ".command.txt")).write_text(
+        "python -m drill_env.rendering " + " ".join(sys.argv[1:] if argv is None else argv) + "\n"
+    )
+    print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB)")
+
+
+if __name__ == "__main__":
+    main()
