@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from drill_env.checks import require
 from drill_env.workpiece import CYLINDER_KIND
 
 
@@ -33,10 +34,7 @@ class ContactConfig:
     """Sliding speed below which friction is viscous (its regularisation) [m/s]."""
 
     def __post_init__(self) -> None:
-        for name in ("stiffness", "damping", "max_depth", "friction", "friction_speed"):
-            value = getattr(self, name)
-            if not np.isfinite(value) or value < 0.0:
-                raise ValueError(f"contact {name} must be a non-negative finite number, got {value!r}")
+        require(self, ("stiffness", "damping", "max_depth", "friction", "friction_speed"), what="contact")
 
     def kernel_parameters(self) -> np.ndarray:
         return np.array(
@@ -162,10 +160,8 @@ class DrillConfig:
     """The hole is complete once the tip is this far past the exit of the full diameter [m]."""
 
     def __post_init__(self) -> None:
-        for name in ("diameter", "spindle_speed", "material_factor", "wear_factor", "thickness"):
-            value = getattr(self, name)
-            if not np.isfinite(value) or value <= 0.0:
-                raise ValueError(f"drill {name} must be a positive finite number, got {value!r}")
+        names = ("diameter", "spindle_speed", "material_factor", "wear_factor", "thickness")
+        require(self, names, positive=True, what="drill")
         if not 0.0 < self.point_angle < np.pi:
             raise ValueError(f"drill point_angle must lie in (0, pi), got {self.point_angle!r}")
 

@@ -12,6 +12,7 @@ import numpy as np
 from gymnasium import spaces
 
 from drill_env import metrics as mx
+from drill_env.checks import require
 from drill_env.guidance import GuidanceConfig, Phase
 from drill_env.human import Operator
 from drill_env.operator import HELD_OUT_SEED_START, sample_operator
@@ -89,10 +90,7 @@ class RewardWeights:
     """Once, when a safety limit ends the episode."""
 
     def __post_init__(self) -> None:
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if not np.isfinite(value) or value < 0.0:
-                raise ValueError(f"reward weight {f.name} must be a non-negative number, got {value!r}")
+        require(self, tuple(f.name for f in fields(self)), what="reward weight")
 
 
 @dataclass(frozen=True)

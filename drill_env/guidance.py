@@ -23,6 +23,7 @@ from enum import IntEnum
 
 import numpy as np
 
+from drill_env.checks import require
 from drill_env.targets import Target
 from drill_env.vectors import cross
 
@@ -57,8 +58,7 @@ class DampingSchedule:
             values = getattr(self, name)
             if len(values) != 2 or not all(np.isfinite(v) and v >= 0.0 for v in values):
                 raise ValueError(f"schedule {name} must be two non-negative dampings, got {values!r}")
-        if not np.isfinite(self.ramp_time) or self.ramp_time < 0.0:
-            raise ValueError(f"ramp_time must be a non-negative number of seconds, got {self.ramp_time!r}")
+        require(self, ("ramp_time",), what="schedule")
 
     def damping(self, phase: Phase, haptic_guidance: bool) -> tuple[float, float]:
         if phase in (Phase.FREE, Phase.DONE):
@@ -95,7 +95,7 @@ class GuidanceConfig:
     """The damping by phase; ``None`` leaves the damping to someone else (an agent)."""
 
     def __post_init__(self) -> None:
-        for name in (
+        names = (
             "near_radius",
             "lock_radius",
             "standoff",
@@ -105,10 +105,8 @@ class GuidanceConfig:
             "alignment_position_gain",
             "alignment_orientation_gain",
             "settle_time",
-        ):
-            value = getattr(self, name)
-            if not np.isfinite(value) or value < 0.0:
-                raise ValueError(f"guidance {name} must be a non-negative number, got {value!r}")
+        )
+        require(self, names, what="guidance")
         if self.haptic_guidance and self.lock_radius > self.near_radius:
             raise ValueError(
                 f"lock_radius ({self.lock_radius}) must not exceed near_radius ({self.near_radius})"

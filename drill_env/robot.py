@@ -29,6 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from drill_env.checks import require
+
 JOINT_NAMES = tuple(f"iiwa_joint_{i}" for i in range(1, 8))
 ACTUATOR_NAMES = tuple(f"iiwa_actuator_{i}" for i in range(1, 8))
 
@@ -62,20 +64,17 @@ class InnerLoopConfig:
     """The reference keeps this far inside the datasheet position limits [rad]."""
 
     def __post_init__(self) -> None:
-        for name in (
-            "command_latency",
-            "ik_damping",
-            "manipulability_threshold",
-            "nullspace_gain",
-            "joint_limit_margin",
-        ):
-            value = getattr(self, name)
-            if not np.isfinite(value) or value < 0.0:
-                raise ValueError(f"{name} must be a non-negative finite number, got {value!r}")
-        for name in ("servo_frequency", "servo_damping_ratio"):
-            value = getattr(self, name)
-            if not np.isfinite(value) or value <= 0.0:
-                raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+        require(
+            self,
+            (
+                "command_latency",
+                "ik_damping",
+                "manipulability_threshold",
+                "nullspace_gain",
+                "joint_limit_margin",
+            ),
+        )
+        require(self, ("servo_frequency", "servo_damping_ratio"), positive=True)
 
     def latency_ticks(self, dt: float) -> int:
         return round(self.command_latency / dt)

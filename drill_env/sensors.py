@@ -24,6 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from drill_env.checks import require
+
 
 @dataclass(frozen=True)
 class SensorConfig:
@@ -43,10 +45,7 @@ class SensorConfig:
     """Length of the moving-average filter [samples]."""
 
     def __post_init__(self) -> None:
-        for name in ("force_noise", "torque_noise", "force_resolution", "torque_resolution", "bias_range"):
-            value = getattr(self, name)
-            if not np.isfinite(value) or value < 0.0:
-                raise ValueError(f"{name} must be a non-negative finite number, got {value!r}")
+        require(self, ("force_noise", "torque_noise", "force_resolution", "torque_resolution", "bias_range"))
         if int(self.tare_samples) < 1:
             raise ValueError(f"tare_samples must be at least 1, got {self.tare_samples!r}")
         if int(self.filter_length) < 1:

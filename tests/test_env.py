@@ -174,3 +174,22 @@ def test_rgb_frame_and_video(tmp_path) -> None:
     path = record_episode(env, PaperSchedule(), tmp_path / "clip.mp4", seed=0, fps=5, max_seconds=3.0)
     assert path.stat().st_size > 1000
     env.close()
+
+
+def test_randomized_targets_change_between_resets_and_stay_drillable() -> None:
+    env = CurvedSurfaceDrillingEnv(randomize_targets=True, operator=1_000_001)
+    env.reset(seed=0)
+    first = [t.point.copy() for t in env.task.targets]
+    env.reset(seed=1)
+    second = [t.point.copy() for t in env.task.targets]
+    assert not np.allclose(first, second)
+    assert [round(np.degrees(t.phi)) for t in env.task.targets] == [5, 30, 45]
+    from agents.baseline import PaperSchedule
+
+    policy, (observation, _), state = PaperSchedule(), env.reset(seed=2), None
+    while True:
+        action, state = policy.predict(observation, state)
+        observation, _, terminated, truncated, info = env.step(action)
+        if terminated or truncated:
+            break
+    assert info["metrics"]["holes_drilled"] == 3
