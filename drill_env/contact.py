@@ -30,8 +30,10 @@ class ContactConfig:
     """Penetration beyond which the tip is taken to be past the sheet, not pressing it [m]."""
     friction: float = 0.3
     """Coulomb friction of the tip on the sheet ([U]: dry steel on aluminium 0.3-0.6)."""
-    friction_speed: float = 0.001
-    """Sliding speed below which friction is viscous (its regularisation) [m/s]."""
+    friction_speed: float = 0.01
+    """Sliding speed below which friction is viscous (its regularisation) [m/s]. Much below
+    1 cm/s the friction acts as a stiff damper in the admittance loop (at 1 mm/s it is ~6000 N s/m
+    under a 20 N push) and lowers the stiff-contact stability margin by itself."""
 
     def __post_init__(self) -> None:
         require(self, ("stiffness", "damping", "max_depth", "friction", "friction_speed"), what="contact")

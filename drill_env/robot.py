@@ -19,8 +19,8 @@ The bandwidth and the delay are there on purpose (PARAMETERS.md 1.3, 5.1): they 
 admittance damping unstable in stiff contact. Latency 5 ms and damping ratio 0.9 are PARAMETERS.md
 7.1's defaults. The servo frequency is not published (working assumption 10-20 Hz, range 8-25 Hz);
 12 Hz is chosen so that the paper's drilling damping, 1000 N s/m, which the paper found stable, is
-stable against the default sheet (k_e = 1e5 N/m) with a margin: the simulated boundary is ~800 N s/m
-at 12 Hz and ~980 N s/m at 15 Hz (docs/stability.md).
+stable against the default sheet (k_e = 1e5 N/m) with a margin: the simulated boundary is ~780 N s/m
+at 12 Hz, ~960 N s/m at 15 Hz and ~1170 N s/m at 20 Hz (docs/stability.md).
 """
 
 from __future__ import annotations
