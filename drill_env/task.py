@@ -199,7 +199,7 @@ class DrillingTask:
             if self.guidance.target_index < len(self.holes):
                 self.holes[self.guidance.target_index].started_at = cell.time
 
-    def run(self, progress: bool = False) -> dict:
+    def run(self) -> dict:
         """Run the trial to its end (all holes or the time limit); return :meth:`result`."""
         while not self.done and not self.timed_out:
             self.step(10)

@@ -1,17 +1,19 @@
 """One 1 kHz control tick of the cell, compiled: sensors -> admittance -> latency -> IK -> servo.
 
-``DrillingCell.step`` calls, per tick: ``mj_step1`` (kinematics at the current state), the
-operator (Python, for its wrench at the handle), :func:`control_tick` (everything below, in one
-``numba`` call), then ``mj_step2`` (actuation, force sensors, integration). Keeping the per-tick
-work inside one compiled call is what lets the loop run at a sizeable fraction of raw ``mj_step``:
-each call from Python into numpy or MuJoCo costs about a microsecond, whatever it computes.
+``DrillingCell.step`` calls, per tick: ``mj_step1`` (kinematics at the current state),
+:func:`control_tick` (everything below, in one ``numba`` call), then ``mj_step2`` (actuation,
+force sensors, integration); every operator period it first asks the operator (Python) for a hand
+command, which the tick turns into the hand's wrench. Keeping the per-tick work inside one compiled
+call, with arguments bound once, is what lets the loop run at a sizeable fraction of raw
+``mj_step``: each call from Python into numpy or MuJoCo costs about a microsecond, whatever it
+computes.
 
 Order inside the tick, with the data it reads:
 
 1. the tool's kinematics from MuJoCo's joint axes and anchors (the tip Jacobian, the tip and
    handle twists);
-2. the sheet's force on the tip from the tip's penetration (``drill_env.contact``), and the
-   operator's wrench, into ``xfrc_applied`` for this step;
+2. the sheet's force on the bit (contact, or drilling when the spindle runs; ``drill_env.contact``)
+   and the hand's wrench from its command (``drill_env.hand``), into ``xfrc_applied``;
 3. the sensor readings of the previous step (bias, noise, quantisation, tare, payload
    compensation, moving average; ``drill_env.sensors``) -> filtered interaction wrench at the tip
    and human wrench at the handle, world axes;
@@ -19,7 +21,8 @@ Order inside the tick, with the data it reads:
    twist (for guidance that moves the robot itself);
 5. the latency ring, the damped least-squares IK with null-space posture task, joint velocity and
    position limits, and the joint references ``ctrl`` of the position servos
-   (``drill_env.robot``).
+   (``drill_env.robot``);
+6. the metric sums and the interaction-force log (``drill_env.metrics``).
 
 All vectors are world axes; the admittance and the IK act at the drill tip.
 """
