@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass, fields
 from typing import ClassVar
@@ -262,6 +263,8 @@ class CurvedSurfaceDrillingEnv(gym.Env):
             or abs(1000.0 / policy_hz - round(1000.0 / policy_hz)) > 1e-9
         ):
             raise ValueError(f"policy_hz must divide the 1000 Hz control rate, got {policy_hz!r}")
+        if isinstance(operator, numbers.Integral) and not isinstance(operator, bool):
+            operator = int(operator)
         if operator is not None and not isinstance(operator, int | Operator):
             raise ValueError(
                 f"operator must be None, an int seed or an Operator, got {type(operator).__name__}"

@@ -99,7 +99,7 @@ def run_sessions(seeds: list[int], trials: int, workpiece: str, folder: Path, jo
         for trial in range(trials)
         for condition in (CONDITIONS if trial % 2 == 0 else CONDITIONS[::-1])
     ]
-    todo = [p for p in plan if not _session_path(folder, *p).exists()]
+    todo = [p for p in plan if _load_session(_session_path(folder, *p)) is None]
     failures = []
     with tqdm(total=len(plan), initial=len(plan) - len(todo), desc="sessions", unit="session") as bar:
         if jobs > 1 and todo:
@@ -114,7 +114,23 @@ def run_sessions(seeds: list[int], trials: int, workpiece: str, folder: Path, jo
                 bar.update()
     if failures:
         raise RuntimeError(f"{len(failures)} sessions failed (the others are saved): {failures[:3]}")
-    return [json.loads(_session_path(folder, *p).read_text()) for p in plan]
+    return [_load_session(_session_path(folder, *p)) for p in plan]
+
+
+def _load_session(path: Path) -> dict | None:
+    """A finished session's record, or None if it is not there or unreadable (then it is run
+    again; the file is written atomically, so a crash leaves no half file, but a hand can)."""
+    if not path.exists():
+        return None
+    try:
+        record = json.loads(path.read_text())
+    except (OSError, ValueError) as error:
+        tqdm.write(f"session file {path} is unreadable ({error}); running that session again")
+        return None
+    if not isinstance(record, dict) or "metrics" not in record:
+        tqdm.write(f"session file {path} holds no metrics; running that session again")
+        return None
+    return record
 
 
 def _store(folder: Path, plan: tuple[int, str, int], future, failures: list, workpiece: str = "") -> None:

@@ -115,7 +115,7 @@ class OperatorParameters:
     """Fraction of a perceived error a corrective sub-movement removes."""
     precision_cocontraction: float = 0.3
     """Co-contraction while aligning and aiming by hand, u_cc in [0, 1]: people stiffen the arm
-    for accuracy (Gribble et al. 2003, J Neurophysiol 89:2396)."""
+    for accuracy (Gribble et al. 2003, J Neurophysiol)."""
 
     def __post_init__(self) -> None:
         for f in fields(self):

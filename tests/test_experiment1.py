@@ -27,3 +27,8 @@ def test_experiment_writes_results_and_resumes(tmp_path) -> None:
     stamps = [p.stat().st_mtime_ns for p in sessions]
     experiment1.main(args)
     assert [p.stat().st_mtime_ns for p in sessions] == stamps
+    # A corrupt session file is run again, the others are kept.
+    sessions[0].write_text("{ not json")
+    experiment1.main(args)
+    assert [p.stat().st_mtime_ns for p in sessions][1:] == stamps[1:]
+    assert "metrics" in sessions[0].read_text()
