@@ -119,3 +119,28 @@ def test_bad_task_input_is_refused_by_name() -> None:
         DrillingTask(time_limit=-5.0)
     with pytest.raises(ValueError, match="phi"):
         DrillingTask(angles=((95.0, 0.0), (30.0, 10.0), (45.0, 10.0)))
+
+
+def test_guided_trial_on_the_saddle() -> None:
+    task = DrillingTask(operator=sample_operator(HELD_OUT_SEED_START + 3), workpiece="saddle", seed=0)
+    metrics = task.run()["metrics"]
+    assert metrics["holes_drilled"] == 3 and metrics["axis_error_avg"] < 0.5
+
+
+def test_drill_env_never_imports_agents_or_tuning() -> None:
+    """The layout of the design: the simulation knows nothing of who tunes or learns on it."""
+    import ast
+    from pathlib import Path
+
+    import drill_env
+
+    for path in Path(drill_env.__file__).parent.glob("*.py"):
+        tree = ast.parse(path.read_text())
+        for node in ast.walk(tree):
+            names = []
+            if isinstance(node, ast.Import):
+                names = [alias.name for alias in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.module:
+                names = [node.module]
+            for name in names:
+                assert name.split(".")[0] not in ("agents", "tuning"), f"{path.name} imports {name}"
