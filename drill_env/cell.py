@@ -263,14 +263,18 @@ class DrillingCell:
         """Advance ``n_ticks`` control ticks of ``dt`` each."""
         model, data = self.model, self.data
         period = self.operator_period
+        step1, step2, control_tick = mujoco.mj_step1, mujoco.mj_step2, tick.control_tick
+        arguments, clock = self._arguments, self._buffers.time
         for _ in range(n_ticks):
             if self._tick % period == 0:
                 self._ask_operator()
-            mujoco.mj_step1(model, data)
-            self._run_tick()
-            mujoco.mj_step2(model, data)
+            step1(model, data)
+            status = control_tick(*arguments)
+            if status != tick.OK:
+                self._fail(status)
+            step2(model, data)
             self._tick += 1
-            self._buffers.time[0] = data.time
+            clock[0] = data.time
             if self._tick % NOISE_BLOCK == 0:
                 self._draw_noise()
 
@@ -310,8 +314,7 @@ class DrillingCell:
             buffers.sums, self._force_log, buffers.state,
         ]  # fmt: skip
 
-    def _run_tick(self) -> None:
-        status = tick.control_tick(*self._arguments)
+    def _fail(self, status: int) -> None:
         if status == tick.BAD_HUMAN_WRENCH:
             raise ValueError(f"the operator's hand wrench became non-finite: {self._command!r}")
         if status == tick.BAD_STATE:

@@ -110,8 +110,9 @@ def _cross(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
 
 
 @numba.njit(cache=True)
-def _cholesky_solve(matrix: np.ndarray, rhs: np.ndarray, out: np.ndarray) -> float:
-    """Solve ``matrix x = rhs`` for a small SPD matrix; return det(matrix). Overwrites matrix."""
+def _cholesky(matrix: np.ndarray) -> float:
+    """Factor a small SPD matrix in place (lower triangle: L with L L^T = matrix); return its
+    determinant."""
     n = matrix.shape[0]
     det = 1.0
     for j in range(n):
@@ -128,17 +129,23 @@ def _cholesky_solve(matrix: np.ndarray, rhs: np.ndarray, out: np.ndarray) -> flo
             for k in range(j):
                 s -= matrix[i, k] * matrix[j, k]
             matrix[i, j] = s / d
+    return det
+
+
+@numba.njit(cache=True)
+def _solve_factored(factor: np.ndarray, rhs: np.ndarray, out: np.ndarray) -> None:
+    """Solve L L^T x = rhs with the factor of :func:`_cholesky`."""
+    n = factor.shape[0]
     for i in range(n):
         s = rhs[i]
         for k in range(i):
-            s -= matrix[i, k] * out[k]
-        out[i] = s / matrix[i, i]
+            s -= factor[i, k] * out[k]
+        out[i] = s / factor[i, i]
     for i in range(n - 1, -1, -1):
         s = out[i]
         for k in range(i + 1, n):
-            s -= matrix[k, i] * out[k]
-        out[i] = s / matrix[i, i]
-    return det
+            s -= factor[k, i] * out[k]
+        out[i] = s / factor[i, i]
 
 
 @numba.njit(cache=True)
@@ -529,21 +536,20 @@ def control_tick(
                 s += jacobian[a, j] * jacobian[b, j]
             gram[a, b] = s
             gram[b, a] = s
-    work = gram.copy()
-    dummy = np.empty(6)
-    det = _cholesky_solve(work, delayed, dummy)
-    manipulability = np.sqrt(max(det, 0.0))
+    # One factorisation of J J^T gives the manipulability; away from singularities (no damping)
+    # it also serves both solves below, otherwise J J^T + lambda^2 I is factored once more.
+    factor = gram.copy()
+    manipulability = np.sqrt(max(_cholesky(factor), 0.0))
     state[MANIPULABILITY] = manipulability
     threshold = ik_parameters[2]
-    damping_sq = 0.0
     if manipulability < threshold:
-        ratio = 1.0 - manipulability / threshold
-        damping_sq = (ik_parameters[1] * ratio) ** 2
-    for a in range(6):
-        gram[a, a] += damping_sq
+        damping_sq = (ik_parameters[1] * (1.0 - manipulability / threshold)) ** 2
+        factor[:, :] = gram
+        for a in range(6):
+            factor[a, a] += damping_sq
+        _cholesky(factor)
     solution = np.empty(6)
-    work[:, :] = gram
-    _cholesky_solve(work, delayed, solution)
+    _solve_factored(factor, delayed, solution)
     joint_velocity = np.zeros(N_JOINTS)
     for j in range(N_JOINTS):
         for a in range(6):
@@ -556,8 +562,7 @@ def control_tick(
     for a in range(6):
         for j in range(N_JOINTS):
             task_part[a] += jacobian[a, j] * pull[j]
-    work[:, :] = gram
-    _cholesky_solve(work, task_part, solution)
+    _solve_factored(factor, task_part, solution)
     for j in range(N_JOINTS):
         correction = 0.0
         for a in range(6):
