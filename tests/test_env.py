@@ -193,3 +193,30 @@ def test_randomized_targets_change_between_resets_and_stay_drillable() -> None:
         if terminated or truncated:
             break
     assert info["metrics"]["holes_drilled"] == 3
+
+
+def test_safety_limits_end_the_episode() -> None:
+    from drill_env.env import SafetyLimits
+    from drill_env.posture import solve_posture
+
+    strict = CurvedSurfaceDrillingEnv(operator=1_000_001, safety_limits=SafetyLimits(max_force=5.0))
+    strict.reset(seed=0)
+    for _ in range(100):
+        _, _, terminated, _, info = strict.step(np.zeros(2, dtype=np.float32))
+        if terminated:
+            break
+    assert terminated and info["termination"] == "force" and info["reward_parts"]["safety"] == -50.0
+    assert "metrics" in info
+
+    # The drill housing pushed into the sheet: a collision of something other than the bit.
+    limits = SafetyLimits(max_force=np.inf, max_speed=np.inf)
+    env = CurvedSurfaceDrillingEnv(operator=1_000_001, safety_limits=limits)
+    env.reset(seed=0)
+    env.cell.reset(posture=solve_posture(env.cell.model, [0.6, 0.0, 0.2 - 0.12]))
+    _, _, terminated, _, info = env.step(np.zeros(2, dtype=np.float32))
+    assert terminated and info["termination"] == "collision"
+    # The bit alone inside the sheet is no collision (it is drilled, not collided with).
+    env.reset(seed=0)
+    env.cell.reset(posture=solve_posture(env.cell.model, [0.6, 0.0, 0.2 - 0.03]))
+    _, _, terminated, _, info = env.step(np.zeros(2, dtype=np.float32))
+    assert info.get("termination") != "collision"
