@@ -289,7 +289,6 @@ class HumanOperator:
         self._target_index = -1
         self._rough_rotation = np.eye(3)
         self._push = 0.0
-        self._push_started = np.inf
         self._cocontraction = 0.0
         self._slow_since = np.inf
         self._lateral = np.zeros(3)
@@ -531,7 +530,6 @@ class HumanOperator:
             self._intent = _Intent.PUSH
             self._anchor = None
             self._plunge_felt_at = None
-            self._push_started = now
             self._slow_since = np.inf
             self._felt_contact = False
             self._movement = None
@@ -565,7 +563,7 @@ class HumanOperator:
                 self._slow_since = np.inf
             return
         base = p.drilling_push * min(1.0, (now - self._contact_felt_at) / p.push_ramp)
-        if self._felt_contact and feed < 0.0005:
+        if feed < 0.0005:
             if not np.isfinite(self._slow_since):
                 self._slow_since = now
             elif now - self._slow_since > 1.0:
@@ -575,7 +573,7 @@ class HumanOperator:
         else:
             self._slow_since = np.inf
         self._push = max(self._push, base)
-        if self._felt_contact and feed > 0.01 and now - self._contact_felt_at > p.push_ramp:
+        if feed > 0.01 and now - self._contact_felt_at > p.push_ramp:
             # A sudden plunge after the bit was held by the sheet: the breakthrough. Stop pushing.
             self._push = 0.0
             self._plunge_felt_at = now
