@@ -51,13 +51,15 @@ from drill_env.contact import drilling_force
 
 def _drop_stale_kernel_cache() -> None:
     """Numba's on-disk cache of a function is keyed on its own file only: a change in a compiled
-    function it calls from another module would not be seen. Drop this module's cached kernels
-    when any module they call into is newer than them."""
+    function (or a constant) it takes from another module would not be seen. Drop the cached
+    kernels of this module and of ``contact`` (which reads ``workpiece``'s constants) when any
+    module they take from is newer than them."""
     here = Path(__file__).parent
     sources = ("tick.py", "admittance.py", "contact.py", "hand.py", "metrics.py", "workpiece.py")
     try:
         newest = max((here / name).stat().st_mtime for name in sources)
-        for cached in (here / "__pycache__").glob("tick.*.nb[ic]"):
+        cache = here / "__pycache__"
+        for cached in [*cache.glob("tick.*.nb[ic]"), *cache.glob("contact.*.nb[ic]")]:
             if cached.stat().st_mtime < newest:
                 cached.unlink(missing_ok=True)
     except OSError:
