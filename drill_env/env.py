@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import numbers
+import os
+import sys
 from collections.abc import Sequence
 from dataclasses import dataclass, fields
 from typing import ClassVar
@@ -254,6 +256,11 @@ class CurvedSurfaceDrillingEnv(gym.Env):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
                 f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}"
+            )
+        if render_mode == "human" and sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
+            raise RuntimeError(
+                "render_mode='human' opens MuJoCo's viewer and needs a display (DISPLAY is "
+                "not set); use render_mode='rgb_array' offscreen"
             )
         if population not in ("training", "held_out"):
             raise ValueError(f"population must be 'training' or 'held_out', got {population!r}")

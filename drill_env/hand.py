@@ -89,13 +89,12 @@ class HandCommand:
             ("feedforward", FEEDFORWARD, self.feedforward),
         )
         for name, part, value in fields:
-            try:
-                if np.ndim(value) == 0 and name in ("stiffness", "damping"):
-                    out[part] = (np.eye(3) * float(value)).ravel()
-                else:
-                    out[part] = np.reshape(value, -1)
-            except (ValueError, TypeError):
-                raise ValueError(f"hand command {name} has the wrong shape: {value!r}") from None
+            if np.ndim(value) == 0 and name in ("stiffness", "damping"):
+                value = np.eye(3) * float(value)
+            flat = np.asarray(value, dtype=float).reshape(-1)
+            if flat.size != part.stop - part.start:
+                raise ValueError(f"hand command {name} has the wrong shape: {value!r}")
+            out[part] = flat
         out[GRASP] = 1.0 if self.grasp else 0.0
         scalars = (
             ("rotational_stiffness", ROTATIONAL_STIFFNESS, self.rotational_stiffness),

@@ -6,6 +6,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from drill_env import hand as hand_layout
 from drill_env.cell import AdmittanceConfig, DrillingCell
 from drill_env.hand import HandCommand
 from drill_env.human import ScriptedWrench
@@ -183,3 +184,19 @@ def test_model_data_are_mujocos(idle_cell: DrillingCell) -> None:
     assert isinstance(idle_cell.model, mujoco.MjModel)
     assert isinstance(idle_cell.data, mujoco.MjData)
     assert idle_cell.model.opt.timestep == pytest.approx(0.001)
+
+
+def test_hand_commands_are_checked_by_name() -> None:
+    buffer = np.zeros(hand_layout.COMMAND_SIZE)
+    with pytest.raises(ValueError, match="position"):
+        HandCommand(position=np.array([1.0, 2.0])).pack(buffer)
+    with pytest.raises(ValueError, match="position"):
+        HandCommand(position=5.0).pack(buffer)
+    with pytest.raises(ValueError, match="stiffness"):
+        HandCommand(stiffness=np.ones(4)).pack(buffer)
+    with pytest.raises(ValueError, match="mass"):
+        HandCommand(mass=-1.0).pack(buffer)
+    with pytest.raises(ValueError, match="velocity"):
+        HandCommand(velocity=np.array([0.0, np.nan, 0.0])).pack(buffer)
+    HandCommand(stiffness=300.0, damping=np.eye(3) * 20.0).pack(buffer)
+    np.testing.assert_array_equal(buffer[hand_layout.STIFFNESS], (np.eye(3) * 300.0).ravel())

@@ -220,3 +220,9 @@ def test_safety_limits_end_the_episode() -> None:
     env.cell.reset(posture=solve_posture(env.cell.model, [0.6, 0.0, 0.2 - 0.03]))
     _, _, terminated, _, info = env.step(np.zeros(2, dtype=np.float32))
     assert info.get("termination") != "collision"
+
+
+def test_human_rendering_without_a_display_is_refused_plainly(monkeypatch) -> None:
+    monkeypatch.delenv("DISPLAY", raising=False)
+    with pytest.raises(RuntimeError, match="display"):
+        CurvedSurfaceDrillingEnv(render_mode="human")
