@@ -475,11 +475,7 @@ class HumanOperator:
         if self._intent == _Intent.FINE_ALIGN and shown.angle_errors is not None:
             eps_phi, eps_theta = np.array(shown.angle_errors) + self._rng.normal(0.0, p.perception_noise, 2)
             apparent = _apparent_error((eps_phi, eps_theta), target.phi)
-            # Patience: the longer aligning takes, the less exact the person insists on being.
-            if not np.isfinite(self._aligning_since):
-                self._aligning_since = now
-            tolerance = p.alignment_tolerance * (1.0 + (now - self._aligning_since) / PATIENCE)
-            if apparent < tolerance:
+            if apparent < self._tolerance(now):
                 self._intent = _Intent.APPROACH
                 self._approached = False
             else:
@@ -514,13 +510,19 @@ class HumanOperator:
                 else:
                     self._start_movement(seen, goal_tip, seen.tip_rotation.copy(), now, from_intent=True)
 
+    def _tolerance(self, now: float) -> float:
+        """The alignment error the person accepts now. Patience: the longer aligning this target
+        takes, the less exact they insist on being (the tolerance doubles every PATIENCE s)."""
+        if not np.isfinite(self._aligning_since):
+            self._aligning_since = now
+        return self.params.alignment_tolerance * (1.0 + (now - self._aligning_since) / PATIENCE)
+
     def _wandered(self, seen: _Perceived, shown: Display) -> bool:
         """Without guidance, before the bit bites: has it skidded or tilted visibly off the mark?"""
-        p = self.params
         off_mark = float(np.linalg.norm(seen.tip - shown.target.point)) > 2.0 * APPROACH_TOLERANCE
         tilted = (
             shown.angle_errors is not None
-            and _apparent_error(shown.angle_errors, shown.target.phi) > 2.0 * p.alignment_tolerance
+            and _apparent_error(shown.angle_errors, shown.target.phi) > 2.0 * self._tolerance(seen.time)
         )
         return off_mark or tilted
 
