@@ -342,7 +342,6 @@ class CurvedSurfaceDrillingEnv(gym.Env):
         self.task.reset(seed=int(rng.integers(0, 2**31 - 1)))
         self._detector.reset()
         self._holes_done = 0
-        self._last_effort = 0.0
         return self._observation(), self._info()
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
