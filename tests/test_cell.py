@@ -200,3 +200,39 @@ def test_hand_commands_are_checked_by_name() -> None:
         HandCommand(velocity=np.array([0.0, np.nan, 0.0])).pack(buffer)
     HandCommand(stiffness=300.0, damping=np.eye(3) * 20.0).pack(buffer)
     np.testing.assert_array_equal(buffer[hand_layout.STIFFNESS], (np.eye(3) * 300.0).ravel())
+
+
+def test_command_latency_and_servo_lag_show_in_the_motion(idle_cell: DrillingCell) -> None:
+    """A step of commanded twist: nothing moves for the 5 ms latency; then the 12 Hz servo
+    follows, reaching the commanded speed within a fraction of a second."""
+    idle_cell.reset(seed=0)
+    idle_cell.set_admittance_enabled(False)
+    idle_cell.set_commanded_twist(np.array([0.0, 0.02, 0.0, 0.0, 0.0, 0.0]))
+    speeds = []
+    for _ in range(300):
+        idle_cell.step()
+        speeds.append(idle_cell.tip_twist[1])
+    idle_cell.set_commanded_twist(np.zeros(6))
+    idle_cell.set_admittance_enabled(True)
+    speeds = np.array(speeds)
+    latency = idle_cell.inner_loop.latency_ticks(idle_cell.dt)
+    assert np.all(np.abs(speeds[:latency]) < 1e-6)
+    assert speeds[latency + 10] > 1e-4
+    assert speeds[-1] == pytest.approx(0.02, rel=0.05)
+    # The servo's lag: the speed gets to 63 % in roughly its time constant, tens of milliseconds.
+    rise = (np.argmax(speeds > 0.63 * 0.02) - latency) * idle_cell.dt
+    assert 0.005 < rise < 0.08
+
+
+def test_resting_sensor_noise_matches_its_model(idle_cell: DrillingCell) -> None:
+    """At rest, the filtered force's spread is the raw noise (with quantisation) over sqrt(N)."""
+    idle_cell.reset(seed=3)
+    samples = []
+    for _ in range(3000):
+        idle_cell.step()
+        samples.append(idle_cell.interaction_wrench[:3])
+    config = idle_cell.sensor_config
+    raw = np.sqrt(config.force_noise**2 + config.force_resolution**2 / 12.0)
+    expected = raw / np.sqrt(config.filter_length)
+    spread = np.array(samples)[500:].std(axis=0)
+    np.testing.assert_allclose(spread, expected, rtol=0.15)
