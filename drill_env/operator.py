@@ -520,10 +520,9 @@ class HumanOperator:
     def _wandered(self, seen: _Perceived, shown: Display) -> bool:
         """Without guidance, before the bit bites: has it skidded or tilted visibly off the mark?"""
         off_mark = float(np.linalg.norm(seen.tip - shown.target.point)) > 2.0 * APPROACH_TOLERANCE
-        tilted = (
-            shown.angle_errors is not None
-            and _apparent_error(shown.angle_errors, shown.target.phi) > 2.0 * self._tolerance(seen.time)
-        )
+        tilted = shown.angle_errors is not None and _apparent_error(
+            shown.angle_errors, shown.target.phi
+        ) > 2.0 * self._tolerance(seen.time)
         return off_mark or tilted
 
     def _plan_push(self, seen: _Perceived, shown: Display, now: float) -> None:
@@ -612,8 +611,9 @@ class HumanOperator:
             intent = anchor + (along + feed_velocity * p.reaction_delay) * bit
             push = self._push * (bit + p.lateral_push_fraction * self._lateral)
             # Push through the bit: the wrist cancels the moment the side handle's offset gives the
-            # push about the tip, as people learn to with a side-handle drill.
-            counter_moment = -cross(tool.handle_position - tool.tip_position, push)
+            # push about the tip, as people learn to with a side-handle drill; not when the robot
+            # holds the bit's orientation (with guidance), where that moment goes to the robot.
+            counter_moment = None if self._guided else -cross(tool.handle_position - tool.tip_position, push)
             return self._command(
                 tool,
                 intent,
