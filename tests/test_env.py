@@ -8,7 +8,13 @@ import pytest
 from gymnasium.utils.env_checker import check_env as gymnasium_check_env
 
 import drill_env
-from drill_env.env import OBSERVATION, CurvedSurfaceDrillingEnv, action_from_damping, damping_from_action
+from drill_env.env import (
+    OBSERVATION,
+    REWARD_PARTS,
+    CurvedSurfaceDrillingEnv,
+    action_from_damping,
+    damping_from_action,
+)
 
 
 @pytest.fixture(scope="module")
@@ -73,7 +79,7 @@ def test_reward_is_the_sum_of_its_parts(env: CurvedSurfaceDrillingEnv) -> None:
     actions = np.random.default_rng(1).uniform(-1, 1, (80, 2)).astype(np.float32)
     _, parts = _run(env, 5, actions)
     for reward, reward_parts in parts:
-        assert set(reward_parts) == {"effort", "instability", "time", "holes", "safety"}
+        assert tuple(reward_parts) == REWARD_PARTS == ("effort", "instability", "time", "holes", "safety")
         assert reward == sum(reward_parts.values())
         assert isinstance(reward, float)
 
