@@ -24,6 +24,7 @@ from drill_env.cell import DrillingCell
 from drill_env.contact import ContactConfig
 from drill_env.human import ScriptedWrench
 from drill_env.posture import solve_posture
+from drill_env.robot import InnerLoopConfig
 from drill_env.stability import LinearLoop, linear_critical_damping, oscillation_energy
 
 APEX_ABOVE = np.array([0.60, 0.0, 0.201])
@@ -49,11 +50,17 @@ def contact_energy(cell: DrillingCell, posture: np.ndarray, damping: float, dura
 
 
 def simulated_critical_damping(
-    stiffness: float, duration: float = 3.0, threshold: float = 0.1, iterations: int = 10
+    stiffness: float,
+    duration: float = 3.0,
+    threshold: float = 0.1,
+    iterations: int = 10,
+    inner_loop: InnerLoopConfig | None = None,
 ) -> float:
     """Smallest damping [N s/m] at which the pressed contact does not oscillate."""
     cell = DrillingCell(
-        ScriptedWrench([0.0, 0.0, -20.0, 0.0, 0.0, 0.0]), contact=ContactConfig(stiffness=stiffness)
+        ScriptedWrench([0.0, 0.0, -20.0, 0.0, 0.0, 0.0]),
+        contact=ContactConfig(stiffness=stiffness),
+        inner_loop=inner_loop,
     )
     posture = solve_posture(cell.model, APEX_ABOVE)
     low, high = np.log(10.0), np.log(1e5)
@@ -96,13 +103,29 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument(
         "--threshold", type=float, default=0.1, help="power above 3 Hz that counts as oscillating [N^2]"
     )
+    parser.add_argument(
+        "--servo-frequency",
+        type=float,
+        default=InnerLoopConfig.servo_frequency,
+        help="joint servo bandwidth of the robot [Hz]",
+    )
+    parser.add_argument(
+        "--latency",
+        type=float,
+        default=InnerLoopConfig.command_latency,
+        help="command latency of the robot [s]",
+    )
     parser.add_argument("--out", type=Path, default=Path("results/stability_boundary"))
     args = parser.parse_args(argv)
     if any(k <= 0 for k in args.stiffness):
         parser.error("--stiffness values must be positive")
     args.out.mkdir(parents=True, exist_ok=True)
+    try:
+        inner_loop = InnerLoopConfig(servo_frequency=args.servo_frequency, command_latency=args.latency)
+    except ValueError as error:
+        parser.error(str(error))
 
-    probe = DrillingCell()
+    probe = DrillingCell(inner_loop=inner_loop)
     tip_mass = effective_tip_mass(probe, solve_posture(probe.model, APEX_ABOVE))
     loop = probe.inner_loop
     cell_loop = LinearLoop(
@@ -128,7 +151,9 @@ def main(argv: list[str] | None = None) -> None:
     for stiffness in tqdm(args.stiffness, desc="stiffness", unit="k_e"):
         row = {
             "stiffness": stiffness,
-            "simulated": simulated_critical_damping(stiffness, args.duration, args.threshold),
+            "simulated": simulated_critical_damping(
+                stiffness, args.duration, args.threshold, inner_loop=inner_loop
+            ),
         }
         for name, model in models.items():
             row[name] = (
@@ -146,12 +171,12 @@ def main(argv: list[str] | None = None) -> None:
         + f"effective tip mass along z at the apex: {tip_mass:.2f} kg; "
         + f"rule-of-thumb T_eff = {effective_delay * 1e3:.1f} ms\n"
     )
-    _plot(rows, args.out / "boundary.png")
+    _plot(rows, args.out / "boundary.png", inner_loop)
     for row in rows:
         print("  ".join(f"{key}={value:.4g}" for key, value in row.items()))
 
 
-def _plot(rows: list[dict[str, float]], path: Path) -> None:
+def _plot(rows: list[dict[str, float]], path: Path, loop: InnerLoopConfig) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -175,7 +200,9 @@ def _plot(rows: list[dict[str, float]], path: Path) -> None:
     axes.set_xlabel("contact stiffness k_e [N/m]")
     axes.set_ylabel("smallest stable damping b [N s/m]")
     axes.set_title(
-        "Stiff-contact stability boundary\n(m = 50 kg, 5 ms latency, 12 Hz servo, 20 N push)", fontsize=10
+        "Stiff-contact stability boundary\n(m = 50 kg, "
+        f"{loop.command_latency * 1e3:.0f} ms latency, {loop.servo_frequency:.0f} Hz servo, 20 N push)",
+        fontsize=10,
     )
     axes.grid(True, which="both", alpha=0.3)
     axes.legend(fontsize=8, loc="upper left")
