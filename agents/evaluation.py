@@ -1,0 +1,192 @@
+"""Scoring a damping policy on simulated operators, and comparing two on the same ones.
+
+Every comparison in the project (a tuning trial against the paper's schedule, the held-out check of
+a tuned or learned schedule) runs each policy on the same operators with the same episode seeds
+(common random numbers), so that the difference between two policies is not drowned by the
+difference between two draws of people. The paired difference is then summarised by its mean, its
+95 % confidence interval (Student's t) and a paired test (Wilcoxon's signed-rank, scipy).
+
+Operators come from disjoint parts of the population (``drill_env.operator``): tuning and
+learning draw from the training part below ``VALIDATION_SEED_START``, learning validates on
+``[VALIDATION_SEED_START, HELD_OUT_SEED_START)``, and every reported evaluation uses the held-out
+part from ``HELD_OUT_SEED_START`` on, never seen while tuning or learning.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from drill_env.operator import HELD_OUT_SEED_START
+
+VALIDATION_SEED_START = 900_000
+"""Training-population seeds from here to ``HELD_OUT_SEED_START`` are kept for validation while
+learning; tuning and learning draw below it."""
+
+EPISODE_METRICS = (
+    "E_tot",
+    "E_F",
+    "E_tau",
+    "t_tot",
+    "instability",
+    "peak_oscillation_power",
+    "peak_force",
+    "holes_drilled",
+    "holes_total",
+    "stopped",
+    "eps_phi_avg",
+    "eps_theta_avg",
+    "muscle_activation_proxy",
+    "return",
+)
+"""What :func:`run_episode` returns for an episode (besides its identity and termination)."""
+
+
+@dataclass(frozen=True)
+class Episode:
+    """Who drills and with which noise: an operator of the population and an episode seed."""
+
+    operator: int
+    seed: int
+
+    @property
+    def held_out(self) -> bool:
+        return self.operator >= HELD_OUT_SEED_START
+
+
+def training_episodes(n_operators: int, seed: int = 0, episodes_per_operator: int = 1) -> list[Episode]:
+    """``n_operators`` distinct operators of the training part (below the validation range),
+    drawn with ``seed``, each with ``episodes_per_operator`` episode seeds."""
+    rng = np.random.default_rng(seed)
+    operators = rng.choice(VALIDATION_SEED_START, size=n_operators, replace=False)
+    return [
+        Episode(int(operator), int(operator) * 100 + trial)
+        for operator in operators
+        for trial in range(episodes_per_operator)
+    ]
+
+
+def held_out_episodes(n_operators: int, episodes_per_operator: int = 2, first: int = 0) -> list[Episode]:
+    """The held-out operators ``HELD_OUT_SEED_START + first ...`` each with
+    ``episodes_per_operator`` episodes (the paper: two trials of the task)."""
+    return [
+        Episode(HELD_OUT_SEED_START + first + i, (HELD_OUT_SEED_START + first + i) * 100 + trial)
+        for i in range(n_operators)
+        for trial in range(episodes_per_operator)
+    ]
+
+
+_ENVS: dict[tuple, object] = {}
+
+
+def _env(env_kwargs: dict):
+    """One env per set of keywords per process: building the scene and compiling the kernels is
+    the dear part, a reset is cheap."""
+    import gymnasium as gym
+
+    import drill_env
+
+    key = tuple(sorted((k, repr(v)) for k, v in env_kwargs.items()))
+    if key not in _ENVS:
+        if len(_ENVS) >= 4:
+            _ENVS.pop(next(iter(_ENVS))).close()
+        _ENVS[key] = gym.make(drill_env.ENV_ID, **env_kwargs).unwrapped
+    return _ENVS[key]
+
+
+def run_episode(policy, episode: Episode, env_kwargs: dict | None = None) -> dict:
+    """One episode of ``policy`` by ``episode``'s operator; its metrics (``EPISODE_METRICS``).
+
+    A simulation that diverges counts as a stop: a schedule that breaks the simulation is unsafe,
+    never cheap.
+    """
+    from drill_env.errors import SimulationDivergedError
+
+    env_kwargs = dict(env_kwargs or {})
+    env = _env({**env_kwargs, "operator": episode.operator})
+    observation, _ = env.reset(seed=episode.seed)
+    state, total, info = None, 0.0, {}
+    start = np.ones((1,), dtype=bool)
+    try:
+        while True:
+            action, state = policy.predict(observation, state, episode_start=start, deterministic=True)
+            start = np.zeros((1,), dtype=bool)
+            observation, reward, terminated, truncated, info = env.step(action)
+            total += reward
+            if terminated or truncated:
+                break
+        metrics = info["metrics"]
+        termination = str(info["termination"])
+    except SimulationDivergedError:
+        metrics = env.task.metrics()
+        termination = "diverged"
+    record = {"operator": episode.operator, "seed": episode.seed, "termination": termination}
+    for name in EPISODE_METRICS:
+        record[name] = float(metrics.get(name, np.nan))
+    record["holes_total"] = float(len(env.task.holes))
+    record["holes_drilled"] = float(sum(hole.complete for hole in env.task.holes))
+    record["stopped"] = float(termination not in ("done", "time_limit"))
+    record["return"] = float(total)
+    return record
+
+
+def run_episodes(
+    make_policy: Callable[[], object],
+    episodes: Sequence[Episode],
+    env_kwargs: dict | None = None,
+    jobs: int = 1,
+    progress: str | None = None,
+) -> list[dict]:
+    """Every episode of ``episodes`` with a policy from ``make_policy`` (a picklable callable, for
+    worker processes), in order; ``jobs`` processes; a progress bar when ``progress`` names it."""
+    from tqdm import tqdm
+
+    if jobs <= 1:
+        policy = make_policy()
+        iterator = tqdm(episodes, desc=progress, leave=False) if progress else episodes
+        return [run_episode(policy, episode, env_kwargs) for episode in iterator]
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        futures = [pool.submit(_run_one, make_policy, episode, env_kwargs) for episode in episodes]
+        iterator = tqdm(futures, desc=progress, leave=False) if progress else futures
+        return [future.result() for future in iterator]
+
+
+def _run_one(make_policy: Callable[[], object], episode: Episode, env_kwargs: dict | None) -> dict:
+    return run_episode(make_policy(), episode, env_kwargs)
+
+
+def paired_difference(treatment: Sequence[float], control: Sequence[float]) -> dict[str, float]:
+    """Mean of each, the mean paired difference (treatment - control) with its 95 % CI, the
+    percent change of the means, and Wilcoxon's signed-rank p value (two-sided)."""
+    from scipy import stats
+
+    a = np.asarray(treatment, dtype=float)
+    b = np.asarray(control, dtype=float)
+    if a.shape != b.shape or a.ndim != 1:
+        raise ValueError(f"paired samples must be 1-D and of equal length, got {a.shape} and {b.shape}")
+    difference = a - b
+    n = difference.size
+    mean = float(np.mean(difference))
+    if n > 1:
+        half = float(stats.t.ppf(0.975, n - 1) * np.std(difference, ddof=1) / math.sqrt(n))
+    else:
+        half = math.inf
+    p_value = math.nan
+    if n > 1 and np.any(difference != 0.0):
+        p_value = float(stats.wilcoxon(a, b).pvalue)
+    control_mean = float(np.mean(b))
+    return {
+        "treatment": float(np.mean(a)),
+        "control": control_mean,
+        "difference": mean,
+        "ci_low": mean - half,
+        "ci_high": mean + half,
+        "percent": 100.0 * mean / control_mean if control_mean != 0.0 else math.nan,
+        "p_wilcoxon": p_value,
+        "n": float(n),
+    }

@@ -1,0 +1,309 @@
+"""What a study leaves in its run folder: the schedules, the trials, the plots, and the held-out
+check that says whether the tuned schedule is worth using on people it never met."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import warnings
+from pathlib import Path
+
+import numpy as np
+import optuna
+from optuna.trial import FrozenTrial, TrialState
+
+from agents.baseline import PaperSchedule
+from agents.evaluation import held_out_episodes, paired_difference, run_episodes
+from tuning.objective import CONSTRAINTS, OBJECTIVES, PaperReference
+from tuning.schedule import ScheduleParameters, TunedSchedule, save_schedule
+
+SUMMARY_METRICS = (
+    ("E_tot", "J"),
+    ("E_F", "J"),
+    ("E_tau", "J"),
+    ("t_tot", "s"),
+    ("instability", "N^2"),
+    ("peak_oscillation_power", "N^2"),
+    ("peak_force", "N"),
+    ("muscle_activation_proxy", "-"),
+    ("holes_drilled", "-"),
+    ("stopped", "-"),
+)
+MAX_PARETO_CHECKED = 5
+"""At most this many Pareto schedules (the cheapest in effort) are re-scored on held-out people."""
+
+
+def _feasible(trial: FrozenTrial) -> bool:
+    return trial.state == TrialState.COMPLETE and all(v <= 0.0 for v in trial.constraints.values())
+
+
+def chosen_trials(study: optuna.Study) -> list[FrozenTrial]:
+    """The best feasible trial (one objective) or the feasible Pareto front (several)."""
+    try:
+        if len(study.directions) == 1:
+            return [study.best_trial]
+        return sorted(study.best_trials, key=lambda t: t.values[0])
+    except ValueError:
+        return []
+
+
+def write_trials_csv(study: optuna.Study, path: Path) -> None:
+    """One row per trial: number, state, parameters, objectives, constraints."""
+    trials = study.get_trials(deepcopy=False)
+    params = sorted({name for t in trials for name in t.params})
+    names = OBJECTIVES["pareto"] if len(study.directions) > 1 else OBJECTIVES["effort"]
+    with path.open("w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(
+            [
+                "number",
+                "state",
+                "paper",
+                *names,
+                *CONSTRAINTS,
+                "feasible",
+                "episodes_run",
+                "duration_s",
+                *params,
+            ]
+        )
+        for t in trials:
+            values = list(t.values) if t.values is not None else [""] * len(names)
+            duration = t.duration.total_seconds() if t.duration is not None else ""
+            writer.writerow(
+                [
+                    t.number,
+                    t.state.name,
+                    bool(t.user_attrs.get("paper", False)),
+                    *values,
+                    *[t.constraints.get(c, "") for c in CONSTRAINTS],
+                    _feasible(t),
+                    len(t.user_attrs.get("episodes", [])),
+                    duration,
+                    *[t.params.get(p, "") for p in params],
+                ]
+            )
+
+
+def _paper_trial(study: optuna.Study) -> FrozenTrial | None:
+    for t in study.get_trials(deepcopy=False):
+        if t.user_attrs.get("paper") and t.state == TrialState.COMPLETE:
+            return t
+    return None
+
+
+def _episode_means(trial: FrozenTrial) -> tuple[float, float]:
+    episodes = trial.user_attrs.get("episodes", [])
+    return (
+        float(np.mean([e["E_tot"] for e in episodes])) if episodes else np.nan,
+        float(np.mean([e["instability"] for e in episodes])) if episodes else np.nan,
+    )
+
+
+def plot_study(study: optuna.Study, out: Path, reference: PaperReference) -> None:
+    """history.png, importances.png (Optuna's matplotlib plots) and pareto.png (effort against
+    instability of every completed trial, feasible ones apart, the front and the paper marked)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from optuna.visualization import matplotlib as optuna_plots
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        completed = [t for t in study.get_trials(deepcopy=False) if t.state == TrialState.COMPLETE]
+        if completed:
+            target = (lambda t: t.values[0]) if len(study.directions) > 1 else None
+            axes = optuna_plots.plot_optimization_history(study, target=target, target_name="mean E_tot [J]")
+            axes.figure.set_size_inches(8, 4.5)
+            axes.figure.tight_layout()
+            axes.figure.savefig(out / "history.png", dpi=120)
+            plt.close(axes.figure)
+        if len(completed) >= 3:
+            try:
+                axes = optuna_plots.plot_param_importances(study, target=target, target_name="mean E_tot")
+                axes.figure.set_size_inches(8, max(4.0, 0.3 * len(completed[0].params)))
+                axes.figure.tight_layout()
+                axes.figure.savefig(out / "importances.png", dpi=120)
+                plt.close(axes.figure)
+            except (RuntimeError, ValueError):
+                pass  # too few distinct trials for an importance estimate
+    figure, axis = plt.subplots(figsize=(7, 5))
+    points = [(t, *_episode_means(t)) for t in completed]
+    for feasible, style in (
+        (False, dict(c="0.75", marker="x", label="infeasible")),
+        (True, dict(c="C0", marker="o", s=18, label="feasible")),
+    ):
+        chosen = [(e, i) for t, e, i in points if _feasible(t) == feasible]
+        if chosen:
+            axis.scatter(*zip(*chosen, strict=True), **style)
+    front = [t for t in chosen_trials(study)] if len(study.directions) > 1 else []
+    if front:
+        xy = sorted(_episode_means(t) for t in front)
+        axis.plot(*zip(*xy, strict=True), "C1-", marker="s", label="Pareto front")
+    best = chosen_trials(study)
+    if best and len(study.directions) == 1:
+        axis.scatter(
+            *_episode_means(best[0]), c="C2", marker="D", s=60, label=f"best (trial {best[0].number})"
+        )
+    axis.scatter(
+        [reference.E_tot],
+        [reference.instability],
+        c="C3",
+        marker="*",
+        s=200,
+        label="paper's schedule",
+        zorder=5,
+    )
+    axis.set_xlabel("mean E_tot on the training operators [J]")
+    axis.set_ylabel("mean instability [N^2]")
+    axis.set_title("trials: effort against instability")
+    axis.legend()
+    figure.tight_layout()
+    figure.savefig(out / "pareto.png", dpi=120)
+    plt.close(figure)
+
+
+class _ScheduleFactory:
+    def __init__(self, parameters: ScheduleParameters) -> None:
+        self.parameters = parameters
+
+    def __call__(self) -> TunedSchedule:
+        return TunedSchedule(self.parameters)
+
+
+class _PaperFactory:
+    def __call__(self) -> PaperSchedule:
+        return PaperSchedule()
+
+
+def held_out_check(
+    parameters: ScheduleParameters, n_operators: int, guidance: bool, jobs: int, label: str
+) -> tuple[list[dict], list[dict]]:
+    """The schedule and the paper's on the same held-out operators and seeds (two episodes each)."""
+    episodes = held_out_episodes(n_operators, episodes_per_operator=2)
+    tuned_kwargs = {"guidance": guidance, **TunedSchedule(parameters).env_kwargs}
+    tuned = run_episodes(_ScheduleFactory(parameters), episodes, tuned_kwargs, jobs=jobs, progress=label)
+    paper = run_episodes(
+        _PaperFactory(), episodes, {"guidance": guidance}, jobs=jobs, progress="paper, held out"
+    )
+    return tuned, paper
+
+
+def comparison_rows(tuned: list[dict], paper: list[dict]) -> list[dict]:
+    rows = []
+    for metric, unit in SUMMARY_METRICS:
+        a = [r[metric] for r in tuned]
+        b = [r[metric] for r in paper]
+        rows.append({"metric": metric, "unit": unit, **paired_difference(a, b)})
+    return rows
+
+
+def _table(rows: list[dict], name: str) -> str:
+    lines = [
+        f"| metric | paper | {name} | difference (95% CI) | change | Wilcoxon p |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        lines.append(
+            f"| {r['metric']} [{r['unit']}] | {r['control']:.3f} | {r['treatment']:.3f} | "
+            f"{r['difference']:+.3f} ({r['ci_low']:+.3f}, {r['ci_high']:+.3f}) | {r['percent']:+.1f}% | "
+            f"{r['p_wilcoxon']:.2g} |"
+        )
+    return "\n".join(lines)
+
+
+def _training_row(trial: FrozenTrial, reference: PaperReference) -> str:
+    episodes = trial.user_attrs.get("episodes", [])
+    e_tot = float(np.mean([e["E_tot"] for e in episodes]))
+    t_tot = float(np.mean([e["t_tot"] for e in episodes]))
+    instability = float(np.mean([e["instability"] for e in episodes]))
+    return (
+        f"| trial {trial.number} | {e_tot:.2f} ({100 * (e_tot / reference.E_tot - 1):+.1f}%) | "
+        f"{instability:.3f} | {t_tot:.2f} ({100 * (t_tot / reference.t_tot - 1):+.1f}%) |"
+    )
+
+
+def write_report(study: optuna.Study, args: argparse.Namespace, reference: PaperReference) -> None:
+    """Every output of the run folder (see ``tuning.study``'s docstring)."""
+    out: Path = args.out
+    write_trials_csv(study, out / "trials.csv")
+    plot_study(study, out, reference)
+    chosen = chosen_trials(study)
+    states = {s.name: sum(t.state == s for t in study.get_trials(deepcopy=False)) for s in TrialState}
+    command = (out / "command.txt").read_text().strip()
+    lines = [
+        f"# Tuning study `{args.study_name}`",
+        "",
+        f"Made by `{command}`.",
+        "",
+        f"Trials: {', '.join(f'{n} {k.lower()}' for k, n in states.items() if n)}. Objective(s): "
+        f"{', '.join(OBJECTIVES[args.objectives])}; {args.operators} training operators a trial, "
+        f"guidance {'on' if args.guidance else 'off'}, search space `{args.space}`, "
+        f"sampler `{args.sampler}`, pruner `{args.pruner}`.",
+        "",
+    ]
+    if not chosen:
+        lines += ["No feasible trial yet: every schedule tried stopped, left a hole, or was less stable."]
+        (out / "summary.md").write_text("\n".join(lines) + "\n")
+        return
+    names = []
+    if len(study.directions) == 1:
+        names.append(("best_schedule.json", chosen[0]))
+    else:
+        for trial in chosen:
+            names.append((f"pareto/trial{trial.number:04d}.json", trial))
+        names.append(("best_schedule.json", chosen[0]))
+    for name, trial in names:
+        save_schedule(
+            out / name,
+            ScheduleParameters.from_dict(trial.user_attrs["schedule"]),
+            study=args.study_name,
+            trial=trial.number,
+            training_values=list(trial.values),
+            training_constraints=dict(trial.constraints),
+            paper_on_training=reference.to_dict(),
+        )
+    lines += [
+        "## On the training operators",
+        "",
+        "| schedule | mean E_tot [J] | mean instability [N^2] | mean t_tot [s] |",
+        "|---|---|---|---|",
+        f"| paper | {reference.E_tot:.2f} | {reference.instability:.3f} | {reference.t_tot:.2f} |",
+        *[_training_row(t, reference) for t in chosen],
+        "",
+    ]
+    if args.held_out > 0:
+        checked = chosen[:MAX_PARETO_CHECKED]
+        held_rows: list[dict] = []
+        for trial in checked:
+            parameters = ScheduleParameters.from_dict(trial.user_attrs["schedule"])
+            for guidance in (args.guidance, not args.guidance):
+                tuned, paper = held_out_check(
+                    parameters, args.held_out, guidance, args.n_jobs, f"trial {trial.number}, held out"
+                )
+                condition = "WH" if guidance else "WOH"
+                rows = comparison_rows(tuned, paper)
+                tuned_as = "as tuned" if guidance == args.guidance else "other condition"
+                lines += [
+                    f"## Trial {trial.number} on {args.held_out} held-out operators, two episodes each, "
+                    f"{condition} ({tuned_as})",
+                    "",
+                    _table(rows, f"trial {trial.number}"),
+                    "",
+                ]
+                for record_set, policy in ((tuned, f"trial{trial.number}"), (paper, "paper")):
+                    for r in record_set:
+                        held_rows.append({"policy": policy, "condition": condition, **r})
+        with (out / "held_out.csv").open("w", newline="") as handle:
+            writer = csv.DictWriter(handle, fieldnames=list(held_rows[0]))
+            writer.writeheader()
+            writer.writerows(held_rows)
+    (out / "summary.md").write_text("\n".join(lines) + "\n")
+    (out / "best_trial.json").write_text(
+        json.dumps(
+            {"number": chosen[0].number, "values": chosen[0].values, "params": chosen[0].params}, indent=2
+        )
+        + "\n"
+    )

@@ -1,0 +1,320 @@
+"""A family of damping schedules that holds the paper's Table I as one point.
+
+The paper fixes the admittance damping by guidance phase (free motion, near the target, aligned and
+drilling), with 1 s linear ramps between the values. This family keeps that structure and frees
+every number an optimiser could sensibly move:
+
+* translational and rotational damping for each phase (free, near, align, drill, retract as its
+  own phase, and the near zone without guidance);
+* the length of the ramp into each phase;
+* the near radius at which the near damping starts (the policy's own, read from the observed
+  distance; the guidance still locks at its own 5 cm);
+* the virtual mass for each phase (optional; needs the env's ``control_mass=True``, and the env
+  lets a mass rise only as fast as passivity allows, ``dm/dt <= 2 b``);
+* one continuous law beyond the paper: in free motion the translational damping falls with the
+  operator's speed, ``b = max(floor, b_free - speed_gain * |v|)``, bounded below. Variable
+  admittance of this kind (Duchaine and Gosselin, WHC 2007; Lecours, Mayer-St-Onge and Gosselin,
+  ICRA 2012) lowers the resistance when the operator clearly wants to move and keeps it when they
+  slow down to place the tool: a fast movement costs less, a fine one stays damped.
+
+A :class:`ScheduleParameters` is a point of the family; :class:`TunedSchedule` is the policy that
+plays it, with ``PaperSchedule``'s (stable-baselines3's) ``predict`` interface, from the observation
+alone. Saved and loaded as JSON (``save_schedule`` / ``load_schedule``), and by
+``agents.load_policy("tuned:PATH")``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path
+
+import numpy as np
+
+from drill_env.checks import check_array, check_number
+from drill_env.env import (
+    OBSERVATION_NAMES,
+    ROTATIONAL_MASS_BOUNDS,
+    TRANSLATIONAL_MASS_BOUNDS,
+    action_from_damping,
+)
+from drill_env.errors import BadValueError
+from drill_env.guidance import GuidanceConfig, Phase
+
+SCHEDULE_PHASES = ("free", "near", "align", "drill", "retract")
+"""The phases with their own damping, ramp and mass. DONE (all holes drilled) uses ``free``."""
+
+FILE_KIND = "drill_env damping schedule"
+FILE_VERSION = 1
+
+_INDEX = {name: i for i, name in enumerate(OBSERVATION_NAMES)}
+_PHASES = [_INDEX[f"phase_{phase.name.lower()}"] for phase in Phase]
+_VELOCITY = [_INDEX[name] for name in ("tip_vx", "tip_vy", "tip_vz")]
+_APPLIED = [_INDEX["log_damping"], _INDEX["log_rotational_damping"]]
+
+_PAPER_DRILL = (1000.0, 20.0)
+GUIDANCE_NEAR_RADIUS = GuidanceConfig().near_radius
+
+
+@dataclass(frozen=True)
+class ScheduleParameters:
+    """One damping schedule; the defaults are the paper's Table I (``PaperSchedule``).
+
+    Dampings are (translational [N s/m], rotational [N m s/rad]); masses (translational [kg],
+    rotational [kg m^2]).
+    """
+
+    free_damping: tuple[float, float] = (100.0, 5.0)
+    near_damping: tuple[float, float] = (600.0, 20.0)
+    align_damping: tuple[float, float] = _PAPER_DRILL
+    drill_damping: tuple[float, float] = _PAPER_DRILL
+    retract_damping: tuple[float, float] = _PAPER_DRILL
+    near_damping_without_guidance: tuple[float, float] = _PAPER_DRILL
+    """Within the near radius without guidance (the paper goes to its high value there)."""
+    ramp_times: dict[str, float] = field(default_factory=lambda: dict.fromkeys(SCHEDULE_PHASES, 1.0))
+    """Length of the linear ramp into each phase's damping [s] (the paper: 1 s everywhere)."""
+    near_radius: float = 0.10
+    """Distance to the target within which the near damping applies [m]."""
+    virtual_mass: dict[str, tuple[float, float]] | None = None
+    """Virtual mass per phase, or None to leave the env's (the paper's 50 kg, 10 kg m^2)."""
+    free_speed_gain: float = 0.0
+    """How fast the free translational damping falls with the tip's speed [N s^2/m^2]."""
+    free_damping_floor: float = 30.0
+    """The speed law's lower bound [N s/m]: the env's smallest translational damping."""
+
+    def __post_init__(self) -> None:
+        for name in (
+            "free_damping",
+            "near_damping",
+            "align_damping",
+            "drill_damping",
+            "retract_damping",
+            "near_damping_without_guidance",
+        ):
+            value = check_array(f"{name} (translational, rotational)", getattr(self, name), (2,), low=0.0)
+            object.__setattr__(self, name, (float(value[0]), float(value[1])))
+        ramps = self.ramp_times
+        if not isinstance(ramps, dict) or set(ramps) != set(SCHEDULE_PHASES):
+            raise BadValueError(
+                f"ramp_times must map each of {', '.join(SCHEDULE_PHASES)} to seconds, got {ramps!r}"
+            )
+        object.__setattr__(
+            self,
+            "ramp_times",
+            {
+                phase: check_number(f"ramp_times[{phase!r}]", ramps[phase], low=0.0)
+                for phase in SCHEDULE_PHASES
+            },
+        )
+        check_number("near_radius", self.near_radius, low=0.0)
+        check_number("free_speed_gain", self.free_speed_gain, low=0.0)
+        check_number("free_damping_floor", self.free_damping_floor, low=0.0)
+        if self.virtual_mass is not None:
+            masses = self.virtual_mass
+            if not isinstance(masses, dict) or set(masses) != set(SCHEDULE_PHASES):
+                raise BadValueError(
+                    f"virtual_mass must be None or map each of {', '.join(SCHEDULE_PHASES)} to "
+                    f"(kg, kg m^2), got {masses!r}"
+                )
+            checked = {}
+            for phase in SCHEDULE_PHASES:
+                pair = check_array(f"virtual_mass[{phase!r}] (kg, kg m^2)", masses[phase], (2,))
+                for value, (low, high), unit in zip(
+                    pair, (TRANSLATIONAL_MASS_BOUNDS, ROTATIONAL_MASS_BOUNDS), ("kg", "kg m^2"), strict=True
+                ):
+                    if not low <= value <= high:
+                        raise BadValueError(
+                            f"virtual_mass[{phase!r}] must be within the env's bounds [{low}, {high}] "
+                            f"{unit}, got {value}"
+                        )
+                checked[phase] = (float(pair[0]), float(pair[1]))
+            object.__setattr__(self, "virtual_mass", checked)
+
+    @property
+    def control_mass(self) -> bool:
+        """Whether the env must be made with ``control_mass=True`` to play this schedule."""
+        return self.virtual_mass is not None
+
+    def damping(self, phase: str, haptic_guidance: bool) -> tuple[float, float]:
+        """The level for a schedule phase (before ramps and the speed law)."""
+        if phase == "near" and not haptic_guidance:
+            return self.near_damping_without_guidance
+        return getattr(self, f"{phase}_damping")
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, values: dict) -> ScheduleParameters:
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(values) - known)
+        if unknown:
+            raise BadValueError(
+                f"unknown schedule parameter(s) {', '.join(map(repr, unknown))}; "
+                f"known: {', '.join(sorted(known))}"
+            )
+        values = dict(values)
+        for name in (f.name for f in fields(cls)):
+            if name.endswith("_damping") or name == "near_damping_without_guidance":
+                if name in values:
+                    values[name] = tuple(values[name])
+        if values.get("virtual_mass") is not None:
+            values["virtual_mass"] = {k: tuple(v) for k, v in values["virtual_mass"].items()}
+        return cls(**values)
+
+
+PAPER_PARAMETERS = ScheduleParameters()
+"""The paper's schedule as a point of the family."""
+
+
+def schedule_phase(observation: np.ndarray, near_radius: float) -> str:
+    """The schedule's phase for an observation: the guidance phase, except that free and near are
+    decided by the schedule's own near radius (DONE counts as free motion).
+
+    The guidance switches to NEAR at its own 10 cm; a schedule with a larger radius goes to its
+    near damping earlier (as ``PaperSchedule`` does for a FREE observation already near), one
+    with a smaller radius stays at its free damping until the tip is that close.
+    """
+    phase = Phase(int(np.argmax(observation[_PHASES])))
+    if phase in (Phase.ALIGN, Phase.DRILL, Phase.RETRACT):
+        return phase.name.lower()
+    if phase == Phase.DONE:
+        return "free"
+    close = observation[_INDEX["distance"]] < near_radius
+    if phase == Phase.NEAR and near_radius >= GUIDANCE_NEAR_RADIUS:
+        return "near"
+    return "near" if close else "free"
+
+
+class TunedSchedule:
+    """A point of the family as a policy (see the module docstring).
+
+    Args:
+        parameters: the schedule (default: the paper's).
+        policy_hz: how often the policy acts (the env's ``policy_hz``), for the ramps.
+    """
+
+    def __init__(self, parameters: ScheduleParameters | None = None, policy_hz: float = 10.0) -> None:
+        self.parameters = parameters if parameters is not None else PAPER_PARAMETERS
+        if not isinstance(self.parameters, ScheduleParameters):
+            raise BadValueError(f"parameters must be a ScheduleParameters, got {type(parameters).__name__}")
+        self.dt = 1.0 / check_number("policy_hz", policy_hz, positive=True)
+
+    def __repr__(self) -> str:
+        return f"TunedSchedule({self.parameters!r})"
+
+    @property
+    def env_kwargs(self) -> dict:
+        """The env keywords this schedule needs (``control_mass`` when it sets masses)."""
+        return {"control_mass": True} if self.parameters.control_mass else {}
+
+    def wanted(self, observation: np.ndarray) -> tuple[str, np.ndarray]:
+        """The schedule's phase and level for this observation."""
+        parameters = self.parameters
+        phase = schedule_phase(observation, parameters.near_radius)
+        guided = observation[_INDEX["haptic_guidance"]] > 0.5
+        return phase, np.array(parameters.damping(phase, guided), dtype=float)
+
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: np.ndarray | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ):
+        """stable-baselines3's interface: actions for one observation or a batch.
+
+        ``state`` carries each environment's ramp (start value, target, time into it, ramp
+        length), as ``PaperSchedule``'s does; pass back what the last call returned.
+        """
+        parameters = self.parameters
+        observation = np.asarray(observation, dtype=float)
+        batch = observation.reshape(-1, observation.shape[-1])
+        n = batch.shape[0]
+        applied = 10.0 ** batch[:, _APPLIED]
+        fresh = np.concatenate([applied, applied, np.full((n, 1), np.inf), np.zeros((n, 1))], axis=1)
+        if state is None or np.shape(state) != (n, 6):
+            state = fresh
+        state = np.array(state, dtype=float)
+        if episode_start is not None:
+            restart = np.asarray(episode_start, dtype=bool).reshape(n)
+            state[restart] = fresh[restart]
+        actions = []
+        for row in range(n):
+            phase, wanted = self.wanted(batch[row])
+            if not np.allclose(wanted, state[row, 2:4]):
+                # A new ramp, from where the damping is, as long as the phase entered asks.
+                state[row] = [*applied[row], *wanted, 0.0, parameters.ramp_times[phase]]
+            state[row, 4] += self.dt
+            ramp = state[row, 5]
+            fraction = 1.0 if ramp == 0.0 else min(state[row, 4] / ramp, 1.0)
+            value = state[row, 0:2] + fraction * (state[row, 2:4] - state[row, 0:2])
+            if phase == "free" and parameters.free_speed_gain > 0.0:
+                speed = float(np.linalg.norm(batch[row, _VELOCITY]))
+                floor = min(parameters.free_damping_floor, value[0])
+                value[0] = max(floor, value[0] - parameters.free_speed_gain * speed)
+            action = action_from_damping(*value)
+            if parameters.virtual_mass is not None:
+                action = np.concatenate([action, _mass_action(parameters.virtual_mass[phase])])
+            actions.append(action.astype(np.float32))
+        actions = np.stack(actions)
+        return (actions if observation.ndim > 1 else actions[0]), state
+
+
+def _mass_action(mass: tuple[float, float]) -> np.ndarray:
+    """The action that asks for this (translational, rotational) virtual mass (linear in the
+    env's bounds)."""
+    out = [
+        2.0 * (value - low) / (high - low) - 1.0
+        for value, (low, high) in zip(mass, (TRANSLATIONAL_MASS_BOUNDS, ROTATIONAL_MASS_BOUNDS), strict=True)
+    ]
+    return np.array(out, dtype=np.float32)
+
+
+def save_schedule(path: Path | str, parameters: ScheduleParameters, **source: object) -> Path:
+    """Write a schedule as JSON, with ``source`` (study, trial, scores) kept beside it."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    document = {
+        "kind": FILE_KIND,
+        "version": FILE_VERSION,
+        "env_kwargs": {"control_mass": parameters.control_mass},
+        "parameters": parameters.to_dict(),
+        "source": _plain(source),
+    }
+    path.write_text(json.dumps(document, indent=2, sort_keys=False) + "\n")
+    return path
+
+
+def load_schedule(path: Path | str) -> ScheduleParameters:
+    """Read a schedule written by :func:`save_schedule`; a missing or malformed file names itself."""
+    path = Path(path)
+    if not path.is_file():
+        raise BadValueError(f"schedule file {path} does not exist or is not a file")
+    try:
+        document = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise BadValueError(f"schedule file {path} is not valid JSON: {error}") from error
+    if not isinstance(document, dict) or document.get("kind") != FILE_KIND:
+        raise BadValueError(f"schedule file {path} is not a {FILE_KIND!r} file (no matching 'kind')")
+    if document.get("version") != FILE_VERSION:
+        raise BadValueError(
+            f"schedule file {path} has version {document.get('version')!r}; this code reads {FILE_VERSION}"
+        )
+    try:
+        return ScheduleParameters.from_dict(document["parameters"])
+    except (KeyError, TypeError, ValueError) as error:
+        raise BadValueError(f"schedule file {path} holds a malformed schedule: {error}") from error
+
+
+def _plain(value: object) -> object:
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return str(value)
+    return value

@@ -1,0 +1,148 @@
+"""The search space of the damping-schedule family, with the reason for every range.
+
+Two spaces: ``paper`` moves only the numbers of the paper's Table I (free and near levels, the
+drilling damping, one ramp time, the near radius), for a quick study; ``full`` moves every
+parameter of :class:`tuning.schedule.ScheduleParameters` (per-phase levels, per-transition ramps,
+per-phase virtual masses, the free-motion speed law). Dampings and masses are searched on a log
+scale: their effect on effort and stability goes with ratios, not differences.
+
+Ranges, and why (dampings translational [N s/m] / rotational [N m s/rad]):
+
+* free: 30-300 / 1-20. 30 and 1 are the env's floors (below, the tool drifts on sensor noise);
+  above 300 free motion costs about 3x the paper's 100.
+* near: 100-2000 / 2-50: from a free-motion level to twice the paper's drilling value.
+* align: 100-3000 / 2-100: the robot aligns itself; the damping sets how much a hand disturbs
+  it (3000 and 100 are the env's ceilings).
+* drill: 300-3000 / 2-100. Measured: at 100-300 N s/m every operator ends on the oscillation
+  stop, at 850 half do (the stiff-contact boundary, ``docs/stability.md``); the constraints, not
+  the range, keep the tuner off that cliff. The rotational value matters without guidance only.
+* retract: 30-3000 / 1-100: the operator pulls at its force cap while retracting; the full range.
+* near without guidance: as near; searched only in studies without guidance.
+* ramp into each phase: 0-2 s. 0 is a step (the env still ramps over one 0.1 s step); the
+  paper's 1 s; 2 s is slower than any phase change of an operator.
+* near radius: 0.05-0.20 m: the guidance locks at 5 cm; 20 cm is twice the paper's 10 cm.
+* virtual mass per phase: 10-100 kg / 1-20 kg m^2, the env's bounds (the paper: 50 / 10); a
+  rise is limited by passivity, ``dm/dt <= 2 b``.
+* free speed gain: 0-1000 N s^2/m^2. 0 is the paper (no law); 1000 takes 200 N s/m off at
+  0.2 m/s, an operator's brisk reach.
+* free damping floor: 30-100 N s/m: the env's floor up to the paper's free level.
+"""
+
+from __future__ import annotations
+
+import optuna
+
+from tuning.schedule import PAPER_PARAMETERS, SCHEDULE_PHASES, ScheduleParameters
+
+SPACES = ("paper", "full")
+
+_LEVELS = {
+    "free": ((30.0, 300.0), (1.0, 20.0)),
+    "near": ((100.0, 2000.0), (2.0, 50.0)),
+    "align": ((100.0, 3000.0), (2.0, 100.0)),
+    "drill": ((300.0, 3000.0), (2.0, 100.0)),
+    "retract": ((30.0, 3000.0), (1.0, 100.0)),
+}
+_RAMP = (0.0, 2.0)
+_NEAR_RADIUS = (0.05, 0.20)
+_MASS = ((10.0, 100.0), (1.0, 20.0))
+_SPEED_GAIN = (0.0, 1000.0)
+_FLOOR = (30.0, 100.0)
+PAPER_MASS = (50.0, 10.0)
+
+
+def suggest(trial: optuna.trial.BaseTrial, space: str, guidance: bool) -> ScheduleParameters:
+    """A schedule of ``space`` drawn by ``trial``."""
+    if space not in SPACES:
+        raise ValueError(f"unknown search space {space!r}; the spaces are {', '.join(SPACES)}")
+    if space == "paper":
+        return _suggest_paper(trial, guidance)
+    levels = {}
+    for phase in SCHEDULE_PHASES:
+        (t_low, t_high), (r_low, r_high) = _LEVELS[phase]
+        levels[phase] = (
+            trial.suggest_float(f"{phase}_translational", t_low, t_high, log=True),
+            trial.suggest_float(f"{phase}_rotational", r_low, r_high, log=True),
+        )
+    without = PAPER_PARAMETERS.near_damping_without_guidance
+    if not guidance:
+        (t_low, t_high), (r_low, r_high) = _LEVELS["near"]
+        without = (
+            trial.suggest_float("near_without_guidance_translational", t_low, t_high, log=True),
+            trial.suggest_float("near_without_guidance_rotational", r_low, r_high, log=True),
+        )
+    ramps = {phase: trial.suggest_float(f"ramp_{phase}", *_RAMP) for phase in SCHEDULE_PHASES}
+    masses = {
+        phase: (
+            trial.suggest_float(f"mass_{phase}_translational", *_MASS[0], log=True),
+            trial.suggest_float(f"mass_{phase}_rotational", *_MASS[1], log=True),
+        )
+        for phase in SCHEDULE_PHASES
+    }
+    return ScheduleParameters(
+        free_damping=levels["free"],
+        near_damping=levels["near"],
+        align_damping=levels["align"],
+        drill_damping=levels["drill"],
+        retract_damping=levels["retract"],
+        near_damping_without_guidance=without,
+        ramp_times=ramps,
+        near_radius=trial.suggest_float("near_radius", *_NEAR_RADIUS),
+        virtual_mass=masses,
+        free_speed_gain=trial.suggest_float("free_speed_gain", *_SPEED_GAIN),
+        free_damping_floor=trial.suggest_float("free_damping_floor", *_FLOOR),
+    )
+
+
+def _suggest_paper(trial: optuna.trial.BaseTrial, guidance: bool) -> ScheduleParameters:
+    free = (
+        trial.suggest_float("free_translational", *_LEVELS["free"][0], log=True),
+        trial.suggest_float("free_rotational", *_LEVELS["free"][1], log=True),
+    )
+    near = (
+        trial.suggest_float("near_translational", *_LEVELS["near"][0], log=True),
+        trial.suggest_float("near_rotational", *_LEVELS["near"][1], log=True),
+    )
+    drill = (trial.suggest_float("drill_translational", *_LEVELS["drill"][0], log=True), near[1])
+    ramp = trial.suggest_float("ramp", *_RAMP)
+    return ScheduleParameters(
+        free_damping=free,
+        near_damping=near,
+        align_damping=drill,
+        drill_damping=drill,
+        retract_damping=drill,
+        near_damping_without_guidance=drill,
+        ramp_times=dict.fromkeys(SCHEDULE_PHASES, ramp),
+        near_radius=trial.suggest_float("near_radius", *_NEAR_RADIUS),
+    )
+
+
+def paper_point(space: str, guidance: bool) -> dict[str, float]:
+    """The trial parameters of ``space`` that give the paper's schedule (to enqueue it)."""
+    paper = PAPER_PARAMETERS
+    if space == "paper":
+        return {
+            "free_translational": paper.free_damping[0],
+            "free_rotational": paper.free_damping[1],
+            "near_translational": paper.near_damping[0],
+            "near_rotational": paper.near_damping[1],
+            "drill_translational": paper.drill_damping[0],
+            "ramp": 1.0,
+            "near_radius": paper.near_radius,
+        }
+    point: dict[str, float] = {}
+    for phase in SCHEDULE_PHASES:
+        translational, rotational = paper.damping(phase, True)
+        point[f"{phase}_translational"] = translational
+        point[f"{phase}_rotational"] = rotational
+    if not guidance:
+        point["near_without_guidance_translational"] = paper.near_damping_without_guidance[0]
+        point["near_without_guidance_rotational"] = paper.near_damping_without_guidance[1]
+    for phase in SCHEDULE_PHASES:
+        point[f"ramp_{phase}"] = paper.ramp_times[phase]
+        point[f"mass_{phase}_translational"] = PAPER_MASS[0]
+        point[f"mass_{phase}_rotational"] = PAPER_MASS[1]
+    point["near_radius"] = paper.near_radius
+    point["free_speed_gain"] = 0.0
+    point["free_damping_floor"] = paper.free_damping_floor
+    return point

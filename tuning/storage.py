@@ -1,0 +1,144 @@
+"""Where a study lives, and what happens to the trials of a worker that died.
+
+* No ``--storage``: Optuna's journal file ``study.journal`` in the run folder, embedded, no
+  server; several worker processes on one machine share it safely (file locks).
+* A path ending in ``.journal`` or ``.log``: the same journal, elsewhere.
+* Any Optuna RDB URL (``postgresql+psycopg://user:password@host/db``, ``sqlite:///file.db``, ...):
+  a study spread over several machines, each running the same ``python -m tuning.study`` command
+  with the same ``--storage`` and ``--study-name``.
+
+A worker killed mid-trial (SIGKILL, a lost machine) leaves its trial RUNNING. With an RDB the
+workers send heartbeats and Optuna fails a trial whose heartbeat is stale, then
+``RetryHeartbeatStaleTrialCallback`` enqueues it again. A journal has no heartbeats, so every trial
+records the host and process that runs it (:func:`claim`), and before each trial a worker fails
+the RUNNING trials whose process on this host is gone and enqueues their parameters again
+(:func:`recover_dead_trials`): the journal's equivalent, for the one machine a journal serves.
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+from pathlib import Path
+
+import optuna
+from optuna.storages import BaseStorage, JournalStorage, RDBStorage, RetryHeartbeatStaleTrialCallback
+from optuna.storages.journal import JournalFileBackend
+from optuna.trial import TrialState
+
+HEARTBEAT_INTERVAL = 20
+"""Seconds between an RDB worker's heartbeats."""
+GRACE_PERIOD = 120
+"""Seconds without a heartbeat after which an RDB trial counts as its worker's death."""
+MAX_RETRY = 2
+"""How often a trial of a dead worker is run again before it stays failed."""
+
+_JOURNAL_SUFFIXES = (".journal", ".log")
+
+
+class StorageError(RuntimeError):
+    """The storage cannot be opened (unreachable server, bad URL, unreadable journal)."""
+
+
+def describe(storage: str | None, out: Path) -> str:
+    """The storage as written in ``study.yml``: the URL, or the journal file's path."""
+    if storage is None:
+        return str(out / "study.journal")
+    return storage
+
+
+def is_journal(storage: str) -> bool:
+    return "://" not in storage and storage.endswith(_JOURNAL_SUFFIXES)
+
+
+def open_storage(storage: str | None, out: Path) -> BaseStorage:
+    """The Optuna storage for ``--storage`` (see the module docstring); a clear
+    :class:`StorageError` when it cannot be opened."""
+    target = describe(storage, out)
+    if is_journal(target):
+        path = Path(target)
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            return JournalStorage(JournalFileBackend(str(path)))
+        except Exception as error:
+            raise StorageError(f"cannot open the journal file {path}: {error}") from error
+    if "://" not in target:
+        raise StorageError(
+            f"storage {target!r} is neither an Optuna database URL (e.g. postgresql+psycopg://user@host/db, "
+            "sqlite:///study.db) nor a journal file path ending in .journal or .log"
+        )
+    try:
+        return RDBStorage(
+            url=target,
+            heartbeat_interval=HEARTBEAT_INTERVAL,
+            grace_period=GRACE_PERIOD,
+            failed_trial_callback=RetryHeartbeatStaleTrialCallback(max_retry=MAX_RETRY),
+            engine_kwargs={"pool_pre_ping": True},
+        )
+    except Exception as error:
+        raise StorageError(f"cannot open the storage {_hide_password(target)}: {error}") from error
+
+
+def _hide_password(url: str) -> str:
+    scheme, sep, rest = url.partition("://")
+    if "@" in rest and ":" in rest.split("@", 1)[0]:
+        user = rest.split("@", 1)[0].split(":", 1)[0]
+        return f"{scheme}{sep}{user}:***@{rest.split('@', 1)[1]}"
+    return url
+
+
+def _process_start(pid: int) -> str | None:
+    """The kernel's start time of process ``pid`` (field 22 of /proc/PID/stat), so that a pid
+    reused by a newer process is not mistaken for the worker."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        return fields[19]
+    except (OSError, IndexError):
+        return None
+
+
+def claim(trial: optuna.trial.Trial) -> None:
+    """Record which process runs ``trial`` (for :func:`recover_dead_trials`)."""
+    pid = os.getpid()
+    trial.set_user_attr("worker", {"host": socket.gethostname(), "pid": pid, "start": _process_start(pid)})
+
+
+def _alive(worker: dict) -> bool:
+    pid = int(worker.get("pid", -1))
+    if pid <= 0:
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    started = worker.get("start")
+    return started is None or _process_start(pid) in (None, started)
+
+
+def recover_dead_trials(study: optuna.Study) -> list[int]:
+    """Fail the RUNNING trials whose worker process on this host is gone, and enqueue their
+    parameters again (at most ``MAX_RETRY`` times per original trial); the numbers failed."""
+    if not isinstance(study._storage, JournalStorage):
+        return []  # RDB storages: heartbeats do this (see the module docstring).
+    host = socket.gethostname()
+    failed = []
+    trials = study.get_trials(deepcopy=False)
+    for trial in trials:
+        worker = trial.user_attrs.get("worker")
+        if trial.state != TrialState.RUNNING or not isinstance(worker, dict) or worker.get("host") != host:
+            continue
+        if _alive(worker):
+            continue
+        try:
+            study._storage.set_trial_system_attr(trial._trial_id, "fail_reason", "its worker process died")
+            study._storage.set_trial_state_values(trial._trial_id, TrialState.FAIL)
+        except Exception:
+            continue  # another worker failed it first
+        failed.append(trial.number)
+        original = trial.user_attrs.get("retry_of", trial.number)
+        retries = sum(1 for t in trials if t.user_attrs.get("retry_of") == original)
+        if retries < MAX_RETRY:
+            study.enqueue_trial(trial.params, user_attrs={"retry_of": original}, skip_if_exists=False)
+    return failed
