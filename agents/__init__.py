@@ -5,6 +5,7 @@
 | spec | policy |
 |---|---|
 | ``"baseline"`` | the paper's Table I schedule (``agents.baseline.PaperSchedule``) |
+| ``"tuned:PATH"`` | a schedule of the family of ``tuning.schedule``, from its JSON file |
 | ``"ppo:PATH"`` | a stable-baselines3 PPO model zip (with ``vecnormalize.pkl`` beside it, if saved) |
 | ``"sac:PATH"`` | a stable-baselines3 SAC model zip (same) |
 
@@ -19,7 +20,7 @@ import numpy as np
 
 from drill_env.errors import BadValueError
 
-POLICY_KINDS = ("baseline", "ppo:PATH", "sac:PATH")
+POLICY_KINDS = ("baseline", "tuned:PATH", "ppo:PATH", "sac:PATH")
 
 
 class NormalizedPolicy:
@@ -52,7 +53,7 @@ def load_policy(spec: str, **options):
         check_keys("load_policy('baseline') options", options, keywords)
         return PaperSchedule(**options)
     kind, _, path = spec.partition(":")
-    if kind not in ("ppo", "sac") or not path:
+    if kind not in ("tuned", "ppo", "sac") or not path:
         raise BadValueError(f"unknown policy spec {spec!r}; the kinds are {', '.join(POLICY_KINDS)}")
     if options:
         raise BadValueError(
@@ -60,6 +61,12 @@ def load_policy(spec: str, **options):
             f"only, not {spec!r}"
         )
     file = Path(path)
+    if kind == "tuned":
+        # The family's code lives with the tuner that searches it; loading a schedule needs
+        # neither Optuna's study nor the tuner.
+        from tuning.schedule import TunedSchedule, load_schedule
+
+        return TunedSchedule(load_schedule(file))
     if not file.is_file():
         raise BadValueError(
             f"policy file {file} for {spec!r} does not exist or is not a file "

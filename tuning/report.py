@@ -1,5 +1,10 @@
 """What a study leaves in its run folder: the schedules, the trials, the plots, and the held-out
-check that says whether the tuned schedule is worth using on people it never met."""
+check that says whether the tuned schedule is worth using on people it never met.
+
+``python -m tuning.study`` writes it when its trials are done; ``python -m tuning.report --out DIR``
+writes it again from the study alone (after a study spread over several machines, or with another
+``--held-out`` count), without running a trial.
+"""
 
 from __future__ import annotations
 
@@ -208,10 +213,18 @@ def _table(rows: list[dict], name: str) -> str:
     for r in rows:
         lines.append(
             f"| {r['metric']} [{r['unit']}] | {r['control']:.3f} | {r['treatment']:.3f} | "
-            f"{r['difference']:+.3f} ({r['ci_low']:+.3f}, {r['ci_high']:+.3f}) | {r['percent']:+.1f}% | "
-            f"{r['p_wilcoxon']:.2g} |"
+            f"{r['difference']:+.3f} ({r['ci_low']:+.3f}, {r['ci_high']:+.3f}) | {_percent(r['percent'])} | "
+            f"{_p(r['p_wilcoxon'])} |"
         )
     return "\n".join(lines)
+
+
+def _percent(value: float) -> str:
+    return "n/a" if not np.isfinite(value) else f"{value:+.1f}%"
+
+
+def _p(value: float) -> str:
+    return "n/a (no difference)" if not np.isfinite(value) else f"{value:.2g}"
 
 
 def _training_row(trial: FrozenTrial, reference: PaperReference) -> str:
@@ -307,3 +320,47 @@ def write_report(study: optuna.Study, args: argparse.Namespace, reference: Paper
         )
         + "\n"
     )
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m tuning.report --out DIR [--held-out N] [--n-jobs J]``."""
+    import sys
+
+    import yaml
+
+    from tuning.study import _load_study
+
+    parser = argparse.ArgumentParser(prog="python -m tuning.report", description=__doc__.split("\n")[0])
+    parser.add_argument("--out", type=Path, required=True, help="the study's run folder")
+    parser.add_argument(
+        "--held-out", type=int, default=None, help="held-out operators (default: the study's)"
+    )
+    parser.add_argument("--n-jobs", type=int, default=None, help="processes for the held-out check")
+    options = parser.parse_args(argv)
+    recorded = options.out / "args.yml"
+    if not recorded.is_file():
+        parser.error(f"{recorded} not found: --out must be a folder written by python -m tuning.study")
+    try:
+        values = yaml.safe_load(recorded.read_text())
+    except yaml.YAMLError as error:
+        parser.error(f"{recorded} is not valid YAML: {error}")
+    args = argparse.Namespace(**values)
+    args.out = options.out
+    for name in ("held_out", "n_jobs"):
+        value = getattr(options, name)
+        if value is not None:
+            if value < (0 if name == "held_out" else 1):
+                parser.error(f"--{name.replace('_', '-')} must be at least {0 if name == 'held_out' else 1}")
+            setattr(args, name, value)
+    study = _load_study(args, sampler_seed=args.seed)
+    stored = study.user_attrs.get("paper_reference")
+    if stored is None:
+        print(f"python -m tuning.report: error: the study in {args.out} has no trials yet", file=sys.stderr)
+        return 2
+    write_report(study, args, PaperReference(**stored))
+    print(f"report written to {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -280,10 +280,12 @@ def main(argv: list[str] | None = None) -> int:
     recovered = recover_dead_trials(study)
     if recovered:
         print(f"trials {recovered} of a dead worker failed and enqueued again")
-    reference = _paper_reference(study, args)
     if not study.get_trials(deepcopy=False) and not study.user_attrs.get("paper_enqueued"):
+        # Right after the study is made, so that machines started one after another enqueue it
+        # once (the docs say: start the first machine, then the others).
         study.set_user_attr("paper_enqueued", True)
         study.enqueue_trial(paper_point(args.space, args.guidance), user_attrs={"paper": True})
+    reference = _paper_reference(study, args)
     run_workers(args, study, reference)
 
     from tuning.report import write_report
