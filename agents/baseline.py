@@ -1,6 +1,6 @@
 """The paper's damping schedule as a policy: Table I with 1 s ramps, from the observation alone.
 
-The schedule itself lives in ``drill_env.guidance.DampingSchedule`` (the cell's default when no
+The schedule itself lives in ``drill_env.task.guidance.DampingSchedule`` (the cell's default when no
 agent acts); this is its face for the Gymnasium environment, with stable-baselines3's policy
 interface, so that ``stable_baselines3.common.evaluation.evaluate_policy`` runs it and every
 schedule, hand-made, tuned or learned, acts through the same action space.
@@ -17,7 +17,7 @@ import numpy as np
 
 from drill_env.checks import check_array, check_bool, check_number
 from drill_env.env import OBSERVATION_NAMES, action_from_damping
-from drill_env.guidance import DampingSchedule, Phase
+from drill_env.task.guidance import DampingSchedule, Phase
 
 _INDEX = {name: i for i, name in enumerate(OBSERVATION_NAMES)}
 _PHASES = [_INDEX[f"phase_{phase.name.lower()}"] for phase in Phase]

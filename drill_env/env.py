@@ -28,12 +28,12 @@ from drill_env.checks import (
     shown,
 )
 from drill_env.errors import BadValueError
-from drill_env.guidance import GuidanceConfig, Phase
 from drill_env.operator import HELD_OUT_SEED_START, sample_operator
 from drill_env.sim.operator_protocol import Operator
 from drill_env.sim.safety import SafetyLimits
-from drill_env.targets import PAPER_ANGLES, make_targets
 from drill_env.task import DrillingTask
+from drill_env.task.guidance import GuidanceConfig, Phase
+from drill_env.task.targets import PAPER_ANGLES, make_targets
 
 TRANSLATIONAL_DAMPING_BOUNDS = (30.0, 3000.0)
 """Log-uniform range of the translational damping action [N s/m] (the paper's 100-1000 inside)."""
@@ -495,7 +495,7 @@ class CurvedSurfaceDrillingEnv(gym.Env):
     def _draw_targets(self, rng: np.random.Generator) -> None:
         """Targets for training: the given polar angles, azimuths within +-20 degrees, places
         jittered by up to 2 cm around the default ones."""
-        from drill_env.targets import DEFAULT_LOCATIONS
+        from drill_env.task.targets import DEFAULT_LOCATIONS
 
         angles = tuple((phi, theta + float(rng.uniform(-20.0, 20.0))) for phi, theta in self.angles)
         locations = tuple(

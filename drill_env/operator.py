@@ -31,7 +31,9 @@ import numpy as np
 from scipy import signal
 
 from drill_env.errors import BadValueError
-from drill_env.guidance import (
+from drill_env.sim.hand import RELEASED, HandCommand
+from drill_env.sim.operator_protocol import ToolState
+from drill_env.task.guidance import (
     Display,
     Phase,
     align_rotation,
@@ -39,8 +41,6 @@ from drill_env.guidance import (
     rotation_from_vector,
     rotation_vector,
 )
-from drill_env.sim.hand import RELEASED, HandCommand
-from drill_env.sim.operator_protocol import ToolState
 from drill_env.vectors import cross
 
 TREMOR_SECONDS = 60.0
@@ -498,7 +498,7 @@ class HumanOperator:
                 phi_now, theta_now = target.angles_of(-seen.tip_rotation[:, 2])
                 goal_phi = phi_now - p.correction_gain * eps_phi
                 goal_theta = theta_now - p.correction_gain * eps_theta
-                from drill_env.targets import drilling_axis
+                from drill_env.task.targets import drilling_axis
 
                 goal_axis = drilling_axis(target.normal, target.tangent, max(goal_phi, 0.0), goal_theta)
                 goal_rotation = align_rotation(seen.tip_rotation, -goal_axis)

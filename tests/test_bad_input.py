@@ -18,7 +18,6 @@ from agents import load_policy
 from agents.baseline import PaperSchedule
 from drill_env import ENV_ID, DrillEnvError
 from drill_env.env import CurvedSurfaceDrillingEnv, RewardWeights
-from drill_env.guidance import DampingSchedule, GuidanceConfig
 from drill_env.operator import HELD_OUT_SEED_START, sample_operator
 from drill_env.sim.admittance import AdmittanceController
 from drill_env.sim.cell import AdmittanceConfig, DrillingCell
@@ -30,8 +29,9 @@ from drill_env.sim.robot import InnerLoopConfig
 from drill_env.sim.safety import SafetyLimits
 from drill_env.sim.sensors import SensorConfig
 from drill_env.sim.workpiece import CylinderSection, Saddle, Workpiece, WorkpiecePose
-from drill_env.targets import make_targets
 from drill_env.task import DrillingTask
+from drill_env.task.guidance import DampingSchedule, GuidanceConfig
+from drill_env.task.targets import make_targets
 
 NAN, INF = np.nan, np.inf
 

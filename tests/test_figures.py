@@ -18,7 +18,7 @@ from drill_env.sim.contact import ContactConfig, DrillConfig
 from drill_env.sim.operator_protocol import ScriptedWrench
 from drill_env.sim.posture import solve_posture
 from drill_env.sim.sensors import SensorConfig
-from drill_env.targets import make_target
+from drill_env.task.targets import make_target
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from drill_env.sim.workpiece import CylinderSection, Saddle, Workpiece
-from drill_env.targets import (
+from drill_env.task.targets import (
     PAPER_ANGLES,
     drilling_axis,
     make_target,

@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from drill_env.guidance import DampingSchedule, GuidanceConfig, Phase
 from drill_env.operator import (
     HELD_OUT_SEED_START,
     HumanOperator,
@@ -14,6 +13,7 @@ from drill_env.operator import (
     sample_parameters,
 )
 from drill_env.task import DrillingTask
+from drill_env.task.guidance import DampingSchedule, GuidanceConfig, Phase
 
 
 @pytest.fixture(scope="module")

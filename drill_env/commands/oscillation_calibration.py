@@ -20,12 +20,12 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from drill_env.guidance import DampingSchedule, GuidanceConfig
 from drill_env.operator import HELD_OUT_SEED_START, sample_operator
 from drill_env.runinfo import write_run_info
 from drill_env.sim.oscillation import OscillationMeasure, oscillation_power
 from drill_env.sim.safety import SafetyLimits
 from drill_env.task import DrillingTask
+from drill_env.task.guidance import DampingSchedule, GuidanceConfig
 
 
 def run(operator: int, guidance: bool, drill_damping: float, windows: tuple[float, ...]) -> dict:

@@ -25,7 +25,7 @@ import numpy as np
 
 from drill_env.checks import check_array, check_bool, check_instance, require
 from drill_env.errors import BadValueError
-from drill_env.targets import Target
+from drill_env.task.targets import Target
 from drill_env.vectors import cross
 
 

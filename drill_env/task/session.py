@@ -23,13 +23,12 @@ from drill_env.checks import (
     shown,
 )
 from drill_env.errors import BadTypeError, BadValueError
-from drill_env.guidance import PHASE_NAMES, Display, Guidance, GuidanceConfig, Phase
-from drill_env.operator import HumanOperator
 from drill_env.sim.cell import DrillingCell
 from drill_env.sim.operator_protocol import Operator
 from drill_env.sim.safety import SafetyLimits
 from drill_env.sim.workpiece import Shape, make_shape
-from drill_env.targets import DEFAULT_LOCATIONS, PAPER_ANGLES, Target, make_targets
+from drill_env.task.guidance import PHASE_NAMES, Display, Guidance, GuidanceConfig, Phase
+from drill_env.task.targets import DEFAULT_LOCATIONS, PAPER_ANGLES, Target, make_targets
 
 
 @dataclass
@@ -125,8 +124,14 @@ class DrillingTask:
             else GuidanceConfig(haptic_guidance=bool(guidance))
         )
         self.time_limit = float(time_limit)
+        if operator is None:
+            # Imported here, not at the top: drill_env.operator imports this package's guidance,
+            # so a top-level import would be circular whenever the operator is imported first.
+            from drill_env.operator import HumanOperator
+
+            operator = HumanOperator()
         self.cell = DrillingCell(
-            operator if operator is not None else HumanOperator(),
+            operator,
             workpiece,
             seed=seed,
             safety=safety,
