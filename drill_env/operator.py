@@ -31,17 +31,10 @@ import numpy as np
 from scipy import signal
 
 from drill_env.errors import BadValueError
+from drill_env.rotations import align_rotation, cross, rotation_from_vector, rotation_vector
 from drill_env.sim.hand import RELEASED, HandCommand
 from drill_env.sim.operator_protocol import ToolState
-from drill_env.task.guidance import (
-    Display,
-    Phase,
-    align_rotation,
-    minimum_jerk,
-    rotation_from_vector,
-    rotation_vector,
-)
-from drill_env.vectors import cross
+from drill_env.task.guidance import Display, Phase, minimum_jerk
 
 TREMOR_SECONDS = 60.0
 """Tremor is drawn for this long at reset and then repeats."""

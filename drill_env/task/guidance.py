@@ -25,8 +25,8 @@ import numpy as np
 
 from drill_env.checks import check_array, check_bool, check_instance, require
 from drill_env.errors import BadValueError
+from drill_env.rotations import align_rotation, rotation_from_vector, rotation_vector
 from drill_env.task.targets import Target
-from drill_env.vectors import cross
 
 
 class Phase(IntEnum):
@@ -135,43 +135,6 @@ def minimum_jerk(tau: float) -> tuple[float, float]:
     """Position and rate (per unit duration) of the minimum-jerk profile at tau in [0, 1]."""
     tau = min(max(tau, 0.0), 1.0)
     return (10 * tau**3 - 15 * tau**4 + 6 * tau**5, 30 * tau**2 - 60 * tau**3 + 30 * tau**4)
-
-
-def rotation_vector(rotation: np.ndarray) -> np.ndarray:
-    """Axis-angle vector of a rotation matrix."""
-    cosine = np.clip((np.trace(rotation) - 1.0) / 2.0, -1.0, 1.0)
-    angle = np.arccos(cosine)
-    skew = np.array(
-        [rotation[2, 1] - rotation[1, 2], rotation[0, 2] - rotation[2, 0], rotation[1, 0] - rotation[0, 1]]
-    )
-    if angle < 1e-9:
-        return 0.5 * skew
-    if np.pi - angle < 1e-6:
-        axis = np.sqrt(np.maximum((np.diag(rotation) + 1.0) / 2.0, 0.0))
-        axis = axis * np.sign(np.where(skew == 0.0, 1.0, skew))
-        return angle * axis / np.linalg.norm(axis)
-    return angle / (2.0 * np.sin(angle)) * skew
-
-
-def rotation_from_vector(vector: np.ndarray) -> np.ndarray:
-    angle = np.linalg.norm(vector)
-    if angle < 1e-12:
-        return np.eye(3)
-    k = vector / angle
-    kx = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
-    return np.eye(3) + np.sin(angle) * kx + (1.0 - np.cos(angle)) * kx @ kx
-
-
-def align_rotation(rotation: np.ndarray, axis: np.ndarray) -> np.ndarray:
-    """``rotation`` turned by the smallest rotation that takes its z column onto ``axis``."""
-    z = rotation[:, 2]
-    axis = axis / np.linalg.norm(axis)
-    v = cross(z, axis)
-    c = float(z @ axis)
-    if c < -1.0 + 1e-9:
-        raise BadValueError("cannot align a frame to the opposite of its axis by a smallest rotation")
-    vx = np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
-    return (np.eye(3) + vx + vx @ vx / (1.0 + c)) @ rotation
 
 
 @dataclass

@@ -26,17 +26,13 @@ import numpy as np
 
 from drill_env.checks import check_angles, check_choice, check_instance, check_locations
 from drill_env.errors import BadValueError
+from drill_env.rotations import cross, unit
 from drill_env.sim.workpiece import Workpiece
-from drill_env.vectors import cross
 
 PAPER_ANGLES = ((5.0, 0.0), (30.0, 10.0), (45.0, 10.0))
 """(phi, theta) of the paper's Table II, degrees."""
 DEFAULT_LOCATIONS = ((-0.06, -0.12), (0.0, 0.0), (-0.06, 0.12))
 """Where on the workpiece (its local x, y) the three default targets sit [m]."""
-
-
-def _unit(vector: np.ndarray) -> np.ndarray:
-    return vector / np.linalg.norm(vector)
 
 
 def tangent_plane_from_points(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -69,7 +65,7 @@ def tangent_plane_from_mesh(
             f"within {radius} m (need 6)"
         )
     _, normal = tangent_plane_from_points(near)
-    e1 = _unit(cross(normal, [1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 1.0, 0.0]))
+    e1 = unit(cross(normal, [1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 1.0, 0.0]))
     e2 = cross(normal, e1)
     local = (near - point) @ np.stack([e1, e2, normal]).T
     x, y, h = local.T
@@ -77,7 +73,7 @@ def tangent_plane_from_mesh(
     coefficients, *_ = np.linalg.lstsq(design, h, rcond=None)
     surface_point = point + coefficients[0] * normal
     slope = np.array([-coefficients[1], -coefficients[2], 1.0])
-    world_normal = _unit(slope[0] * e1 + slope[1] * e2 + slope[2] * normal)
+    world_normal = unit(slope[0] * e1 + slope[1] * e2 + slope[2] * normal)
     return surface_point, world_normal
 
 
@@ -94,7 +90,7 @@ def sample_tip_points(
     Gaussian ``noise`` (world, 5 x 3)."""
     target, normal = workpiece.surface_point(x, y)
     u = workpiece.pose.rotation()[:, 0]
-    u = _unit(u - (u @ normal) * normal)
+    u = unit(u - (u @ normal) * normal)
     v = cross(normal, u)
     points = [target]
     for direction in (u, -u, v, -v):
@@ -112,8 +108,8 @@ def sample_tip_points(
 def drilling_axis(normal: np.ndarray, tangent: np.ndarray, phi: float, theta: float) -> np.ndarray:
     """Unit axis out of the surface at polar ``phi`` and azimuth ``theta`` [rad] in the frame
     (``tangent``, ``normal x tangent``, ``normal``)."""
-    normal = _unit(np.asarray(normal, dtype=float))
-    tangent = _unit(np.asarray(tangent, dtype=float))
+    normal = unit(np.asarray(normal, dtype=float))
+    tangent = unit(np.asarray(tangent, dtype=float))
     bitangent = cross(normal, tangent)
     return np.sin(phi) * (np.cos(theta) * tangent + np.sin(theta) * bitangent) + np.cos(phi) * normal
 
@@ -152,7 +148,7 @@ class Target:
 
     def angles_of(self, outward_axis: np.ndarray) -> tuple[float, float]:
         """(phi, theta) [rad] of an axis pointing out of the surface, in this target's frame."""
-        a = _unit(np.asarray(outward_axis, dtype=float))
+        a = unit(np.asarray(outward_axis, dtype=float))
         local = self._frame.T @ a
         return float(np.arctan2(np.hypot(local[0], local[1]), local[2])), float(
             np.arctan2(local[1], local[0])
@@ -186,13 +182,13 @@ def make_target(
         raise BadValueError(f"phi must lie in [0, 90) degrees, got {phi_deg!r}")
     if not np.isfinite(theta_deg):
         raise BadValueError(f"theta must be finite, got {theta_deg!r}")
-    normal = _unit(np.asarray(normal, dtype=float))
+    normal = unit(np.asarray(normal, dtype=float))
     reference = np.asarray(reference, dtype=float)
     tangent = reference - (reference @ normal) * normal
     if np.linalg.norm(tangent) < 1e-6:
         raise BadValueError("reference direction is parallel to the normal; pick another")
     return Target(
-        np.asarray(point, dtype=float), normal, _unit(tangent), np.deg2rad(phi_deg), np.deg2rad(theta_deg)
+        np.asarray(point, dtype=float), normal, unit(tangent), np.deg2rad(phi_deg), np.deg2rad(theta_deg)
     )
 
 
