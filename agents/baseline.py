@@ -16,7 +16,8 @@ from __future__ import annotations
 import numpy as np
 
 from drill_env.checks import check_array, check_bool, check_number
-from drill_env.env import OBSERVATION_NAMES, action_from_damping
+from drill_env.rl.actions import action_from_damping, action_from_mass
+from drill_env.rl.observation import OBSERVATION_NAMES
 from drill_env.task.guidance import DampingSchedule, Phase
 
 _INDEX = {name: i for i, name in enumerate(OBSERVATION_NAMES)}
@@ -116,5 +117,5 @@ class PaperSchedule:
         return (actions if observation.ndim > 1 else actions[0]), state
 
 
-_PAPER_MASS_ACTION = np.array([2.0 * (50.0 - 10.0) / 90.0 - 1.0, 2.0 * (10.0 - 1.0) / 19.0 - 1.0])
-"""The action that asks for the paper's 50 kg and 10 kg m^2 (TRANSLATIONAL/ROTATIONAL_MASS_BOUNDS)."""
+_PAPER_MASS_ACTION = action_from_mass(50.0, 10.0)
+"""The action that asks for the paper's virtual mass, 50 kg and 10 kg m^2."""

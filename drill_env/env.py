@@ -1,12 +1,13 @@
-"""The Gymnasium environment: the agent sets the admittance damping of the drilling task."""
+"""The Gymnasium environment: the agent sets the admittance damping of the drilling task.
+
+The environment composes the parts in ``drill_env.rl`` (action, observation, reward, episode start)
+around a :class:`~drill_env.task.DrillingTask`, and adds what Gymnasium asks for: the spaces, the
+argument checks, seeding, ``info`` and rendering.
+"""
 
 from __future__ import annotations
 
-import numbers
-import os
-import sys
 from collections.abc import Sequence
-from dataclasses import dataclass, fields
 from typing import ClassVar
 
 import gymnasium as gym
@@ -14,160 +15,32 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from drill_env import metrics as mx
 from drill_env.checks import (
     check_angles,
     check_bool,
     check_choice,
     check_instance,
     check_integer,
-    check_keys,
     check_number,
-    check_seed,
-    require,
-    shown,
 )
 from drill_env.errors import BadValueError
-from drill_env.operator import HELD_OUT_SEED_START, sample_operator
+from drill_env.operator import sample_operator
+from drill_env.rendering import TaskRenderer, check_display, check_frame_size
+from drill_env.rl.actions import action_size, apply_action, checked_action
+from drill_env.rl.episode_start import (
+    POPULATIONS,
+    checked_operator,
+    draw_operator_seed,
+    draw_targets,
+    first_operator,
+)
+from drill_env.rl.observation import OBSERVATION_HIGH, OBSERVATION_LOW, observation_table, observe
+from drill_env.rl.reward import RewardWeights, checked_reward_weights, episode_end_cost, reward_parts
 from drill_env.sim.operator_protocol import Operator
 from drill_env.sim.safety import SafetyLimits
 from drill_env.task import DrillingTask
-from drill_env.task.guidance import GuidanceConfig, Phase
-from drill_env.task.targets import PAPER_ANGLES, make_targets
-
-TRANSLATIONAL_DAMPING_BOUNDS = (30.0, 3000.0)
-"""Log-uniform range of the translational damping action [N s/m] (the paper's 100-1000 inside)."""
-ROTATIONAL_DAMPING_BOUNDS = (1.0, 100.0)
-"""Log-uniform range of the rotational damping action [N m s/rad] (the paper's 5-20 inside)."""
-TRANSLATIONAL_MASS_BOUNDS = (10.0, 100.0)
-"""Range of the translational virtual mass when the agent sets it [kg] (the paper's 50 inside)."""
-ROTATIONAL_MASS_BOUNDS = (1.0, 20.0)
-"""Range of the rotational virtual mass when the agent sets it [kg m^2] (the paper's 10 inside)."""
-
-_REACH = 3.0
-"""Bound of positions relative to the target [m]: the iiwa 7 reaches 0.8 m from its base."""
-_SPEED = 5.0
-"""Bound of the tip's speed [m/s]: the joint velocity limits allow ~3 m/s at full reach."""
-_SPIN = 20.0
-"""Bound of the tool's angular speed [rad/s]: the sum of the joint velocity limits is ~16 rad/s."""
-_FORCE = 600.0
-"""Bound of a sensor force [N]: the Mini45 SI-290-10 saturates at 290 N (x, y), 580 N (z)."""
-_TORQUE = 60.0
-"""Bound of a sensor torque about the tip or handle [N m]: the hand's force cap (at most 60 N) on
-the handle's ~0.2 m lever makes 12 N m; the bound leaves room for contact transients."""
-
-OBSERVATION = (
-    ("tip_x", "tip position in the target frame, along u_d", "m", -_REACH, _REACH),
-    ("tip_y", "tip position in the target frame, along v_d", "m", -_REACH, _REACH),
-    ("tip_z", "tip position in the target frame, along n_d (height above the target)", "m", -_REACH, _REACH),
-    ("bit_x", "bit direction in the target frame, along u_d", "-", -1.0, 1.0),
-    ("bit_y", "bit direction in the target frame, along v_d", "-", -1.0, 1.0),
-    ("bit_z", "bit direction in the target frame, along n_d (-1: pointing into the surface)", "-", -1.0, 1.0),
-    ("distance", "distance from the tip to the target", "m", 0.0, _REACH * np.sqrt(3.0)),
-    ("axis_error", "angle between the bit and the drilling axis", "rad", 0.0, np.pi),
-    ("tip_vx", "tip linear velocity, world x", "m/s", -_SPEED, _SPEED),
-    ("tip_vy", "tip linear velocity, world y", "m/s", -_SPEED, _SPEED),
-    ("tip_vz", "tip linear velocity, world z", "m/s", -_SPEED, _SPEED),
-    ("tip_wx", "tool angular velocity, world x", "rad/s", -_SPIN, _SPIN),
-    ("tip_wy", "tool angular velocity, world y", "rad/s", -_SPIN, _SPIN),
-    ("tip_wz", "tool angular velocity, world z", "rad/s", -_SPIN, _SPIN),
-    ("interaction_fx", "filtered interaction-sensor force, world x", "N", -_FORCE, _FORCE),
-    ("interaction_fy", "filtered interaction-sensor force, world y", "N", -_FORCE, _FORCE),
-    ("interaction_fz", "filtered interaction-sensor force, world z", "N", -_FORCE, _FORCE),
-    ("interaction_tx", "filtered interaction-sensor torque about the tip, world x", "N m", -_TORQUE, _TORQUE),
-    ("interaction_ty", "filtered interaction-sensor torque about the tip, world y", "N m", -_TORQUE, _TORQUE),
-    ("interaction_tz", "filtered interaction-sensor torque about the tip, world z", "N m", -_TORQUE, _TORQUE),
-    ("human_fx", "filtered human-sensor force, world x", "N", -_FORCE, _FORCE),
-    ("human_fy", "filtered human-sensor force, world y", "N", -_FORCE, _FORCE),
-    ("human_fz", "filtered human-sensor force, world z", "N", -_FORCE, _FORCE),
-    ("human_tx", "filtered human-sensor torque about the handle, world x", "N m", -_TORQUE, _TORQUE),
-    ("human_ty", "filtered human-sensor torque about the handle, world y", "N m", -_TORQUE, _TORQUE),
-    ("human_tz", "filtered human-sensor torque about the handle, world z", "N m", -_TORQUE, _TORQUE),
-    ("phase_free", "guidance phase is FREE (one-hot)", "-", 0.0, 1.0),
-    ("phase_near", "guidance phase is NEAR (one-hot)", "-", 0.0, 1.0),
-    ("phase_align", "guidance phase is ALIGN (one-hot)", "-", 0.0, 1.0),
-    ("phase_drill", "guidance phase is DRILL (one-hot)", "-", 0.0, 1.0),
-    ("phase_retract", "guidance phase is RETRACT (one-hot)", "-", 0.0, 1.0),
-    ("phase_done", "guidance phase is DONE (one-hot)", "-", 0.0, 1.0),
-    ("log_damping", "applied translational damping, log10", "log10(N s/m)", -1.0, 6.0),
-    ("log_rotational_damping", "applied rotational damping, log10", "log10(N m s/rad)", -1.0, 6.0),
-    ("haptic_guidance", "1 with haptic guidance (WH), 0 without (WOH)", "-", 0.0, 1.0),
-    ("hole_progress", "cut depth of the current hole over the depth to drill", "-", 0.0, 2.0),
-    ("holes_done", "fraction of the targets drilled", "-", 0.0, 1.0),
-)
-"""Every entry of the observation: name, meaning, unit, min, max (the docstring's table is made
-from it). Observations are clipped to the bounds, as a saturated sensor reads its range."""
-OBSERVATION_NAMES = tuple(entry[0] for entry in OBSERVATION)
-OBSERVATION_LOW = np.array([entry[3] for entry in OBSERVATION], dtype=np.float32)
-OBSERVATION_HIGH = np.array([entry[4] for entry in OBSERVATION], dtype=np.float32)
-
-REWARD_PARTS = ("effort", "instability", "time", "holes", "safety")
-
-
-@dataclass(frozen=True)
-class RewardWeights:
-    """Weights of the reward's parts (each part in ``info["reward_parts"]`` is already weighted)."""
-
-    effort: float = 1.0
-    """Per joule of human effort, E_tot, this step."""
-    instability: float = 1.0
-    """Per N^2 s of oscillation power p (``drill_env.sim.oscillation``) integrated over this step."""
-    time: float = 0.1
-    """Per second."""
-    hole: float = 10.0
-    """Per hole completed."""
-    safety: float = 50.0
-    """Once, when a safety limit stops the episode (on top of the unfinished work)."""
-    unfinished_hole_effort: float = 40.0
-    """Effort charged per unfinished hole at a stop or truncation [J]: more than any hole took a
-    simulated operator of the training population with the paper's schedule (WOH, the dearer
-    condition, spends ~15 J a hole on average)."""
-    unfinished_hole_time: float = 60.0
-    """Time charged per unfinished hole at a stop or truncation [s] (WOH: ~23 s a hole on
-    average, 40 s for the slowest)."""
-
-    def __post_init__(self) -> None:
-        require(self, tuple(f.name for f in fields(self)), what="reward weight")
-
-    def unfinished_cost(self, holes_left: int) -> float:
-        """What the unfinished holes cost at the end of an episode: each at its worth, the
-        effort and the time it would have taken. Failing never pays: stopping or running out
-        of time costs more than finishing the work would have."""
-        per_hole = (
-            self.hole + self.effort * self.unfinished_hole_effort + self.time * self.unfinished_hole_time
-        )
-        return holes_left * per_hole
-
-
-def damping_from_action(action: np.ndarray) -> tuple[float, float]:
-    """The damping an action in [-1, 1]^2 asks for (log-uniform within the bounds)."""
-    a = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
-    values = []
-    for value, (low, high) in zip(
-        a[:2], (TRANSLATIONAL_DAMPING_BOUNDS, ROTATIONAL_DAMPING_BOUNDS), strict=True
-    ):
-        values.append(float(np.exp(np.log(low) + 0.5 * (value + 1.0) * (np.log(high) - np.log(low)))))
-    return values[0], values[1]
-
-
-def action_from_damping(translational: float, rotational: float) -> np.ndarray:
-    """The action in [-1, 1]^2 that asks for this damping (clipped to the bounds)."""
-    out = []
-    for value, (low, high) in zip(
-        (translational, rotational), (TRANSLATIONAL_DAMPING_BOUNDS, ROTATIONAL_DAMPING_BOUNDS), strict=True
-    ):
-        value = float(np.clip(value, low, high))
-        out.append(2.0 * (np.log(value) - np.log(low)) / (np.log(high) - np.log(low)) - 1.0)
-    return np.array(out, dtype=np.float32)
-
-
-def _observation_table() -> str:
-    rows = [
-        f"    | {i} | `{name}` | {meaning} | {low:.3g} | {high:.3g} | {unit} |"
-        for i, (name, meaning, unit, low, high) in enumerate(OBSERVATION)
-    ]
-    header = ["    | num | name | meaning | min | max | unit |", "    |---|---|---|---|---|---|"]
-    return "\n".join([*header, *rows])
+from drill_env.task.guidance import GuidanceConfig
+from drill_env.task.targets import PAPER_ANGLES
 
 
 class CurvedSurfaceDrillingEnv(gym.Env):
@@ -296,19 +169,10 @@ class CurvedSurfaceDrillingEnv(gym.Env):
     ) -> None:
         # Every argument is checked before the task compiles its scene.
         check_choice("render_mode", render_mode, self.metadata["render_modes"], optional=True)
-        if render_mode == "human" and sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
-            raise RuntimeError(
-                "render_mode='human' opens MuJoCo's viewer and needs a display (DISPLAY is "
-                "not set); use render_mode='rgb_array' offscreen"
-            )
+        check_display(render_mode)
         guidance = check_bool("guidance", guidance)
-        if operator is not None and not isinstance(operator, Operator):
-            if isinstance(operator, bool | np.bool_) or not isinstance(operator, numbers.Integral):
-                raise BadValueError(
-                    f"operator must be None, a non-negative int seed or an Operator, got {shown(operator)}"
-                )
-            operator = check_seed("operator (a seed)", operator, optional=False)
-        check_choice("population", population, ("training", "held_out"))
+        operator = checked_operator(operator)
+        check_choice("population", population, POPULATIONS)
         targets = check_angles("targets", targets)
         randomize_targets = check_bool("randomize_targets", randomize_targets)
         policy_hz = check_number("policy_hz", policy_hz, positive=True)
@@ -316,15 +180,11 @@ class CurvedSurfaceDrillingEnv(gym.Env):
             raise BadValueError(f"policy_hz must divide the 1000 Hz control rate, got {policy_hz!r}")
         time_limit = check_number("time_limit (s)", time_limit, positive=True)
         control_mass = check_bool("control_mass", control_mass)
-        kinds, what = (RewardWeights, dict), "a RewardWeights or a dict"
-        check_instance("reward_weights", reward_weights, kinds, optional=True, what=what)
-        if isinstance(reward_weights, dict):
-            check_keys("reward_weights", reward_weights, tuple(f.name for f in fields(RewardWeights)))
-            reward_weights = RewardWeights(**reward_weights)
+        reward_weights = checked_reward_weights(reward_weights)
         check_instance("safety_limits", safety_limits, SafetyLimits, optional=True)
         width = check_integer("width", width, low=1)
         height = check_integer("height", height, low=1)
-        self.reward_weights = reward_weights or RewardWeights()
+        self.reward_weights = reward_weights
         self.safety_limits = safety_limits or SafetyLimits()
         self.guidance_enabled = bool(guidance)
         self.population = population
@@ -335,14 +195,10 @@ class CurvedSurfaceDrillingEnv(gym.Env):
         self.width, self.height = int(width), int(height)
         self.ticks_per_step = round(1000.0 / policy_hz)
         self._fixed_operator = operator
-        first = (
-            operator
-            if isinstance(operator, Operator)
-            else sample_operator(operator if isinstance(operator, int) else 0)
-        )
+        self.operator_seed = operator if isinstance(operator, int) else None
         config = GuidanceConfig(haptic_guidance=self.guidance_enabled, schedule=None)
         self.task = DrillingTask(
-            operator=first,
+            operator=first_operator(operator),
             workpiece=workpiece,
             guidance=config,
             angles=self.angles,
@@ -351,20 +207,10 @@ class CurvedSurfaceDrillingEnv(gym.Env):
             safety=self.safety_limits,
         )
         self.cell = self.task.cell
-        offscreen = self.cell.model.vis.global_
-        for name, value, most in (
-            ("width", width, offscreen.offwidth),
-            ("height", height, offscreen.offheight),
-        ):
-            if render_mode == "rgb_array" and value > most:
-                raise BadValueError(
-                    f"{name} must be at most {most} (the scene's offscreen buffer), got {value}"
-                )
-        size = 4 if self.control_mass else 2
-        self.action_space = spaces.Box(-1.0, 1.0, (size,), dtype=np.float32)
+        check_frame_size(render_mode, self.cell.model, width, height)
+        self.action_space = spaces.Box(-1.0, 1.0, (action_size(self.control_mass),), dtype=np.float32)
         self.observation_space = spaces.Box(OBSERVATION_LOW, OBSERVATION_HIGH, dtype=np.float32)
-        self._renderer: mujoco.Renderer | None = None
-        self._viewer = None
+        self._renderer = TaskRenderer(self.task, render_mode, width, height) if render_mode else None
 
     # -- Gymnasium API -------------------------------------------------------------------------
 
@@ -392,51 +238,28 @@ class CurvedSurfaceDrillingEnv(gym.Env):
         super().reset(seed=seed)
         rng = self.np_random
         if self._fixed_operator is None:
-            low, high = (
-                (0, HELD_OUT_SEED_START)
-                if self.population == "training"
-                else (HELD_OUT_SEED_START, 2 * HELD_OUT_SEED_START)
-            )
-            self.operator_seed = int(rng.integers(low, high))
+            self.operator_seed = draw_operator_seed(rng, self.population)
             self.cell.operator = sample_operator(self.operator_seed)
-        elif isinstance(self._fixed_operator, int):
-            self.operator_seed = self._fixed_operator
         if self.randomize_targets:
-            self._draw_targets(rng)
+            self.task.set_targets(draw_targets(self.cell.workpiece, self.angles, rng))
         self.task.reset(seed=int(rng.integers(0, 2**31 - 1)))
-        self._holes_done = 0
         return self._observation(), self._info()
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
-        action = np.asarray(action, dtype=float)
-        if action.shape != self.action_space.shape:
-            raise BadValueError(f"action must have shape {self.action_space.shape}, got {action.shape}")
-        if not np.all(np.isfinite(action)):
-            raise BadValueError(f"action must be finite, got {action}")
-        self._apply(np.clip(action, -1.0, 1.0))
-        task, cell = self.task, self.cell
-        before = cell.metric_sums
-        time_before = cell.time
+        task = self.task
+        apply_action(task, checked_action(action, self.action_space.shape), self.dt)
+        sums_before, time_before, holes_before = task.metric_sums, self.cell.time, task.holes_drilled
         task.advance(self.ticks_per_step)
-        change = cell.metric_sums - before
-        effort = float(change[mx.EFFORT_FORCE] + change[mx.EFFORT_TORQUE])
-        holes = sum(h.complete for h in task.holes)
-        new_holes, self._holes_done = holes - self._holes_done, holes
         terminated = bool(task.done or task.stopped)
         truncated = bool(not terminated and task.timed_out)
-        weights = self.reward_weights
-        end_cost = 0.0
-        if task.stopped or truncated:
-            end_cost = weights.unfinished_cost(len(task.holes) - holes)
-            if task.stopped:
-                end_cost += weights.safety
-        parts = {
-            "effort": -weights.effort * effort,
-            "instability": -weights.instability * float(change[mx.OSCILLATION_ENERGY]),
-            "time": -weights.time * (cell.time - time_before),
-            "holes": weights.hole * new_holes,
-            "safety": -end_cost,
-        }
+        holes_left = len(task.holes) - task.holes_drilled
+        parts = reward_parts(
+            self.reward_weights,
+            metric_change=task.metric_sums - sums_before,
+            elapsed=self.cell.time - time_before,
+            holes_completed=task.holes_drilled - holes_before,
+            end_cost=episode_end_cost(self.reward_weights, holes_left, task.stopped, truncated),
+        )
         reward = float(sum(parts.values()))
         info = self._info()
         info["reward_parts"] = parts
@@ -449,119 +272,34 @@ class CurvedSurfaceDrillingEnv(gym.Env):
         return self._observation(), reward, terminated, truncated, info
 
     def render(self) -> np.ndarray | None:
-        if self.render_mode is None:
+        if self._renderer is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array'")
             return None
-        if self.render_mode == "human":
-            return self._render_human()
-        from drill_env.rendering import render_frame
-
-        if self._renderer is None:
-            try:
-                self._renderer = mujoco.Renderer(self.cell.model, self.height, self.width)
-            except mujoco.FatalError as error:
-                raise RuntimeError(
-                    "no OpenGL context for offscreen rendering: set MUJOCO_GL=egl before MuJoCo is "
-                    f"imported (drill_env does so itself when imported first): {error}"
-                ) from error
-        return render_frame(self._renderer, self.task)
+        return self._renderer.render()
 
     def close(self) -> None:
         if self._renderer is not None:
             self._renderer.close()
-            self._renderer = None
-        if self._viewer is not None:
-            self._viewer.close()
-            self._viewer = None
 
     # -- inside ----------------------------------------------------------------------------------
 
-    def _apply(self, action: np.ndarray) -> None:
-        translational, rotational = damping_from_action(action)
-        self.cell.set_damping(translational, rotational, ramp_time=self.dt)
-        if self.control_mass:
-            admittance = self.cell.admittance
-            masses = []
-            for value, (low, high) in zip(
-                action[2:], (TRANSLATIONAL_MASS_BOUNDS, ROTATIONAL_MASS_BOUNDS), strict=True
-            ):
-                masses.append(low + 0.5 * (value + 1.0) * (high - low))
-            wanted = np.array([masses[0]] * 3 + [masses[1]] * 3)
-            # Passivity of a time-varying admittance: the mass may rise by at most 2 b dt a step.
-            current = admittance.mass
-            damping = np.minimum(admittance.damping, admittance.damping_target)
-            admittance.mass = np.minimum(wanted, current + 2.0 * damping * self.dt)
-
-    def _draw_targets(self, rng: np.random.Generator) -> None:
-        """Targets for training: the given polar angles, azimuths within +-20 degrees, places
-        jittered by up to 2 cm around the default ones."""
-        from drill_env.task.targets import DEFAULT_LOCATIONS
-
-        angles = tuple((phi, theta + float(rng.uniform(-20.0, 20.0))) for phi, theta in self.angles)
-        locations = tuple(
-            (x + float(rng.uniform(-0.02, 0.02)), y + float(rng.uniform(-0.02, 0.02)))
-            for x, y in DEFAULT_LOCATIONS[: len(angles)]
-        )
-        self.task.set_targets(make_targets(self.cell.workpiece, angles, locations))
-
     def _observation(self) -> np.ndarray:
-        task, cell = self.task, self.cell
-        target = task.targets[min(task.guidance.target_index, len(task.targets) - 1)]
-        frame = target.frame()
-        tip = cell.tip_position
-        bit = cell.tip_axis
-        phase = np.zeros(6)
-        phase[int(task.phase)] = 1.0
-        damping = cell.admittance.damping
-        hole = cell.hole
-        progress = (
-            hole["cut_depth"] / cell.drill_config.hole_depth
-            if task.phase in (Phase.DRILL, Phase.NEAR)
-            else (1.0 if task.phase == Phase.RETRACT else 0.0)
-        )
-        observation = np.concatenate(
-            [
-                frame.T @ (tip - target.point),
-                frame.T @ bit,
-                [np.linalg.norm(tip - target.point), target.axis_error(bit)],
-                cell.tip_twist,
-                cell.interaction_wrench,
-                cell.human_wrench,
-                phase,
-                np.log10([damping[0], damping[3]]),
-                [1.0 if self.guidance_enabled else 0.0, progress, self._holes_done / len(task.targets)],
-            ]
-        )
-        return np.clip(observation, OBSERVATION_LOW, OBSERVATION_HIGH).astype(np.float32)
+        return observe(self.task)
 
     def _info(self) -> dict:
         cell = self.cell
-        damping = cell.admittance.damping
+        damping = self.task.damping
         return {
             "phase": self.task.phase.name.lower(),
-            "target_index": self.task.guidance.target_index,
+            "target_index": self.task.target_index,
             "damping": np.array([damping[0], damping[3]]),
             "human_wrench": cell.human_wrench,
             "tool_twist": cell.handle_twist,
             "time": cell.time,
-            "operator_seed": getattr(self, "operator_seed", None),
+            "operator_seed": self.operator_seed,
         }
-
-    def _render_human(self) -> None:
-        if self._viewer is None:
-            import mujoco.viewer
-
-            try:
-                self._viewer = mujoco.viewer.launch_passive(self.cell.model, self.cell.data)
-            except Exception as error:
-                raise RuntimeError(
-                    "render_mode='human' needs a display; use render_mode='rgb_array' "
-                    f"(with MUJOCO_GL=egl offscreen): {error}"
-                ) from error
-        self._viewer.sync()
-        return None
 
 
 CurvedSurfaceDrillingEnv.__doc__ = CurvedSurfaceDrillingEnv.__doc__.replace(
-    "    OBSERVATION_TABLE", _observation_table()
+    "    OBSERVATION_TABLE", observation_table()
 )

@@ -3,16 +3,20 @@
 Drawn on top of the scene: the current target's frame (u_d red, v_d green, n_d blue), its drilling
 axis (a long yellow line out of the surface), and the interaction force on the tool (an orange
 arrow at the tip, 5 mm per newton). Offscreen without a display, set ``MUJOCO_GL=egl``.
+:class:`TaskRenderer` is what the environment's ``render()`` draws with.
 """
 
 from __future__ import annotations
 
+import os
+import sys
 from pathlib import Path
 
 import mujoco
 import numpy as np
 
 from drill_env.errors import BadValueError
+from drill_env.task import DrillingTask
 
 FORCE_SCALE = 0.005
 """Arrow length per newton of interaction force [m/N]."""
@@ -45,13 +49,14 @@ def _add_connector(
     scene.ngeom += 1
 
 
-def render_frame(renderer: mujoco.Renderer, task, camera: mujoco.MjvCamera | None = None) -> np.ndarray:
+def render_frame(
+    renderer: mujoco.Renderer, task: DrillingTask, camera: mujoco.MjvCamera | None = None
+) -> np.ndarray:
     """An RGB frame (height x width x 3, uint8) of the task as it is now."""
     cell = task.cell
     renderer.update_scene(cell.data, camera=camera or default_camera())
     scene = renderer.scene
-    index = min(task.guidance.target_index, len(task.targets) - 1)
-    target = task.targets[index]
+    target = task.current_target
     for vector, colour in (
         (target.tangent, (0.9, 0.1, 0.1, 1)),
         (target.bitangent, (0.1, 0.8, 0.1, 1)),
@@ -70,6 +75,74 @@ def render_frame(renderer: mujoco.Renderer, task, camera: mujoco.MjvCamera | Non
     force = cell.interaction_wrench[:3]
     _add_connector(scene, tip, tip + FORCE_SCALE * force, 0.004, (1.0, 0.5, 0.0, 1))
     return renderer.render().copy()
+
+
+def check_display(render_mode: str | None) -> None:
+    """Refuse ``"human"`` rendering without a display when it is asked for, not at the first frame."""
+    if render_mode == "human" and sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
+        raise RuntimeError(
+            "render_mode='human' opens MuJoCo's viewer and needs a display (DISPLAY is "
+            "not set); use render_mode='rgb_array' offscreen"
+        )
+
+
+def check_frame_size(render_mode: str | None, model: mujoco.MjModel, width: int, height: int) -> None:
+    """Offscreen frames cannot be larger than the scene's offscreen buffer."""
+    if render_mode != "rgb_array":
+        return
+    offscreen = model.vis.global_
+    for name, value, most in (("width", width, offscreen.offwidth), ("height", height, offscreen.offheight)):
+        if value > most:
+            raise BadValueError(f"{name} must be at most {most} (the scene's offscreen buffer), got {value}")
+
+
+class TaskRenderer:
+    """Draws a task for an environment's ``render()``: ``"rgb_array"`` frames by MuJoCo's offscreen
+    renderer, ``"human"`` in MuJoCo's passive viewer window. Either is made at the first frame, so
+    that an environment that is never rendered needs no OpenGL context, and kept until closed."""
+
+    def __init__(self, task: DrillingTask, mode: str, width: int, height: int) -> None:
+        self.task = task
+        self.mode = mode
+        self.width, self.height = width, height
+        self._renderer: mujoco.Renderer | None = None
+        self._viewer = None
+
+    def render(self) -> np.ndarray | None:
+        if self.mode == "human":
+            self._show()
+            return None
+        if self._renderer is None:
+            try:
+                self._renderer = mujoco.Renderer(self.task.cell.model, self.height, self.width)
+            except mujoco.FatalError as error:
+                raise RuntimeError(
+                    "no OpenGL context for offscreen rendering: set MUJOCO_GL=egl before MuJoCo is "
+                    f"imported (drill_env does so itself when imported first): {error}"
+                ) from error
+        return render_frame(self._renderer, self.task)
+
+    def _show(self) -> None:
+        if self._viewer is None:
+            import mujoco.viewer
+
+            cell = self.task.cell
+            try:
+                self._viewer = mujoco.viewer.launch_passive(cell.model, cell.data)
+            except Exception as error:
+                raise RuntimeError(
+                    "render_mode='human' needs a display; use render_mode='rgb_array' "
+                    f"(with MUJOCO_GL=egl offscreen): {error}"
+                ) from error
+        self._viewer.sync()
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+        if self._viewer is not None:
+            self._viewer.close()
+            self._viewer = None
 
 
 def write_video(frames: list[np.ndarray], path: str | Path, fps: float = 30.0) -> Path:
@@ -108,7 +181,12 @@ def record_episode(
 
 
 def record_task(
-    task, path: str | Path, seconds: float, fps: float = 15.0, width: int = 480, height: int = 360
+    task: DrillingTask,
+    path: str | Path,
+    seconds: float,
+    fps: float = 15.0,
+    width: int = 480,
+    height: int = 360,
 ) -> Path:
     """Run a ``DrillingTask`` (its own guidance and the paper's schedule, no agent) for
     ``seconds`` or to its end, and write it to an mp4."""
@@ -125,10 +203,8 @@ def record_task(
 def main(argv: list[str] | None = None) -> None:
     """``python -m drill_env.rendering``: a video of a simulated operator drilling."""
     import argparse
-    import sys
 
     from drill_env.operator import HELD_OUT_SEED_START, sample_operator
-    from drill_env.task import DrillingTask
 
     parser = argparse.ArgumentParser(description=main.__doc__)
     parser.add_argument("--out", type=Path, default=Path("results/videos/first_hole_WH.mp4"))

@@ -17,8 +17,9 @@ import pytest
 from agents import load_policy
 from agents.baseline import PaperSchedule
 from drill_env import ENV_ID, DrillEnvError
-from drill_env.env import CurvedSurfaceDrillingEnv, RewardWeights
+from drill_env.env import CurvedSurfaceDrillingEnv
 from drill_env.operator import HELD_OUT_SEED_START, sample_operator
+from drill_env.rl.reward import RewardWeights
 from drill_env.sim.admittance import AdmittanceController
 from drill_env.sim.cell import AdmittanceConfig, DrillingCell
 from drill_env.sim.contact import ContactConfig, DrillConfig

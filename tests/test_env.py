@@ -8,13 +8,10 @@ import pytest
 from gymnasium.utils.env_checker import check_env as gymnasium_check_env
 
 import drill_env
-from drill_env.env import (
-    OBSERVATION,
-    REWARD_PARTS,
-    CurvedSurfaceDrillingEnv,
-    action_from_damping,
-    damping_from_action,
-)
+from drill_env.env import CurvedSurfaceDrillingEnv
+from drill_env.rl.actions import action_from_damping, damping_from_action
+from drill_env.rl.observation import OBSERVATION
+from drill_env.rl.reward import REWARD_PARTS
 
 
 @pytest.fixture(scope="module")
@@ -211,8 +208,8 @@ def test_randomized_targets_change_between_resets_and_stay_drillable() -> None:
 
 
 def test_safety_limits_end_the_episode() -> None:
-    from drill_env.env import SafetyLimits
     from drill_env.sim.posture import solve_posture
+    from drill_env.sim.safety import SafetyLimits
 
     strict = CurvedSurfaceDrillingEnv(operator=1_000_001, safety_limits=SafetyLimits(max_force=5.0))
     strict.reset(seed=0)

@@ -74,7 +74,7 @@ def measure_env(steps: int, processes: int = 2) -> dict[str, float]:
     from stable_baselines3.common.vec_env import SubprocVecEnv
 
     from drill_env import ENV_ID
-    from drill_env.env import action_from_damping
+    from drill_env.rl.actions import action_from_damping
 
     action = action_from_damping(100.0, 5.0)
     env = gym.make(ENV_ID)

@@ -161,6 +161,48 @@ class DrillingTask:
         return self.guidance.phase
 
     @property
+    def target_index(self) -> int:
+        """Index of the target worked on; ``len(targets)`` once all are drilled."""
+        return self.guidance.target_index
+
+    @property
+    def current_target(self) -> Target:
+        """The target worked on, the last one once all are drilled: what the agent observes and
+        the pictures mark, which need a target at every step."""
+        return self.targets[min(self.guidance.target_index, len(self.targets) - 1)]
+
+    @property
+    def holes_drilled(self) -> int:
+        """Holes completed so far this trial."""
+        return sum(hole.complete for hole in self.holes)
+
+    @property
+    def metric_sums(self) -> np.ndarray:
+        """The cell's metric accumulators (``drill_env.metrics``), a copy: differences of two
+        readings are what happened in between."""
+        return self.cell.metric_sums
+
+    @property
+    def damping(self) -> np.ndarray:
+        """Admittance damping applied now, ``[b_x, b_y, b_z, b_rx, b_ry, b_rz]`` [N s/m, N m s/rad]."""
+        return self.cell.admittance.damping
+
+    @property
+    def damping_target(self) -> np.ndarray:
+        """Where the damping's ramp is going (the applied damping when no ramp runs)."""
+        return self.cell.admittance.damping_target
+
+    @property
+    def virtual_mass(self) -> np.ndarray:
+        """Admittance virtual mass, ``[m_x, m_y, m_z, I_x, I_y, I_z]`` [kg, kg m^2]."""
+        return self.cell.admittance.mass
+
+    def set_virtual_mass(self, mass: np.ndarray) -> None:
+        """Set the virtual mass at once; keeping it passive as it changes is the caller's to
+        respect (``drill_env.rl.actions.passive_mass``)."""
+        self.cell.admittance.mass = mass
+
+    @property
     def done(self) -> bool:
         return self.guidance.phase == Phase.DONE
 

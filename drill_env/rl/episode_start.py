@@ -1,0 +1,63 @@
+"""What an episode starts from: who holds the handle (the environment's ``operator`` argument, or
+a person drawn from the population at each reset) and, for training, targets drawn around the
+default ones. Draws use the environment's generator, so that a reset seed fixes them."""
+
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+
+from drill_env.checks import check_seed, shown
+from drill_env.errors import BadValueError
+from drill_env.operator import HELD_OUT_SEED_START, sample_operator
+from drill_env.sim.operator_protocol import Operator
+from drill_env.sim.workpiece import Workpiece
+from drill_env.task.targets import DEFAULT_LOCATIONS, Target, make_targets
+
+POPULATIONS = ("training", "held_out")
+"""Where ``operator=None`` draws its seeds: tuning and learning below ``HELD_OUT_SEED_START``,
+evaluation from it on."""
+
+
+def checked_operator(operator: object) -> int | Operator | None:
+    """The ``operator`` argument: ``None`` (a person drawn at each reset), a population seed (that
+    person every episode) or an :class:`~drill_env.sim.operator_protocol.Operator`."""
+    if operator is not None and not isinstance(operator, Operator):
+        if isinstance(operator, bool | np.bool_) or not isinstance(operator, numbers.Integral):
+            raise BadValueError(
+                f"operator must be None, a non-negative int seed or an Operator, got {shown(operator)}"
+            )
+        operator = check_seed("operator (a seed)", operator, optional=False)
+    return operator
+
+
+def first_operator(operator: int | Operator | None) -> Operator:
+    """Who holds the handle until the first reset: the operator given, or the person of the seed
+    given, or seed 0's when each reset draws one."""
+    if isinstance(operator, Operator):
+        return operator
+    return sample_operator(operator if isinstance(operator, int) else 0)
+
+
+def draw_operator_seed(rng: np.random.Generator, population: str) -> int:
+    """A population seed (``drill_env.operator.sample_operator``) from ``population``."""
+    low, high = (
+        (0, HELD_OUT_SEED_START)
+        if population == "training"
+        else (HELD_OUT_SEED_START, 2 * HELD_OUT_SEED_START)
+    )
+    return int(rng.integers(low, high))
+
+
+def draw_targets(
+    workpiece: Workpiece, angles: tuple[tuple[float, float], ...], rng: np.random.Generator
+) -> list[Target]:
+    """Targets for training: the given polar angles, azimuths within +-20 degrees, places
+    jittered by up to 2 cm around the default ones."""
+    angles = tuple((phi, theta + float(rng.uniform(-20.0, 20.0))) for phi, theta in angles)
+    locations = tuple(
+        (x + float(rng.uniform(-0.02, 0.02)), y + float(rng.uniform(-0.02, 0.02)))
+        for x, y in DEFAULT_LOCATIONS[: len(angles)]
+    )
+    return make_targets(workpiece, angles, locations)
