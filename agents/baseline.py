@@ -1,6 +1,6 @@
 """The paper's damping schedule as a policy: Table I with 1 s ramps, from the observation alone.
 
-The schedule itself lives in ``drill_env.guidance.DampingSchedule`` (the cell's default when no
+The schedule itself lives in ``drill_env.task.guidance.DampingSchedule`` (the cell's default when no
 agent acts); this is its face for the Gymnasium environment, with stable-baselines3's policy
 interface, so that ``stable_baselines3.common.evaluation.evaluate_policy`` runs it and every
 schedule, hand-made, tuned or learned, acts through the same action space.
@@ -16,8 +16,9 @@ from __future__ import annotations
 import numpy as np
 
 from drill_env.checks import check_array, check_bool, check_number
-from drill_env.env import OBSERVATION_NAMES, action_from_damping
-from drill_env.guidance import DampingSchedule, Phase
+from drill_env.rl.actions import action_from_damping, action_from_mass
+from drill_env.rl.observation import OBSERVATION_NAMES
+from drill_env.task.guidance import DampingSchedule, Phase
 
 _INDEX = {name: i for i, name in enumerate(OBSERVATION_NAMES)}
 _PHASES = [_INDEX[f"phase_{phase.name.lower()}"] for phase in Phase]
@@ -116,5 +117,5 @@ class PaperSchedule:
         return (actions if observation.ndim > 1 else actions[0]), state
 
 
-_PAPER_MASS_ACTION = np.array([2.0 * (50.0 - 10.0) / 90.0 - 1.0, 2.0 * (10.0 - 1.0) / 19.0 - 1.0])
-"""The action that asks for the paper's 50 kg and 10 kg m^2 (TRANSLATIONAL/ROTATIONAL_MASS_BOUNDS)."""
+_PAPER_MASS_ACTION = action_from_mass(50.0, 10.0)
+"""The action that asks for the paper's virtual mass, 50 kg and 10 kg m^2."""

@@ -31,17 +31,10 @@ import numpy as np
 from scipy import signal
 
 from drill_env.errors import BadValueError
-from drill_env.guidance import (
-    Display,
-    Phase,
-    align_rotation,
-    minimum_jerk,
-    rotation_from_vector,
-    rotation_vector,
-)
+from drill_env.rotations import align_rotation, cross, rotation_from_vector, rotation_vector
 from drill_env.sim.hand import RELEASED, HandCommand
 from drill_env.sim.operator_protocol import ToolState
-from drill_env.vectors import cross
+from drill_env.task.guidance import Display, Phase, minimum_jerk
 
 TREMOR_SECONDS = 60.0
 """Tremor is drawn for this long at reset and then repeats."""
@@ -498,7 +491,7 @@ class HumanOperator:
                 phi_now, theta_now = target.angles_of(-seen.tip_rotation[:, 2])
                 goal_phi = phi_now - p.correction_gain * eps_phi
                 goal_theta = theta_now - p.correction_gain * eps_theta
-                from drill_env.targets import drilling_axis
+                from drill_env.task.targets import drilling_axis
 
                 goal_axis = drilling_axis(target.normal, target.tangent, max(goal_phi, 0.0), goal_theta)
                 goal_rotation = align_rotation(seen.tip_rotation, -goal_axis)

@@ -17,9 +17,9 @@ import pytest
 from agents import load_policy
 from agents.baseline import PaperSchedule
 from drill_env import ENV_ID, DrillEnvError
-from drill_env.env import CurvedSurfaceDrillingEnv, RewardWeights
-from drill_env.guidance import DampingSchedule, GuidanceConfig
+from drill_env.env import CurvedSurfaceDrillingEnv
 from drill_env.operator import HELD_OUT_SEED_START, sample_operator
+from drill_env.rl.reward import RewardWeights
 from drill_env.sim.admittance import AdmittanceController
 from drill_env.sim.cell import AdmittanceConfig, DrillingCell
 from drill_env.sim.contact import ContactConfig, DrillConfig
@@ -30,8 +30,9 @@ from drill_env.sim.robot import InnerLoopConfig
 from drill_env.sim.safety import SafetyLimits
 from drill_env.sim.sensors import SensorConfig
 from drill_env.sim.workpiece import CylinderSection, Saddle, Workpiece, WorkpiecePose
-from drill_env.targets import make_targets
 from drill_env.task import DrillingTask
+from drill_env.task.guidance import DampingSchedule, GuidanceConfig
+from drill_env.task.targets import make_targets
 
 NAN, INF = np.nan, np.inf
 
