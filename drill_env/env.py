@@ -29,7 +29,7 @@ from drill_env.checks import (
 )
 from drill_env.errors import BadValueError
 from drill_env.guidance import GuidanceConfig, Phase
-from drill_env.operator import HELD_OUT_SEED_START, sample_operator
+from drill_env.human import HELD_OUT_SEED_START, sample_operator
 from drill_env.sim.operator_protocol import Operator
 from drill_env.sim.safety import SafetyLimits
 from drill_env.targets import PAPER_ANGLES, make_targets

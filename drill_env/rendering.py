@@ -127,7 +127,7 @@ def main(argv: list[str] | None = None) -> None:
     import argparse
     import sys
 
-    from drill_env.operator import HELD_OUT_SEED_START, sample_operator
+    from drill_env.human import HELD_OUT_SEED_START, sample_operator
     from drill_env.task import DrillingTask
 
     parser = argparse.ArgumentParser(description=main.__doc__)

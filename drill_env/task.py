@@ -24,7 +24,7 @@ from drill_env.checks import (
 )
 from drill_env.errors import BadTypeError, BadValueError
 from drill_env.guidance import PHASE_NAMES, Display, Guidance, GuidanceConfig, Phase
-from drill_env.operator import HumanOperator
+from drill_env.human import HumanOperator
 from drill_env.sim.cell import DrillingCell
 from drill_env.sim.operator_protocol import Operator
 from drill_env.sim.safety import SafetyLimits
@@ -72,7 +72,7 @@ class DrillingTask:
     """The paper's drilling session in simulation.
 
     Args:
-        operator: the person (default: a :class:`~drill_env.operator.HumanOperator` with the
+        operator: the person (default: a :class:`~drill_env.human.HumanOperator` with the
             population's central parameters).
         workpiece: ``"cylinder"``, ``"saddle"`` or a shape.
         guidance: ``True`` (WH), ``False`` (WOH), or a full :class:`GuidanceConfig`.

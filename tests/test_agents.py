@@ -9,7 +9,7 @@ import pytest
 import drill_env
 from agents import POLICY_KINDS, load_policy
 from agents.baseline import PaperSchedule
-from drill_env.operator import HELD_OUT_SEED_START
+from drill_env.human import HELD_OUT_SEED_START
 
 
 def run_episode(policy, seed: int = 0, **env_options) -> dict:

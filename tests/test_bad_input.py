@@ -19,7 +19,7 @@ from agents.baseline import PaperSchedule
 from drill_env import ENV_ID, DrillEnvError
 from drill_env.env import CurvedSurfaceDrillingEnv, RewardWeights
 from drill_env.guidance import DampingSchedule, GuidanceConfig
-from drill_env.operator import HELD_OUT_SEED_START, sample_operator
+from drill_env.human import HELD_OUT_SEED_START, sample_operator
 from drill_env.sim.admittance import AdmittanceController
 from drill_env.sim.cell import AdmittanceConfig, DrillingCell
 from drill_env.sim.contact import ContactConfig, DrillConfig

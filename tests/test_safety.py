@@ -16,7 +16,7 @@ from scipy import signal
 
 from agents.baseline import PaperSchedule
 from drill_env.env import CurvedSurfaceDrillingEnv, RewardWeights
-from drill_env.operator import HELD_OUT_SEED_START
+from drill_env.human import HELD_OUT_SEED_START
 from drill_env.sim.cell import DrillingCell
 from drill_env.sim.operator_protocol import ScriptedWrench
 from drill_env.sim.oscillation import OscillationMeasure, oscillation_power

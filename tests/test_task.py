@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from drill_env.guidance import DampingSchedule, GuidanceConfig, Phase
-from drill_env.operator import (
+from drill_env.human import (
     HELD_OUT_SEED_START,
     HumanOperator,
     OperatorParameters,

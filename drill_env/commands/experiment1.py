@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from drill_env.operator import HELD_OUT_SEED_START, sample_operator
+from drill_env.human import HELD_OUT_SEED_START, sample_operator
 from drill_env.runinfo import write_run_info
 from drill_env.task import DrillingTask
 

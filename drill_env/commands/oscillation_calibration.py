@@ -21,7 +21,7 @@ import numpy as np
 from tqdm import tqdm
 
 from drill_env.guidance import DampingSchedule, GuidanceConfig
-from drill_env.operator import HELD_OUT_SEED_START, sample_operator
+from drill_env.human import HELD_OUT_SEED_START, sample_operator
 from drill_env.runinfo import write_run_info
 from drill_env.sim.oscillation import OscillationMeasure, oscillation_power
 from drill_env.sim.safety import SafetyLimits

@@ -7,7 +7,7 @@ drill tip are and how they move), sees the guidance display, and decides a
 the sensors read and how the robot answers follow from the physics.
 
 :class:`ScriptedWrench` is a constant wrench for tests and demos; the simulated person is
-``drill_env.operator.HumanOperator``.
+``drill_env.human.HumanOperator``.
 """
 
 from __future__ import annotations

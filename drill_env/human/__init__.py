@@ -1,0 +1,28 @@
+"""The simulated person at the handle (PARAMETERS.md section 3): intent, arm, delay, tremor.
+
+A :class:`HumanOperator` decides a hand command every operator period from what it perceives,
+late by its reaction delay: the tool's pose and motion and the guidance display. Its behaviour
+follows the paper's protocol (III-C): reach, align (by hand without guidance, by the robot with),
+push to drill, retract, the next target (``intents``).
+
+The arm is an impedance around the intent (``drill_env.sim.hand``): mass, anisotropic stiffness that
+rises with force and co-contraction, damping at a fixed damping ratio, wrist stiffness, force and
+torque caps, and band-limited tremor. :func:`sample_operator` draws a person from published
+ranges (PARAMETERS.md 7.2); the same seed is the same person.
+
+Its parts, each usable alone, from the bottom up: ``population`` (who a person is), ``arm`` (the
+impedance and the hand command), ``perception`` (what is seen, a reaction delay late), ``movement``
+(minimum-jerk sub-movements), ``tremor``, ``push`` (leaning on the drill), ``intents`` (the protocol
+as a state machine) and ``operator`` (:class:`HumanOperator`, putting them together).
+"""
+
+from drill_env.human.operator import HumanOperator, sample_operator
+from drill_env.human.population import HELD_OUT_SEED_START, OperatorParameters, sample_parameters
+
+__all__ = [
+    "HELD_OUT_SEED_START",
+    "HumanOperator",
+    "OperatorParameters",
+    "sample_operator",
+    "sample_parameters",
+]

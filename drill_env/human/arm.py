@@ -1,0 +1,100 @@
+"""The arm as an impedance around the intent (PARAMETERS.md 3.1-3.2), as the hand command says it.
+
+The intent, where the hand means to be, changes at the speed of voluntary control; the impedance
+about it acts at once (the tick evaluates it, ``drill_env.sim.hand``). The stiffness is an ellipse
+in the horizontal plane (Mussa-Ivaldi et al. 1985: its shape and orientation stay, its size
+changes), raised isotropically by co-contraction; the damping keeps one damping ratio as the
+stiffness changes (Perreault et al. 2004), so both are built from the same principal values.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from drill_env.human.population import OperatorParameters
+from drill_env.sim.hand import HandCommand
+from drill_env.sim.operator_protocol import ToolState
+
+
+@dataclass
+class HandTarget:
+    """What the hand means to do until the next decision: where the handle should be and move
+    (world axes), and the wrench it applies regardless of motion. ``None`` is none."""
+
+    position: np.ndarray
+    orientation: np.ndarray
+    velocity: np.ndarray | None = None
+    angular_velocity: np.ndarray | None = None
+    push: np.ndarray | None = None
+    """Feed-forward force [N], e.g. the drilling push."""
+    push_torque: np.ndarray | None = None
+    """Feed-forward torque [N m], e.g. the wrist cancelling the push's moment about the tip."""
+
+
+def holding_still(tool: ToolState) -> HandTarget:
+    """The hand keeping the handle where it is."""
+    return HandTarget(tool.handle_position.copy(), tool.handle_rotation.copy())
+
+
+def principal_stiffness(params: OperatorParameters) -> tuple[np.ndarray, np.ndarray]:
+    """Principal stiffnesses and axes (the columns) of the stiffness ellipse: the major and minor
+    axes in the horizontal plane, ``stiffness`` their geometric mean, and the vertical."""
+    root = np.sqrt(params.anisotropy)
+    c, s = np.cos(params.anisotropy_angle), np.sin(params.anisotropy_angle)
+    rotation = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    return params.stiffness * np.array([root, 1.0 / root, 1.0]), rotation
+
+
+def stiffness_matrix(params: OperatorParameters, extra: float = 0.0) -> np.ndarray:
+    """Anisotropic stiffness [N/m] plus an isotropic ``extra`` (co-contraction)."""
+    principal, rotation = principal_stiffness(params)
+    return (rotation * (principal + extra)) @ rotation.T
+
+
+def damping_matrix(params: OperatorParameters, extra: float = 0.0) -> np.ndarray:
+    """Damping at the damping ratio for the stiffness with ``extra``: 2 zeta sqrt(M K)."""
+    principal, rotation = principal_stiffness(params)
+    damping = 2.0 * params.damping_ratio * np.sqrt(params.hand_mass * (principal + extra))
+    return (rotation * damping) @ rotation.T
+
+
+def cocontraction_level(params: OperatorParameters, pushing: float, aiming: bool) -> float:
+    """How hard the arm co-contracts: as much as pushing has built up, and, while the person aims
+    by hand, at least their precision level (people stiffen the arm for accuracy)."""
+    return max(pushing, params.precision_cocontraction) if aiming else pushing
+
+
+def hand_command(
+    params: OperatorParameters, target: HandTarget, cocontraction: float, now: float, tremor: np.ndarray
+) -> HandCommand:
+    """The hand's command: the arm's impedance, stiffened by ``cocontraction``, around ``target``,
+    with the ``tremor`` force for each tick it is held."""
+    p = params
+    u = cocontraction
+    extra = p.cocontraction_stiffness * u
+    feedforward = np.zeros(6)
+    if target.push is not None:
+        feedforward[:3] = target.push
+    if target.push_torque is not None:
+        feedforward[3:] = target.push_torque
+    return HandCommand(
+        grasp=True,
+        position=target.position,
+        velocity=np.zeros(3) if target.velocity is None else target.velocity,
+        orientation=target.orientation,
+        angular_velocity=np.zeros(3) if target.angular_velocity is None else target.angular_velocity,
+        stiffness=stiffness_matrix(p, extra),
+        damping=damping_matrix(p, extra),
+        rotational_stiffness=p.rotational_stiffness * (1.0 + 2.0 * u),
+        rotational_damping=p.rotational_damping * (1.0 + 2.0 * u),
+        mass=p.hand_mass,
+        force_slope=p.force_slope,
+        force_cap=max(p.force_cap, p.drilling_push),
+        torque_cap=p.torque_cap,
+        feedforward=feedforward,
+        start_time=now,
+        tremor=tremor,
+        cocontraction=u,
+    )

@@ -1,0 +1,295 @@
+"""What the person means to do, step by step through the paper's protocol (III-C).
+
+The intent changes only when the person decides, from what they perceived a reaction delay ago:
+
+* reach: minimum-jerk sub-movements (Flash & Hogan 1985) of the handle toward the next target,
+  with the drill roughly aligned (WH: within ``rough_alignment_error``), corrected by further
+  sub-movements while the perceived error is large;
+* WH: let go while the robot locks and aligns; grasp again when the display says "continue";
+* WOH: fine alignment about the tip by sub-movements driven by the displayed angle errors, seen
+  with ``perception_noise``, until both error bars look smaller than ``alignment_tolerance``
+  (:func:`~drill_env.human.perception.bar_error`; the tolerance relaxes with time,
+  :data:`PATIENCE`); then approach;
+* drill: push along the bit with a feed-forward force ramped to ``drilling_push``, raised when the
+  bit hardly advances, dropped on feeling the breakthrough; co-contract once pushing
+  (``drill_env.human.push``);
+* retract along the axis, then the next target.
+
+Each target also fixes how this person's reach will be off (the rough alignment, a random tilt)
+and which way they push sideways while drilling.
+"""
+
+from __future__ import annotations
+
+from enum import Enum, auto
+
+import numpy as np
+
+from drill_env.guidance import Display, Phase, align_rotation, rotation_from_vector
+from drill_env.human.arm import HandTarget, holding_still
+from drill_env.human.movement import (
+    ON_GOAL,
+    Movement,
+    aim_with_noise,
+    movement_done,
+    plan_correction,
+    plan_movement,
+    stalled,
+    stalled_off_goal,
+)
+from drill_env.human.perception import Perceived, bar_error, read_bars
+from drill_env.human.population import OperatorParameters
+from drill_env.human.push import Push
+from drill_env.sim.operator_protocol import ToolState
+from drill_env.targets import drilling_axis
+
+PATIENCE = 20.0
+"""Aligning by hand, the tolerance a person accepts grows by its initial value every this many
+seconds (twice it after 20 s, three times after 40 s) [s] ([U])."""
+APPROACH_TOLERANCE = 0.005
+"""Without guidance, the person starts drilling once the tip looks this close to the mark [m]."""
+REACH_STANDOFF = 0.03
+"""A reach aims at the point this far out from the target on its axis, short of the sheet: without
+guidance the bit is aligned there, in the air, before it is brought onto the mark [m]."""
+ON_MARK_DEPTH = 0.002
+"""Approaching the mark, the person aims the tip this far past it along the bit, so that the
+movement ends on the sheet rather than short of it [m]."""
+RETRACT_DISTANCE = 0.08
+"""One pull back out along the bit [m]."""
+
+
+class Intent(Enum):
+    """What the person is doing with the drill, one protocol step at a time."""
+
+    IDLE = auto()
+    REACH = auto()
+    FINE_ALIGN = auto()
+    APPROACH = auto()
+    HANDS_OFF = auto()
+    PUSH = auto()
+    RETRACT = auto()
+
+
+class Intentions:
+    """The intent of one person through a session (see the module docstring); ``rng`` draws
+    everything they decide at random."""
+
+    def __init__(self, params: OperatorParameters, rng: np.random.Generator) -> None:
+        self.params = params
+        self.intent = Intent.IDLE
+        self.movement: Movement | None = None
+        self.push = Push(params)
+        self.guided = True
+        """The display says haptic guidance is on (the robot aligns and holds the bit's axis)."""
+        self._rng = rng
+        self._target_index = -1
+        self._rough_rotation = np.eye(3)
+        self._lateral = np.zeros(3)
+        self._aligning_since = np.inf
+        self._approached = False
+
+    @property
+    def aiming(self) -> bool:
+        """Aligning or aiming the bit by hand, when people stiffen the arm for accuracy."""
+        return self.intent in (Intent.FINE_ALIGN, Intent.APPROACH) or (
+            self.intent == Intent.PUSH and not self.push.felt_contact and not self.guided
+        )
+
+    def decide(self, seen: Perceived, shown: Display, now: float, period: float) -> bool:
+        """Update the intent from what was seen (the display showing a target, not done), ``period``
+        [s] after the last decision; whether the hand holds the handle."""
+        if shown.target_index != self._target_index:
+            self._new_target(shown)
+        self.guided = shown.haptic_guidance
+        phase = shown.phase
+        if phase == Phase.ALIGN:
+            self.intent = Intent.HANDS_OFF
+            self.push.force = 0.0
+            return False
+        if phase in (Phase.FREE, Phase.NEAR):
+            self._reach(seen, shown, now, period)
+        elif phase == Phase.DRILL:
+            self._push_on(seen, shown, now, period)
+        elif phase == Phase.RETRACT:
+            self._retract(seen, now)
+        return True
+
+    def hand_target(self, tool: ToolState, now: float) -> HandTarget:
+        """What the hand does for the current intent."""
+        if self.intent == Intent.PUSH:
+            return self.push.hand_target(tool, self._lateral, self.guided)
+        if self.movement is None:
+            return holding_still(tool)
+        return self.movement.handle_target(tool, now)
+
+    def _new_target(self, shown: Display) -> None:
+        """A new target: decide how this reach's rough alignment will be off."""
+        self._target_index = shown.target_index
+        self._aligning_since = np.inf
+        self.intent = Intent.IDLE
+        self.movement = None
+        self.push.stop()
+        axis = shown.target.axis
+        direction = self._rng.normal(size=3)
+        direction -= (direction @ axis) * axis
+        direction /= np.linalg.norm(direction)
+        error = self.params.rough_alignment_error
+        angle = abs(self._rng.normal(error, 0.3 * error))
+        self._rough_rotation = rotation_from_vector(angle * direction)
+        lateral = self._rng.normal(size=3)
+        lateral -= (lateral @ axis) * axis
+        self._lateral = lateral / np.linalg.norm(lateral)
+
+    # -- reaching, aligning, approaching --------------------------------------------------------
+
+    def _reach(self, seen: Perceived, shown: Display, now: float, period: float) -> None:
+        target = shown.target
+        goal_tip = target.point_on_axis(REACH_STANDOFF)
+        rough_rotation = self._rough_rotation @ align_rotation(seen.tip_rotation, -target.axis)
+        if shown.haptic_guidance:
+            # The robot will align the drill: a rough reach will do.
+            if self.intent != Intent.REACH:
+                self.intent = Intent.REACH
+                self._move(seen, goal_tip, rough_rotation, now)
+            elif self._stalled_off_goal(seen, goal_tip, now):
+                self._move(seen, goal_tip, rough_rotation, now, from_intent=True)
+            return
+        # Without guidance: reach, then align finely from the display, then approach the surface.
+        if self.intent == Intent.PUSH and shown.phase == Phase.NEAR:
+            if self._wandered(seen, shown):
+                # The bit skids or tilts away from the mark: stop, align again, aim again.
+                self.intent = Intent.FINE_ALIGN
+                self.push.force = 0.0
+                self.movement = None
+            else:
+                self._push_on(seen, shown, now, period)
+                return
+        if self.intent in (Intent.IDLE, Intent.HANDS_OFF, Intent.RETRACT, Intent.PUSH):
+            self.intent = Intent.REACH
+            self._approached = False
+            self._move(seen, goal_tip, rough_rotation, now)
+            return
+        if not movement_done(self.movement, now):
+            return
+        if self.intent == Intent.REACH:
+            if self._stalled_off_goal(seen, goal_tip, now):
+                self._move(seen, goal_tip, rough_rotation, now, from_intent=True)
+                return
+            if np.linalg.norm(seen.tip - goal_tip) > ON_GOAL:
+                return  # still on its way
+            self.intent = Intent.FINE_ALIGN
+        if self.intent == Intent.FINE_ALIGN and shown.angle_errors is not None:
+            self._align_by_eye(seen, shown, now)
+        if self.intent == Intent.APPROACH:
+            self._approach(seen, shown, now, period)
+
+    def _align_by_eye(self, seen: Perceived, shown: Display, now: float) -> None:
+        """Turn the bit about its tip by part of the errors the bars seem to show, or, when they
+        look short enough, go on to the approach."""
+        p = self.params
+        target = shown.target
+        eps_phi, eps_theta = read_bars(shown.angle_errors, p.perception_noise, self._rng)
+        if bar_error((eps_phi, eps_theta)) < self._tolerance(now):
+            self.intent = Intent.APPROACH
+            self._approached = False
+            return
+        phi_now, theta_now = target.angles_of(-seen.tip_rotation[:, 2])
+        goal_phi = phi_now - p.correction_gain * eps_phi
+        goal_theta = theta_now - p.correction_gain * eps_theta
+        goal_axis = drilling_axis(target.normal, target.tangent, max(goal_phi, 0.0), goal_theta)
+        goal_rotation = align_rotation(seen.tip_rotation, -goal_axis)
+        # Turn about the tip: the tip stays where it is seen.
+        turn = self._move(seen, seen.tip.copy(), goal_rotation, now, noisy=False)
+        turn.rotation_change += self._rng.normal(0.0, p.orientation_noise / 2, 3)
+
+    def _approach(self, seen: Perceived, shown: Display, now: float, period: float) -> None:
+        """Bring the tip onto the mark keeping the alignment, and push once it is on it."""
+        p = self.params
+        target = shown.target
+        goal_tip = target.point + ON_MARK_DEPTH * seen.tip_rotation[:, 2]
+        if not self._approached:
+            # Bring the tip onto the target point (seen on the part), keeping the orientation.
+            self._approached = True
+            noisy_goal = goal_tip + self._rng.normal(0.0, p.endpoint_noise / 2.0, 3)
+            self._move(
+                seen,
+                noisy_goal,
+                seen.tip_rotation.copy(),
+                now,
+                noisy=False,
+                duration=max(0.6 * p.movement_time, 0.5),
+            )
+        elif self._stalled(seen, now):
+            if float(np.linalg.norm(seen.tip - target.point)) < APPROACH_TOLERANCE:
+                self._push_on(seen, shown, now, period)  # on the mark: push to drill
+            else:
+                self._move(seen, goal_tip, seen.tip_rotation.copy(), now, from_intent=True)
+
+    def _tolerance(self, now: float) -> float:
+        """The alignment error the person accepts now. Patience: the longer aligning this target
+        takes, the less exact they insist on being (the tolerance grows linearly, by its initial
+        value every PATIENCE s)."""
+        if not np.isfinite(self._aligning_since):
+            self._aligning_since = now
+        return self.params.alignment_tolerance * (1.0 + (now - self._aligning_since) / PATIENCE)
+
+    def _wandered(self, seen: Perceived, shown: Display) -> bool:
+        """Without guidance, before the bit bites: has it skidded or tilted visibly off the mark?"""
+        off_mark = float(np.linalg.norm(seen.tip - shown.target.point)) > 2.0 * APPROACH_TOLERANCE
+        tilted = shown.angle_errors is not None and bar_error(shown.angle_errors) > 2.0 * self._tolerance(
+            seen.time
+        )
+        return off_mark or tilted
+
+    # -- drilling and retracting ----------------------------------------------------------------
+
+    def _push_on(self, seen: Perceived, shown: Display, now: float, period: float) -> None:
+        if self.intent != Intent.PUSH:
+            self.intent = Intent.PUSH
+            self.push.begin()
+            self.movement = None
+        self.push.update(seen, shown.target.point, now, period)
+
+    def _retract(self, seen: Perceived, now: float) -> None:
+        """Pull the drill back out along the bit; pull further while the display still says so."""
+        if self.intent != Intent.RETRACT or self._stalled(seen, now):
+            self.intent = Intent.RETRACT
+            self.push.stop()
+            goal_tip = seen.tip - RETRACT_DISTANCE * seen.tip_rotation[:, 2]
+            self._move(seen, goal_tip, seen.tip_rotation.copy(), now, noisy=False)
+
+    # -- sub-movements ---------------------------------------------------------------------------
+
+    def _move(
+        self,
+        seen: Perceived,
+        goal_tip: np.ndarray,
+        goal_rotation: np.ndarray,
+        now: float,
+        noisy: bool = True,
+        duration: float | None = None,
+        from_intent: bool = False,
+    ) -> Movement:
+        """A minimum-jerk sub-movement of the intent toward a goal tip pose. It starts where the
+        tool was seen, or, for a correction (``from_intent``), where the intent already is, moved
+        on by the error that is left, so that the hand pulls harder on a tool that lags."""
+        p = self.params
+        if from_intent and self.movement is not None:
+            self.movement = plan_correction(
+                self.movement, seen.tip, seen.tip_rotation, goal_tip, goal_rotation, now, p.movement_time
+            )
+            return self.movement
+        if noisy:
+            goal_tip, goal_rotation = aim_with_noise(
+                goal_tip, goal_rotation, self._rng, p.endpoint_noise, p.orientation_noise
+            )
+        self.movement = plan_movement(
+            seen.tip, seen.tip_rotation, goal_tip, goal_rotation, now, p.movement_time, duration
+        )
+        return self.movement
+
+    def _stalled(self, seen: Perceived, now: float) -> bool:
+        return stalled(self.movement, seen.tip_velocity, now)
+
+    def _stalled_off_goal(self, seen: Perceived, goal_tip: np.ndarray, now: float) -> bool:
+        return stalled_off_goal(self.movement, seen.tip, seen.tip_velocity, goal_tip, now)

@@ -1,0 +1,79 @@
+"""What the person sees: the tool and the guidance display, a reaction delay late.
+
+Voluntary corrections act on what was seen some 120-250 ms ago (visual feedback is delayed by
+about 200 ms, PARAMETERS.md 3.3), so the person decides from a record of the past, not from the
+tool's state now; only the arm's impedance answers the present (``drill_env.human.arm``). The
+display's two angle-error bars are read with noise and judged by the longer one.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+from drill_env.guidance import Display
+from drill_env.sim.operator_protocol import ToolState
+
+
+@dataclass
+class Perceived:
+    """The tool and the display as sensed at ``time`` (copies: the tool's state moves on)."""
+
+    time: float
+    tip: np.ndarray
+    tip_rotation: np.ndarray
+    tip_velocity: np.ndarray
+    handle: np.ndarray
+    handle_rotation: np.ndarray
+    display: Display | None
+
+
+class DelayedPerception:
+    """The record of what was sensed, kept as long as the ``delay`` [s] needs it."""
+
+    def __init__(self, delay: float) -> None:
+        self.delay = delay
+        self._history: deque[Perceived] = deque()
+
+    def sense(self, tool: ToolState, display: Display | None) -> Perceived:
+        """Record what is sensed now; return what the person acts on: as it was a reaction delay
+        ago (the oldest record if the episode is younger)."""
+        now = Perceived(
+            tool.time,
+            tool.tip_position.copy(),
+            tool.tip_rotation.copy(),
+            tool.tip_twist[:3].copy(),
+            tool.handle_position.copy(),
+            tool.handle_rotation.copy(),
+            display,
+        )
+        self._history.append(now)
+        while len(self._history) > 1 and self._history[1].time <= now.time - self.delay:
+            self._history.popleft()
+        return self._history[0]
+
+
+def read_bars(angle_errors: tuple[float, float], noise: float, rng: np.random.Generator) -> np.ndarray:
+    """The displayed polar and azimuth errors as the person reads them off the bars: with reading
+    noise of standard deviation ``noise`` [rad] each."""
+    return np.array(angle_errors) + rng.normal(0.0, noise, 2)
+
+
+def bar_error(angle_errors: tuple[float, float]) -> float:
+    """How far off the display looks [rad]: the longer of its two error bars.
+
+    Without guidance the AR display shows the polar and the azimuth error as two horizontal bars,
+    with an arrow each saying which way to turn, and the participants were asked to align "as
+    accurately as they can" with them (paper III-C, Fig. 6b). A person reading two bars drives both
+    toward zero and is satisfied when both look short: the azimuth bar is read as what it shows, an
+    angle, not weighted by the sine of the polar angle (that takes the spherical geometry of the
+    axis, and would accept azimuth errors up to tolerance / sin(phi), some 35-70 degrees at the
+    paper's phi = 5 degrees, where the paper reports less). Near phi = 0 the azimuth bar is twitchy (a
+    1 degree sideways tilt moves it some 11 degrees at phi = 5): aligning there takes more
+    corrections, until patience (:data:`drill_env.human.intents.PATIENCE`) lets the person accept
+    what they can reach; the paper notes that the alignment time without guidance varied
+    considerably. The same tolerance for both bars (they show degrees alike) is an assumption [U]."""
+    eps_phi, eps_theta = angle_errors
+    return float(max(abs(eps_phi), abs(eps_theta)))

@@ -1,0 +1,162 @@
+"""Who a simulated person is: their parameters, what a person can physically be, and the
+population they are drawn from (PARAMETERS.md 7.2); the same seed is the same person.
+
+Seeds below :data:`HELD_OUT_SEED_START` are the training people, from it on the held-out ones, so
+that a schedule tuned or learnt on some people is scored on others.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from drill_env.errors import BadValueError
+
+
+@dataclass(frozen=True)
+class OperatorParameters:
+    """One person. Defaults: PARAMETERS.md 7.2's; ranges in :data:`POPULATION`."""
+
+    hand_mass: float = 1.5
+    """Hand and arm mass felt at the handle, M_h [kg]."""
+    stiffness: float = 500.0
+    """Translational arm stiffness when guiding, K_h [N/m] (geometric mean of the ellipse)."""
+    anisotropy: float = 2.0
+    """Major/minor axis ratio of the stiffness ellipse in the horizontal plane."""
+    anisotropy_angle: float = 0.0
+    """Direction of the major axis from world x [rad]."""
+    force_slope: float = 20.0
+    """Stiffening with force, c_F [(N/m)/N]."""
+    damping_ratio: float = 0.3
+    """zeta_h: arm damping B_h = 2 zeta_h sqrt(K_h M_h), kept as K_h changes."""
+    rotational_stiffness: float = 10.0
+    """Wrist stiffness on the handle [N m/rad]."""
+    rotational_damping: float = 0.2
+    """Wrist damping [N m s/rad]."""
+    cocontraction: float = 0.6
+    """Co-contraction while pushing the drill, u_cc in [0, 1]."""
+    cocontraction_stiffness: float = 1500.0
+    """Stiffness added at full co-contraction, c_cc [N/m]; the wrist's scales by (1 + 2 u_cc)."""
+    cocontraction_rise: float = 0.3
+    """Time for the co-contraction to build once pushing [s]."""
+    reaction_delay: float = 0.18
+    """Voluntary reaction / visual feedback delay [s]."""
+    movement_time: float = 1.5
+    """Duration of a 0.2 m minimum-jerk sub-movement [s] (longer ones take longer, as sqrt)."""
+    endpoint_noise: float = 0.005
+    """Standard deviation of where a sub-movement ends [m]."""
+    orientation_noise: float = np.deg2rad(2.0)
+    """Standard deviation of the orientation a sub-movement ends at [rad]."""
+    force_cap: float = 40.0
+    """Largest force the hand applies [N] (raised to ``drilling_push`` if that is larger)."""
+    torque_cap: float = 7.0
+    """Largest wrist torque [N m] (extension-limited)."""
+    drilling_push: float = 30.0
+    """Feed-forward push when drilling [N]."""
+    push_ramp: float = 0.5
+    """Time to build the push [s]."""
+    lateral_push_fraction: float = 0.0
+    """Sideways force while drilling, as a fraction of the push (professionals ~0.13)."""
+    tremor_frequency: float = 9.0
+    """Centre of the physiological tremor band [Hz]."""
+    tremor_amplitude: float = 0.2
+    """RMS tremor force per axis [N]."""
+    rough_alignment_error: float = np.deg2rad(5.0)
+    """How far off the drilling axis a rough alignment ends, on average [rad] (WH)."""
+    perception_noise: float = np.deg2rad(1.5)
+    """Standard deviation of the angle errors as read from the display [rad] (WOH)."""
+    alignment_tolerance: float = np.deg2rad(3.0)
+    """The person stops correcting when the displayed errors look smaller than this [rad]."""
+    correction_gain: float = 0.8
+    """Fraction of a perceived error a corrective sub-movement removes."""
+    precision_cocontraction: float = 0.3
+    """Co-contraction while aligning and aiming by hand, u_cc in [0, 1]: people stiffen the arm
+    for accuracy (Gribble et al. 2003, J Neurophysiol)."""
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            low, high = PHYSICAL_RANGES[f.name]
+            if not np.isfinite(value) or not low <= value <= high:
+                raise BadValueError(
+                    f"operator {f.name} = {value!r} is outside its physical range [{low}, {high}]"
+                )
+
+
+# What a person can physically be (wider than the population); outside: ValueError.
+PHYSICAL_RANGES: dict[str, tuple[float, float]] = {
+    "hand_mass": (0.1, 10.0),
+    "stiffness": (10.0, 10_000.0),
+    "anisotropy": (1.0, 10.0),
+    "anisotropy_angle": (-np.pi, np.pi),
+    "force_slope": (0.0, 100.0),
+    "damping_ratio": (0.01, 2.0),
+    "rotational_stiffness": (0.1, 100.0),
+    "rotational_damping": (0.0, 5.0),
+    "cocontraction": (0.0, 1.0),
+    "cocontraction_stiffness": (0.0, 5000.0),
+    "cocontraction_rise": (0.01, 2.0),
+    "reaction_delay": (0.05, 0.5),
+    "movement_time": (0.2, 5.0),
+    "endpoint_noise": (0.0, 0.05),
+    "orientation_noise": (0.0, np.deg2rad(20.0)),
+    "force_cap": (5.0, 300.0),
+    "torque_cap": (0.5, 30.0),
+    "drilling_push": (0.0, 300.0),
+    "push_ramp": (0.01, 5.0),
+    "lateral_push_fraction": (0.0, 1.0),
+    "tremor_frequency": (3.0, 15.0),
+    "tremor_amplitude": (0.0, 2.0),
+    "rough_alignment_error": (0.0, np.deg2rad(30.0)),
+    "perception_noise": (0.0, np.deg2rad(10.0)),
+    "alignment_tolerance": (np.deg2rad(0.2), np.deg2rad(20.0)),
+    "correction_gain": (0.1, 1.5),
+    "precision_cocontraction": (0.0, 1.0),
+}
+
+# The population a simulated operator is drawn from (PARAMETERS.md 7.2; [U] unless noted there):
+# name -> (low, high, scale), scale "log" draws log-uniformly.
+POPULATION: dict[str, tuple[float, float, str]] = {
+    "hand_mass": (0.8, 3.0, "linear"),
+    "stiffness": (150.0, 1500.0, "log"),
+    "anisotropy": (1.5, 4.0, "linear"),
+    "anisotropy_angle": (-np.deg2rad(30.0), np.deg2rad(30.0), "linear"),
+    "force_slope": (5.0, 40.0, "linear"),
+    "damping_ratio": (0.2, 0.5, "linear"),
+    "rotational_stiffness": (2.0, 30.0, "log"),
+    "rotational_damping": (0.05, 0.5, "log"),
+    "cocontraction": (0.2, 1.0, "linear"),
+    "cocontraction_stiffness": (1000.0, 2500.0, "linear"),
+    "reaction_delay": (0.12, 0.25, "linear"),
+    "movement_time": (0.8, 3.0, "linear"),
+    "force_cap": (25.0, 60.0, "linear"),
+    "torque_cap": (4.0, 12.0, "linear"),
+    "drilling_push": (20.0, 60.0, "linear"),
+    "lateral_push_fraction": (0.0, 0.15, "linear"),
+    "tremor_frequency": (6.0, 12.0, "linear"),
+    "tremor_amplitude": (0.05, 0.5, "log"),
+    "rough_alignment_error": (np.deg2rad(3.0), np.deg2rad(10.0), "linear"),
+    "perception_noise": (np.deg2rad(0.5), np.deg2rad(3.0), "linear"),
+    "alignment_tolerance": (np.deg2rad(1.5), np.deg2rad(6.0), "linear"),
+    "correction_gain": (0.6, 1.0, "linear"),
+    "precision_cocontraction": (0.1, 0.5, "linear"),
+}
+
+
+HELD_OUT_SEED_START = 1_000_000
+"""Population seeds from here on are kept for evaluation (Experiment I, comparisons of schedules);
+tuning and learning draw operators below it, so that no schedule is scored on the people it was
+fitted to."""
+
+
+def sample_parameters(seed: int) -> OperatorParameters:
+    """A person from the population; the same seed gives the same person."""
+    rng = np.random.default_rng(np.random.SeedSequence([int(seed), 0x0DE7]))
+    values: dict[str, float] = {}
+    for name, (low, high, scale) in POPULATION.items():
+        if scale == "log":
+            values[name] = float(np.exp(rng.uniform(np.log(low), np.log(high))))
+        else:
+            values[name] = float(rng.uniform(low, high))
+    return OperatorParameters(**values)

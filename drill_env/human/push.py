@@ -1,0 +1,146 @@
+"""Pushing the drill: how hard the person leans on it, from bringing the bit onto the sheet to
+feeling it break through.
+
+A person cannot see the bit touch the sheet: they feel it. So they first push as hard as it takes
+to move the bit on at a speed that slows as the gap closes (what they see on the display), and take
+the bit's stopping under a push as contact. Then they build the feed-forward push to their
+``drilling_push`` in ``push_ramp``, co-contract the arm, push harder when the bit hardly advances,
+and stop on the sudden plunge of the breakthrough; they hold still a moment and lean in again if
+the display does not say the hole is through. The hand holds the tool where pushing began and lets
+it feed along the bit.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from drill_env.human.arm import HandTarget
+from drill_env.human.perception import Perceived
+from drill_env.human.population import OperatorParameters
+from drill_env.sim.operator_protocol import ToolState
+from drill_env.vectors import cross
+
+APPROACH_SPEED = (0.004, 0.025)
+"""Slowest and fastest speed at which a person brings the bit onto the sheet [m/s] ([U])."""
+APPROACH_TIME = 0.6
+"""The approach speed aims to close the remaining gap in about this time [s]."""
+APPROACH_GAIN = 2000.0
+"""How fast the push is adjusted to the approach speed wanted [N/s per m/s]."""
+PLUNGE_PAUSE = 1.0
+"""After feeling the bit give way, a person holds still this long before pushing on [s]."""
+CONTACT_TIME = 0.3
+"""The bit stopped under a push for this long is felt as on the sheet [s]."""
+STUCK_TIME = 1.0
+"""The bit hardly advancing for this long makes the person push harder [s]."""
+PUSH_RISE = 10.0
+"""How fast the person then raises the push [N/s], up to 90 % of what their arm can give."""
+BREAKTHROUGH_SPEED = 0.01
+"""A feed this fast after the push has built up is felt as the bit giving way [m/s]."""
+
+
+class Push:
+    """The push along the bit and the co-contraction that comes with it, for one person."""
+
+    def __init__(self, params: OperatorParameters) -> None:
+        self.params = params
+        self.force = 0.0
+        """The push along the bit [N]."""
+        self.cocontraction = 0.0
+        """Co-contraction built up by pushing, u_cc in [0, 1]."""
+        self.felt_contact = False
+        """The person has felt the bit on the sheet (and is drilling, no longer aiming)."""
+        self._slow_since = np.inf
+        self._contact_felt_at = np.inf
+        self._plunge_felt_at: float | None = None
+        self._anchor: tuple[np.ndarray, np.ndarray] | None = None
+
+    def begin(self) -> None:
+        """Start pushing anew: the bit is not yet felt on the sheet, the hand not yet anchored."""
+        self._anchor = None
+        self._plunge_felt_at = None
+        self._slow_since = np.inf
+        self.felt_contact = False
+
+    def stop(self) -> None:
+        """Stop pushing and relax the arm."""
+        self.force = 0.0
+        self.cocontraction = 0.0
+
+    def update(self, seen: Perceived, target_point: np.ndarray, now: float, period: float) -> None:
+        """Adjust the push to what the person sees and feels, ``period`` [s] after the last time."""
+        if self._plunge_felt_at is not None:
+            if now - self._plunge_felt_at < PLUNGE_PAUSE:
+                return  # it gave way: hold still and look
+            # The display does not say the hole is through: lean in again.
+            self._plunge_felt_at = None
+            self._contact_felt_at = now
+            self.force = 0.0
+        feed = float(seen.tip_velocity @ seen.tip_rotation[:, 2])
+        if not self.felt_contact:
+            self._bring_onto_sheet(seen, target_point, feed, now, period)
+        else:
+            self._drill(feed, now, period)
+
+    def _bring_onto_sheet(
+        self, seen: Perceived, target_point: np.ndarray, feed: float, now: float, period: float
+    ) -> None:
+        """Bring the bit onto the sheet: push as hard as it takes to move at a speed that slows
+        as the gap to the target closes (seen on the display), then lean in."""
+        bit = seen.tip_rotation[:, 2]
+        gap = max(float((target_point - seen.tip) @ bit), 0.0)
+        wanted = float(np.clip(gap / APPROACH_TIME, APPROACH_SPEED[0], APPROACH_SPEED[1]))
+        self.force = float(
+            np.clip(self.force + APPROACH_GAIN * (wanted - feed) * period, 0.0, self.params.drilling_push)
+        )
+        if (abs(feed) < 0.002 and self.force > 3.0) or gap < 0.001:
+            if not np.isfinite(self._slow_since):
+                self._slow_since = now
+            elif now - self._slow_since > CONTACT_TIME:
+                # Pushing and the bit has stopped: it is on the sheet.
+                self.felt_contact = True
+                self._contact_felt_at = now
+                self._slow_since = np.inf
+        else:
+            self._slow_since = np.inf
+
+    def _drill(self, feed: float, now: float, period: float) -> None:
+        p = self.params
+        base = p.drilling_push * min(1.0, (now - self._contact_felt_at) / p.push_ramp)
+        if feed < 0.0005:
+            if not np.isfinite(self._slow_since):
+                self._slow_since = now
+            elif now - self._slow_since > STUCK_TIME:
+                # The bit hardly advances: push harder, up to what the arm can give.
+                cap = max(p.force_cap, p.drilling_push)
+                self.force = min(self.force + PUSH_RISE * period, 0.9 * cap)
+        else:
+            self._slow_since = np.inf
+        self.force = max(self.force, base)
+        if feed > BREAKTHROUGH_SPEED and now - self._contact_felt_at > p.push_ramp:
+            # A sudden plunge after the bit was held by the sheet: the breakthrough. Stop pushing.
+            self.force = 0.0
+            self._plunge_felt_at = now
+            self.cocontraction = 0.0
+            return
+        self.cocontraction = p.cocontraction * min(1.0, (now - self._contact_felt_at) / p.cocontraction_rise)
+
+    def hand_target(self, tool: ToolState, lateral: np.ndarray, guided: bool) -> HandTarget:
+        """Hold the tool where pushing began, but let it feed along the bit: the intent follows
+        the feed (a reaction delay ahead of what is felt) and keeps its place sideways. Push along
+        the bit, a little sideways (along ``lateral``) if this person does."""
+        p = self.params
+        bit = tool.tip_rotation[:, 2]
+        if self._anchor is None:
+            self._anchor = (tool.handle_position.copy(), tool.handle_rotation.copy())
+        anchor, anchor_rotation = self._anchor
+        along = float((tool.handle_position - anchor) @ bit)
+        feed_velocity = float(tool.handle_twist[:3] @ bit)
+        intent = anchor + (along + feed_velocity * p.reaction_delay) * bit
+        push = self.force * (bit + p.lateral_push_fraction * lateral)
+        # Push through the bit: the wrist cancels the moment the side handle's offset gives the
+        # push about the tip, as people learn to with a side-handle drill; not when the robot
+        # holds the bit's orientation (with guidance), where that moment goes to the robot.
+        counter_moment = None if guided else -cross(tool.handle_position - tool.tip_position, push)
+        return HandTarget(
+            intent, anchor_rotation, velocity=feed_velocity * bit, push=push, push_torque=counter_moment
+        )
