@@ -6,7 +6,7 @@ a tuned or learned schedule) runs each policy on the same operators with the sam
 difference between two draws of people. The paired difference is then summarised by its mean, its
 95 % confidence interval (Student's t) and a paired test (Wilcoxon's signed-rank, scipy).
 
-Operators come from disjoint parts of the population (``drill_env.operator``): tuning and
+Operators come from disjoint parts of the population (``drill_env.human``): tuning and
 learning draw from the training part below ``VALIDATION_SEED_START``, learning validates on
 ``[VALIDATION_SEED_START, HELD_OUT_SEED_START)``, and every reported evaluation uses the held-out
 part from ``HELD_OUT_SEED_START`` on, never seen while tuning or learning.
@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from drill_env.operator import HELD_OUT_SEED_START
+from drill_env.human import HELD_OUT_SEED_START
 
 VALIDATION_SEED_START = 900_000
 """Training-population seeds from here to ``HELD_OUT_SEED_START`` are kept for validation while

@@ -24,7 +24,7 @@ from drill_env.checks import (
     check_number,
 )
 from drill_env.errors import BadValueError
-from drill_env.operator import sample_operator
+from drill_env.human import sample_operator
 from drill_env.rendering import TaskRenderer, check_display, check_frame_size
 from drill_env.rl.actions import action_size, apply_action, checked_action
 from drill_env.rl.episode_start import (

@@ -204,7 +204,7 @@ def main(argv: list[str] | None = None) -> None:
     """``python -m drill_env.rendering``: a video of a simulated operator drilling."""
     import argparse
 
-    from drill_env.operator import HELD_OUT_SEED_START, sample_operator
+    from drill_env.human import HELD_OUT_SEED_START, sample_operator
 
     parser = argparse.ArgumentParser(description=main.__doc__)
     parser.add_argument("--out", type=Path, default=Path("results/videos/first_hole_WH.mp4"))

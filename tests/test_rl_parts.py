@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from drill_env import metrics
-from drill_env.operator import HELD_OUT_SEED_START
+from drill_env.human import HELD_OUT_SEED_START
 from drill_env.rl.actions import (
     action_from_damping,
     action_from_mass,

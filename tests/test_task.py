@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from drill_env.operator import (
+from drill_env.human import (
     HELD_OUT_SEED_START,
     HumanOperator,
     OperatorParameters,

@@ -33,14 +33,15 @@ from pathlib import Path
 import numpy as np
 
 from drill_env.checks import check_array, check_number
-from drill_env.env import (
-    OBSERVATION_NAMES,
+from drill_env.errors import BadValueError
+from drill_env.rl.actions import (
     ROTATIONAL_MASS_BOUNDS,
     TRANSLATIONAL_MASS_BOUNDS,
     action_from_damping,
+    action_from_mass,
 )
-from drill_env.errors import BadValueError
-from drill_env.guidance import GuidanceConfig, Phase
+from drill_env.rl.observation import OBSERVATION_NAMES
+from drill_env.task.guidance import GuidanceConfig, Phase
 
 SCHEDULE_PHASES = ("free", "near", "align", "drill", "retract")
 """The phases with their own damping, ramp and mass. DONE (all holes drilled) uses ``free``."""
@@ -256,20 +257,10 @@ class TunedSchedule:
                 value[0] = max(floor, value[0] - parameters.free_speed_gain * speed)
             action = action_from_damping(*value)
             if parameters.virtual_mass is not None:
-                action = np.concatenate([action, _mass_action(parameters.virtual_mass[phase])])
+                action = np.concatenate([action, action_from_mass(*parameters.virtual_mass[phase])])
             actions.append(action.astype(np.float32))
         actions = np.stack(actions)
         return (actions if observation.ndim > 1 else actions[0]), state
-
-
-def _mass_action(mass: tuple[float, float]) -> np.ndarray:
-    """The action that asks for this (translational, rotational) virtual mass (linear in the
-    env's bounds)."""
-    out = [
-        2.0 * (value - low) / (high - low) - 1.0
-        for value, (low, high) in zip(mass, (TRANSLATIONAL_MASS_BOUNDS, ROTATIONAL_MASS_BOUNDS), strict=True)
-    ]
-    return np.array(out, dtype=np.float32)
 
 
 def save_schedule(path: Path | str, parameters: ScheduleParameters, **source: object) -> Path:

@@ -10,7 +10,7 @@ import numpy as np
 
 from drill_env.checks import check_seed, shown
 from drill_env.errors import BadValueError
-from drill_env.operator import HELD_OUT_SEED_START, sample_operator
+from drill_env.human import HELD_OUT_SEED_START, sample_operator
 from drill_env.sim.operator_protocol import Operator
 from drill_env.sim.workpiece import Workpiece
 from drill_env.task.targets import DEFAULT_LOCATIONS, Target, make_targets
@@ -41,7 +41,7 @@ def first_operator(operator: int | Operator | None) -> Operator:
 
 
 def draw_operator_seed(rng: np.random.Generator, population: str) -> int:
-    """A population seed (``drill_env.operator.sample_operator``) from ``population``."""
+    """A population seed (``drill_env.human.sample_operator``) from ``population``."""
     low, high = (
         (0, HELD_OUT_SEED_START)
         if population == "training"

@@ -71,7 +71,7 @@ class DrillingTask:
     """The paper's drilling session in simulation.
 
     Args:
-        operator: the person (default: a :class:`~drill_env.operator.HumanOperator` with the
+        operator: the person (default: a :class:`~drill_env.human.HumanOperator` with the
             population's central parameters).
         workpiece: ``"cylinder"``, ``"saddle"`` or a shape.
         guidance: ``True`` (WH), ``False`` (WOH), or a full :class:`GuidanceConfig`.
@@ -125,9 +125,9 @@ class DrillingTask:
         )
         self.time_limit = float(time_limit)
         if operator is None:
-            # Imported here, not at the top: drill_env.operator imports this package's guidance,
+            # Imported here, not at the top: drill_env.human imports this package's guidance,
             # so a top-level import would be circular whenever the operator is imported first.
-            from drill_env.operator import HumanOperator
+            from drill_env.human import HumanOperator
 
             operator = HumanOperator()
         self.cell = DrillingCell(
