@@ -66,11 +66,19 @@ def postgres_url():
         capture_output=True,
     )
     options = f"-p {port} -k {folder} -c listen_addresses=127.0.0.1"
-    subprocess.run(
-        [*run_as, f"{bin_dir}/pg_ctl", "-D", str(data), "-o", options, "-w", "start"],
-        check=True,
-        capture_output=True,
-    )
+    # The server's output goes to its log file: a pipe held open by the server would never end.
+    start = [
+        f"{bin_dir}/pg_ctl",
+        "-D",
+        str(data),
+        "-l",
+        str(folder / "server.log"),
+        "-o",
+        options,
+        "-w",
+        "start",
+    ]
+    subprocess.run([*run_as, *start], check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         yield f"postgresql+psycopg://postgres@127.0.0.1:{port}/postgres"
     finally:

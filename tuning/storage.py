@@ -19,6 +19,8 @@ from __future__ import annotations
 
 import os
 import socket
+import time
+import warnings
 from pathlib import Path
 
 import optuna
@@ -32,6 +34,9 @@ GRACE_PERIOD = 120
 """Seconds without a heartbeat after which an RDB trial counts as its worker's death."""
 MAX_RETRY = 2
 """How often a trial of a dead worker is run again before it stays failed."""
+
+SCHEMA_ATTEMPTS = 4
+"""Tries at opening a fresh database whose tables another worker is creating at the same time."""
 
 _JOURNAL_SUFFIXES = (".journal", ".log")
 
@@ -67,16 +72,28 @@ def open_storage(storage: str | None, out: Path) -> BaseStorage:
             f"storage {target!r} is neither an Optuna database URL (e.g. postgresql+psycopg://user@host/db, "
             "sqlite:///study.db) nor a journal file path ending in .journal or .log"
         )
-    try:
-        return RDBStorage(
-            url=target,
-            heartbeat_interval=HEARTBEAT_INTERVAL,
-            grace_period=GRACE_PERIOD,
-            failed_trial_callback=RetryHeartbeatStaleTrialCallback(max_retry=MAX_RETRY),
-            engine_kwargs={"pool_pre_ping": True},
-        )
-    except Exception as error:
-        raise StorageError(f"cannot open the storage {_hide_password(target)}: {error}") from error
+    import sqlalchemy.exc
+
+    for attempt in range(SCHEMA_ATTEMPTS):
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+                return RDBStorage(
+                    url=target,
+                    heartbeat_interval=HEARTBEAT_INTERVAL,
+                    grace_period=GRACE_PERIOD,
+                    failed_trial_callback=RetryHeartbeatStaleTrialCallback(max_retry=MAX_RETRY),
+                    engine_kwargs={"pool_pre_ping": True},
+                )
+        except sqlalchemy.exc.IntegrityError as error:
+            # Workers started at once on a fresh database race to create Optuna's tables; the
+            # loser finds them made on its next try.
+            if attempt == SCHEMA_ATTEMPTS - 1:
+                raise StorageError(f"cannot open the storage {_hide_password(target)}: {error}") from error
+            time.sleep(1.0 + attempt)
+        except Exception as error:
+            raise StorageError(f"cannot open the storage {_hide_password(target)}: {error}") from error
+    raise AssertionError("unreachable")
 
 
 def _hide_password(url: str) -> str:

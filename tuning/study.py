@@ -165,16 +165,25 @@ def _check_folder(args: argparse.Namespace) -> None:
 
 
 def _load_study(args: argparse.Namespace, sampler_seed: int) -> optuna.Study:
-    multi = len(OBJECTIVES[args.objectives]) > 1
+    return _open_study(args, sampler_seed)[0]
+
+
+def _open_study(args: argparse.Namespace, sampler_seed: int) -> tuple[optuna.Study, bool]:
+    """The study, and whether this call created it. Creation is atomic in every storage (the
+    study name is unique), so of several machines started at once exactly one creates the study
+    and enqueues the paper's schedule."""
     storage = open_storage(args.storage, args.out)
-    return optuna.create_study(
+    options = dict(
         storage=storage,
         study_name=args.study_name,
         directions=["minimize"] * len(OBJECTIVES[args.objectives]),
-        sampler=make_sampler(args.sampler, sampler_seed, multi),
+        sampler=make_sampler(args.sampler, sampler_seed, len(OBJECTIVES[args.objectives]) > 1),
         pruner=make_pruner(args.pruner),
-        load_if_exists=True,
     )
+    try:
+        return optuna.create_study(**options, load_if_exists=False), True
+    except optuna.exceptions.DuplicatedStudyError:
+        return optuna.create_study(**options, load_if_exists=True), False
 
 
 def _paper_reference(study: optuna.Study, args: argparse.Namespace) -> PaperReference:
@@ -267,7 +276,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         _check_folder(args)
         try:
-            study = _load_study(args, sampler_seed=args.seed)
+            study, created = _open_study(args, sampler_seed=args.seed)
         except StorageError as error:
             raise UsageError(str(error)) from error
     except UsageError as error:
@@ -280,10 +289,7 @@ def main(argv: list[str] | None = None) -> int:
     recovered = recover_dead_trials(study)
     if recovered:
         print(f"trials {recovered} of a dead worker failed and enqueued again")
-    if not study.get_trials(deepcopy=False) and not study.user_attrs.get("paper_enqueued"):
-        # Right after the study is made, so that machines started one after another enqueue it
-        # once (the docs say: start the first machine, then the others).
-        study.set_user_attr("paper_enqueued", True)
+    if created:
         study.enqueue_trial(paper_point(args.space, args.guidance), user_attrs={"paper": True})
     reference = _paper_reference(study, args)
     run_workers(args, study, reference)
