@@ -60,7 +60,8 @@ def main(argv: list[str] | None = None) -> None:
             rate, finished, pruned = trials_per_hour(out)
             rows.append((jobs, pruner, rate, finished, pruned))
             print(
-                f"n-jobs {jobs}, pruner {pruner:6s}: {rate:6.0f} trials/h ({finished} trials, {pruned} pruned)"
+                f"n-jobs {jobs}, pruner {pruner:6s}: {rate:6.0f} trials/h "
+                f"({finished} trials, {pruned} pruned)"
             )
     base = rows[0][2]
     print(
