@@ -8,28 +8,17 @@ not a clamp after it: Saturation in the Null Space (SNS; F. Flacco, A. De Luca a
 2012, Algorithm 1 with its task scaling; the prioritised version is their "Prioritized multi-task
 motion control of redundant robots under hard joint constraints", IROS 2012). In order:
 
-1. Bounds. Each joint's velocity this tick must lie in ``[lower, upper]`` (the paper's shaping of
-   the bounds from the joint range, velocity and acceleration limits):
-
-       upper = min(v_max, (q_max - q_ref) / dt, sqrt(2 a d + (a T)^2) - a T),  d = q_max - q_ref
-
-   and ``lower`` likewise toward ``q_min``, on the joint reference ``q_ref`` and the
-   margin-shrunk limits: the datasheet velocity, the distance to the stop in one tick (the
-   reference never passes it), and a braking bound, so that a joint running at its stop
-   decelerates at ``BRAKING_ACCELERATION`` instead of halting within a tick. The paper's braking
-   term is ``sqrt(2 a d)``; the taper ``T`` (``BRAKING_TAPER``) makes the deceleration fade to zero
-   at the stop (a final exponential approach with time constant ``T``) instead of ending in a
-   jolt, which the servos would turn into a sideways kick of the tool. A reference found outside
-   its limits (a posture given inside the margin) is brought back at no more than ``v_max``.
+1. Bounds. Each joint's velocity this tick must lie in ``[lower, upper]``: its velocity limit, the
+   distance to its stop in one tick, and a braking bound before the stop (``drill_env.sim.joint_bounds``).
 2. Task. The minimum-norm joint velocity for the tip twist, damped least squares
    ``J^T (J J^T + lambda^2 I)^-1 x_dot``, ``lambda`` rising as the manipulability
    ``w = sqrt(det J J^T)`` falls below its threshold (Nakamura & Hanafusa 1986), as before; ``J`` is
-   the Jacobian at the joint *references* (:func:`jacobian_at_reference`). If every bound holds,
+   the Jacobian at the joint *references* (``drill_env.sim.jacobian``). If every bound holds,
    this is the answer.
 3. Singularity. Near a singularity the arm's manipulability is a constraint like a joint bound:
    ``dw/dt >= -(w - w_floor) / MANIPULABILITY_TIME`` (and no further fall once at the floor,
    ``w_floor = MANIPULABILITY_FLOOR`` times the damping threshold), evaluated with the analytic
-   gradient of ``w`` (:func:`manipulability_gradient`). A twist that would take the arm into a
+   gradient of ``w`` (``drill_env.sim.jacobian``). A twist that would take the arm into a
    singularity (stretched out, say) is scaled down along its own direction as it gets there, so
    the tool slows to a stop at the edge of the workspace instead of bending off the pushed
    direction as the damped solution would; motion that does not lower ``w`` is untouched. The
@@ -65,20 +54,9 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-N_JOINTS = 7
-TASK_SIZE = 6
-
-BRAKING_ACCELERATION = 5.0
-"""Deceleration of a joint reference approaching its position stop [rad/s^2]. The datasheet gives
-no acceleration limits; 5 rad/s^2 (with the taper below) stops a joint at the rates of hand
-guidance (up to 0.5 rad/s) within 3 degrees and about 0.2 s, several time constants of the 12 Hz
-joint servo (about 25 ms), which therefore follows the deceleration, and the slowest joint from its
-full 98 deg/s within 22 degrees. Harder braking (20 rad/s^2) lets the servos' lag throw the tool
-up to 30 degrees off the pushed direction as it stops."""
-
-BRAKING_TAPER = 0.05
-"""Time constant of a joint reference's final approach to its stop [s]: the braking deceleration
-fades to zero within about ``BRAKING_ACCELERATION * BRAKING_TAPER^2`` (0.7 degree) of the stop."""
+from drill_env.sim.jacobian import jacobian_at_reference, manipulability_gradient
+from drill_env.sim.joint_bounds import joint_rate_bounds
+from drill_env.sim.linalg import N_JOINTS, TASK_SIZE, cholesky, joint_dot, solve_factored
 
 MANIPULABILITY_FLOOR = 2.0
 """The twist may not take the manipulability below this many times the damping threshold (the
@@ -115,201 +93,6 @@ _WORK_ROWS = 45
 
 
 @numba.njit(cache=True)
-def cholesky(matrix: np.ndarray) -> float:
-    """Factor the leading 6 x 6 block of ``matrix`` (SPD) in place (lower triangle: L with
-    L L^T = matrix); return its determinant."""
-    det = 1.0
-    for j in range(TASK_SIZE):
-        s = matrix[j, j]
-        for k in range(j):
-            s -= matrix[j, k] * matrix[j, k]
-        if s <= 0.0:
-            s = 1e-300
-        d = np.sqrt(s)
-        det *= s
-        matrix[j, j] = d
-        inverse = 1.0 / d
-        for i in range(j + 1, TASK_SIZE):
-            s = matrix[i, j]
-            for k in range(j):
-                s -= matrix[i, k] * matrix[j, k]
-            matrix[i, j] = s * inverse
-    return det
-
-
-@numba.njit(cache=True)
-def solve_factored(factor: np.ndarray, rhs: np.ndarray, out: np.ndarray) -> None:
-    """Solve L L^T x = rhs (6-vectors; ``out`` may be ``rhs``) with the factor of :func:`cholesky`."""
-    for i in range(TASK_SIZE):
-        s = rhs[i]
-        for k in range(i):
-            s -= factor[i, k] * out[k]
-        out[i] = s / factor[i, i]
-    for i in range(TASK_SIZE - 1, -1, -1):
-        s = out[i]
-        for k in range(i + 1, TASK_SIZE):
-            s -= factor[k, i] * out[k]
-        out[i] = s / factor[i, i]
-
-
-@numba.njit(cache=True)
-def joint_rate_bounds(
-    joint_reference: np.ndarray, joint_limits: np.ndarray, dt: float, lower: np.ndarray, upper: np.ndarray
-) -> None:
-    """The bounds of item 1 of the module docstring, into ``lower`` and ``upper``.
-
-    ``joint_limits`` rows: lower and upper position limit (margin-shrunk), velocity limit."""
-    braking = 2.0 * BRAKING_ACCELERATION
-    taper = BRAKING_ACCELERATION * BRAKING_TAPER
-    taper_sq = taper * taper
-    rate = 1.0 / dt
-    for j in range(N_JOINTS):
-        v_max = joint_limits[2, j]
-        # The braking bound is below v_max only this close to the stop.
-        braking_zone = (v_max * v_max + 2.0 * v_max * taper) / braking
-        room = joint_limits[1, j] - joint_reference[j]
-        if room >= 0.0:
-            up = min(v_max, room * rate)
-            if room < braking_zone:
-                up = min(up, np.sqrt(braking * room + taper_sq) - taper)
-        else:
-            up = max(room * rate, -v_max)
-        room = joint_reference[j] - joint_limits[0, j]
-        if room >= 0.0:
-            low = max(-v_max, -room * rate)
-            if room < braking_zone:
-                low = max(low, taper - np.sqrt(braking * room + taper_sq))
-        else:
-            low = min(-room * rate, v_max)
-        lower[j] = min(low, up)
-        upper[j] = max(up, low)
-
-
-@numba.njit(cache=True)
-def jacobian_at_reference(
-    jacobian: np.ndarray, qpos: np.ndarray, joint_reference: np.ndarray, out: np.ndarray
-) -> None:
-    """The tip Jacobian at the joint references, to first order from the one at the measured
-    joints: ``J(q_ref) = J(q) + sum_k dJ/dq_k (q_ref - q)_k``. For hinges (columns ``[Jv_j; z_j]``,
-    ``Jv_j = z_j x (tip - anchor_j)``), ``dJ_j/dq_k = [z_k x Jv_j; z_k x z_j]`` for k < j and
-    ``[z_j x Jv_k; 0]`` for k >= j, so column j gains ``[e_j x Jv_j + z_j x l_j; e_j x z_j]`` with
-    ``e_j = sum_{k<j} z_k dq_k`` and ``l_j = sum_{k>=j} Jv_k dq_k``.
-
-    The step integrates the references, so it must invert their Jacobian: with the measured one,
-    the servos' lag and deflection under a push (``q_ref - q``, up to about 0.01 rad) let the
-    references' tool pose drift off the reference twist (degrees of tool rotation over a long push
-    with rotation locked)."""
-    l0 = 0.0
-    l1 = 0.0
-    l2 = 0.0
-    for j in range(N_JOINTS - 1, -1, -1):
-        d = joint_reference[j] - qpos[j]
-        l0 += jacobian[0, j] * d
-        l1 += jacobian[1, j] * d
-        l2 += jacobian[2, j] * d
-        z0, z1, z2 = jacobian[3, j], jacobian[4, j], jacobian[5, j]
-        out[0, j] = jacobian[0, j] + z1 * l2 - z2 * l1
-        out[1, j] = jacobian[1, j] + z2 * l0 - z0 * l2
-        out[2, j] = jacobian[2, j] + z0 * l1 - z1 * l0
-    e0 = 0.0
-    e1 = 0.0
-    e2 = 0.0
-    for j in range(N_JOINTS):
-        v0, v1, v2 = jacobian[0, j], jacobian[1, j], jacobian[2, j]
-        z0, z1, z2 = jacobian[3, j], jacobian[4, j], jacobian[5, j]
-        out[0, j] += e1 * v2 - e2 * v1
-        out[1, j] += e2 * v0 - e0 * v2
-        out[2, j] += e0 * v1 - e1 * v0
-        out[3, j] = z0 + e1 * z2 - e2 * z1
-        out[4, j] = z1 + e2 * z0 - e0 * z2
-        out[5, j] = z2 + e0 * z1 - e1 * z0
-        d = joint_reference[j] - qpos[j]
-        e0 += z0 * d
-        e1 += z1 * d
-        e2 += z2 * d
-
-
-@numba.njit(cache=True)
-def manipulability_gradient(
-    jacobian: np.ndarray,
-    factor: np.ndarray,
-    manipulability: float,
-    free: np.ndarray,
-    scratch: np.ndarray,
-    out: np.ndarray,
-) -> None:
-    """``dw/dq`` of the manipulability ``w = sqrt(det J_W J_W^T)`` of the free joints' columns
-    ``J_W`` of a hinge chain's Jacobian (``free`` all ones: the whole arm), into ``out``, from the
-    Cholesky factor of ``J_W J_W^T``; differentiated with respect to every joint, free or not.
-
-    ``dw/dq_k = w trace((J_W J_W^T)^-1 J_W^T dJ_W/dq_k)``. With ``Y = (J_W J_W^T)^-1 J_W`` (into
-    the 6 x 7 ``scratch``) and the hinges' ``dJ_j/dq_k`` of
-    :func:`jacobian_at_reference`, this is ``w (z_k . sum_{j>k} (Jv_j x Yv_j + z_j x Yw_j) +
-    Jv_k . sum_{j<=k} Yv_j x z_j)``, sums over the free ``j``."""
-    # Y, a column at a time in registers: L L^T y = J_j with the factor's entries held in locals.
-    l10, l20, l30, l40, l50 = factor[1, 0], factor[2, 0], factor[3, 0], factor[4, 0], factor[5, 0]
-    l21, l31, l41, l51 = factor[2, 1], factor[3, 1], factor[4, 1], factor[5, 1]
-    l32, l42, l52 = factor[3, 2], factor[4, 2], factor[5, 2]
-    l43, l53 = factor[4, 3], factor[5, 3]
-    l54 = factor[5, 4]
-    d0, d1, d2 = 1.0 / factor[0, 0], 1.0 / factor[1, 1], 1.0 / factor[2, 2]
-    d3, d4, d5 = 1.0 / factor[3, 3], 1.0 / factor[4, 4], 1.0 / factor[5, 5]
-    for c in range(N_JOINTS):
-        if free[c] == 0.0:
-            for i in range(TASK_SIZE):
-                scratch[i, c] = 0.0
-            continue
-        x0 = jacobian[0, c] * d0
-        x1 = (jacobian[1, c] - l10 * x0) * d1
-        x2 = (jacobian[2, c] - l20 * x0 - l21 * x1) * d2
-        x3 = (jacobian[3, c] - l30 * x0 - l31 * x1 - l32 * x2) * d3
-        x4 = (jacobian[4, c] - l40 * x0 - l41 * x1 - l42 * x2 - l43 * x3) * d4
-        x5 = (jacobian[5, c] - l50 * x0 - l51 * x1 - l52 * x2 - l53 * x3 - l54 * x4) * d5
-        x5 *= d5
-        x4 = (x4 - l54 * x5) * d4
-        x3 = (x3 - l43 * x4 - l53 * x5) * d3
-        x2 = (x2 - l32 * x3 - l42 * x4 - l52 * x5) * d2
-        x1 = (x1 - l21 * x2 - l31 * x3 - l41 * x4 - l51 * x5) * d1
-        x0 = (x0 - l10 * x1 - l20 * x2 - l30 * x3 - l40 * x4 - l50 * x5) * d0
-        scratch[0, c] = x0
-        scratch[1, c] = x1
-        scratch[2, c] = x2
-        scratch[3, c] = x3
-        scratch[4, c] = x4
-        scratch[5, c] = x5
-    s0 = 0.0  # sum over j > k of Jv_j x Yv_j + z_j x Yw_j
-    s1 = 0.0
-    s2 = 0.0
-    for k in range(N_JOINTS - 1, -1, -1):
-        v0, v1, v2 = jacobian[0, k], jacobian[1, k], jacobian[2, k]
-        z0, z1, z2 = jacobian[3, k], jacobian[4, k], jacobian[5, k]
-        out[k] = manipulability * (z0 * s0 + z1 * s1 + z2 * s2)
-        a0, a1, a2 = scratch[0, k], scratch[1, k], scratch[2, k]
-        b0, b1, b2 = scratch[3, k], scratch[4, k], scratch[5, k]
-        s0 += v1 * a2 - v2 * a1 + z1 * b2 - z2 * b1
-        s1 += v2 * a0 - v0 * a2 + z2 * b0 - z0 * b2
-        s2 += v0 * a1 - v1 * a0 + z0 * b1 - z1 * b0
-    s0 = 0.0  # sum over j <= k of Yv_j x z_j
-    s1 = 0.0
-    s2 = 0.0
-    for k in range(N_JOINTS):
-        z0, z1, z2 = jacobian[3, k], jacobian[4, k], jacobian[5, k]
-        a0, a1, a2 = scratch[0, k], scratch[1, k], scratch[2, k]
-        s0 += a1 * z2 - a2 * z1
-        s1 += a2 * z0 - a0 * z2
-        s2 += a0 * z1 - a1 * z0
-        out[k] += manipulability * (jacobian[0, k] * s0 + jacobian[1, k] * s1 + jacobian[2, k] * s2)
-
-
-@numba.njit(cache=True)
-def _dot(u: np.ndarray, v: np.ndarray) -> float:
-    s = 0.0
-    for j in range(N_JOINTS):
-        s += u[j] * v[j]
-    return s
-
-
-@numba.njit(cache=True)
 def _manipulability_bound(manipulability: float, threshold: float) -> float:
     """The lower bound on dw/dt of item 3: an exponential approach to the floor, then no fall."""
     return min(-(manipulability - MANIPULABILITY_FLOOR * threshold) / MANIPULABILITY_TIME, 0.0)
@@ -317,7 +100,7 @@ def _manipulability_bound(manipulability: float, threshold: float) -> float:
 
 @numba.njit(cache=True)
 def _row_holds(row: np.ndarray, bound: float, rate: np.ndarray) -> bool:
-    return bound == -np.inf or _dot(row, rate) >= bound - VIOLATION_TOLERANCE
+    return bound == -np.inf or joint_dot(row, rate) >= bound - VIOLATION_TOLERANCE
 
 
 @numba.njit(cache=True)
@@ -325,8 +108,8 @@ def _row_fit(row: np.ndarray, bound: float, rate: np.ndarray, pull: np.ndarray, 
     """The largest factor up to ``fit`` keeping ``row . (rate + factor pull) >= bound``."""
     if bound == -np.inf:
         return fit
-    row_rate = _dot(row, rate)
-    row_pull = _dot(row, pull)
+    row_rate = joint_dot(row, rate)
+    row_pull = joint_dot(row, pull)
     if row_pull < 0.0 and row_rate + fit * row_pull < bound:
         return max(row_rate - bound, 0.0) / -row_pull
     return fit
@@ -339,8 +122,8 @@ def _row_scaling(
     """[s_min, s_max] narrowed by ``row . (s a + b) >= bound`` (no constraint if bound = -inf)."""
     if bound == -np.inf:
         return s_min, s_max
-    rate_a = _dot(row, a)
-    rate_b = _dot(row, b)
+    rate_a = joint_dot(row, a)
+    rate_b = joint_dot(row, b)
     if abs(rate_a) > 1e-12:
         limit = (bound - rate_b) / rate_a
         if rate_a > 0.0:

@@ -58,8 +58,9 @@ from drill_env.sim.oscillation import WINDOW_SUM, oscillation_tick
 def _drop_stale_kernel_cache() -> None:
     """Numba's on-disk cache of a function is keyed on its own file only: a change in a compiled
     function (or a constant) it takes from another module would not be seen. Drop the cached
-    kernels of this module and of ``contact`` (which reads ``workpiece``'s constants) when any
-    module they take from is newer than them."""
+    kernels of this module, of ``contact`` (which reads ``workpiece``'s constants) and of ``ik``
+    (which calls ``jacobian``, ``joint_bounds`` and ``linalg``) when any module they take from is
+    newer than them."""
     here = Path(__file__).parent
     sources = (
         "tick.py",
@@ -67,6 +68,9 @@ def _drop_stale_kernel_cache() -> None:
         "contact.py",
         "hand.py",
         "ik.py",
+        "jacobian.py",
+        "joint_bounds.py",
+        "linalg.py",
         "../metrics.py",
         "workpiece.py",
         "oscillation.py",
@@ -75,7 +79,8 @@ def _drop_stale_kernel_cache() -> None:
     try:
         newest = max((here / name).stat().st_mtime for name in sources)
         cache = here / "__pycache__"
-        for cached in [*cache.glob("tick.*.nb[ic]"), *cache.glob("contact.*.nb[ic]")]:
+        dependents = ("tick", "contact", "ik")
+        for cached in [path for name in dependents for path in cache.glob(f"{name}.*.nb[ic]")]:
             if cached.stat().st_mtime < newest:
                 cached.unlink(missing_ok=True)
     except OSError:

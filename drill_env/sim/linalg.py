@@ -1,0 +1,68 @@
+"""Fixed-size linear algebra for the compiled tick: 3-vectors, the 6-D task, the 7 joints.
+
+The tick works on a 6 x 7 Jacobian and a few 3-vectors. Written out as loops over known sizes,
+these are a few dozen flops each; numpy's general routines (and ``np.cross``) would cost far more
+in call overhead inside ``numba`` than they compute, every millisecond.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+N_JOINTS = 7
+TASK_SIZE = 6
+
+
+@numba.njit(cache=True)
+def cross(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
+    out[0] = a[1] * b[2] - a[2] * b[1]
+    out[1] = a[2] * b[0] - a[0] * b[2]
+    out[2] = a[0] * b[1] - a[1] * b[0]
+
+
+@numba.njit(cache=True)
+def cholesky(matrix: np.ndarray) -> float:
+    """Factor the leading 6 x 6 block of ``matrix`` (SPD) in place (lower triangle: L with
+    L L^T = matrix); return its determinant."""
+    det = 1.0
+    for j in range(TASK_SIZE):
+        s = matrix[j, j]
+        for k in range(j):
+            s -= matrix[j, k] * matrix[j, k]
+        if s <= 0.0:
+            s = 1e-300
+        d = np.sqrt(s)
+        det *= s
+        matrix[j, j] = d
+        inverse = 1.0 / d
+        for i in range(j + 1, TASK_SIZE):
+            s = matrix[i, j]
+            for k in range(j):
+                s -= matrix[i, k] * matrix[j, k]
+            matrix[i, j] = s * inverse
+    return det
+
+
+@numba.njit(cache=True)
+def solve_factored(factor: np.ndarray, rhs: np.ndarray, out: np.ndarray) -> None:
+    """Solve L L^T x = rhs (6-vectors; ``out`` may be ``rhs``) with the factor of :func:`cholesky`."""
+    for i in range(TASK_SIZE):
+        s = rhs[i]
+        for k in range(i):
+            s -= factor[i, k] * out[k]
+        out[i] = s / factor[i, i]
+    for i in range(TASK_SIZE - 1, -1, -1):
+        s = out[i]
+        for k in range(i + 1, TASK_SIZE):
+            s -= factor[k, i] * out[k]
+        out[i] = s / factor[i, i]
+
+
+@numba.njit(cache=True)
+def joint_dot(u: np.ndarray, v: np.ndarray) -> float:
+    """Dot product of two joint-space vectors (the first ``N_JOINTS`` entries)."""
+    s = 0.0
+    for j in range(N_JOINTS):
+        s += u[j] * v[j]
+    return s
