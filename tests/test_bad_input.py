@@ -22,7 +22,8 @@ from drill_env.guidance import DampingSchedule, GuidanceConfig
 from drill_env.operator import HELD_OUT_SEED_START, sample_operator
 from drill_env.sim.admittance import AdmittanceController
 from drill_env.sim.cell import AdmittanceConfig, DrillingCell
-from drill_env.sim.contact import ContactConfig, DrillConfig
+from drill_env.sim.contact import ContactConfig
+from drill_env.sim.drilling import DrillConfig
 from drill_env.sim.hand import COMMAND_SIZE, HandCommand
 from drill_env.sim.operator_protocol import ScriptedWrench
 from drill_env.sim.oscillation import OscillationMeasure

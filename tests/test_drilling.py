@@ -36,7 +36,7 @@ import pytest
 
 from drill_env.commands.stability_map import APEX_ABOVE
 from drill_env.sim.cell import DrillingCell
-from drill_env.sim.contact import DrillConfig
+from drill_env.sim.drilling import DrillConfig
 from drill_env.sim.operator_protocol import ScriptedWrench
 from drill_env.sim.posture import solve_posture
 from drill_env.sim.workpiece import CylinderSection

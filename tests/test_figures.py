@@ -14,7 +14,8 @@ import pytest
 
 from drill_env.commands.stability_map import APEX_ABOVE, contact_energy, effective_tip_mass
 from drill_env.sim.cell import DrillingCell
-from drill_env.sim.contact import ContactConfig, DrillConfig
+from drill_env.sim.contact import ContactConfig
+from drill_env.sim.drilling import DrillConfig
 from drill_env.sim.operator_protocol import ScriptedWrench
 from drill_env.sim.posture import solve_posture
 from drill_env.sim.sensors import SensorConfig

@@ -18,11 +18,12 @@ import numpy as np
 from drill_env import metrics
 from drill_env.checks import check_array, check_instance, check_integer, check_number, check_seed, require
 from drill_env.errors import BadValueError, SimulationDivergedError
-from drill_env.sim import contact as hole_layout
+from drill_env.sim import drilling as hole_layout
 from drill_env.sim import hand as hand_layout
 from drill_env.sim import tick
 from drill_env.sim.admittance import AdmittanceController
-from drill_env.sim.contact import ContactConfig, DrillConfig
+from drill_env.sim.contact import ContactConfig
+from drill_env.sim.drilling import DrillConfig
 from drill_env.sim.hand import RELEASED, HandCommand
 from drill_env.sim.operator_protocol import Operator, ToolState
 from drill_env.sim.oscillation import WINDOW_SUM, OscillationMeasure, OscillationState

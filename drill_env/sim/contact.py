@@ -1,4 +1,4 @@
-"""Contact of the drill tip with the workpiece sheet, and drilling, applied as explicit forces.
+"""Contact of the drill tip with the workpiece sheet, applied as an explicit force.
 
 MuJoCo's soft contacts are mass-normalised and would make the sheet's stiffness depend on the
 solver; the local stiffness of a 2 mm aluminium sheet on its fixture is a physical parameter of the
@@ -7,6 +7,9 @@ tip's penetration below the surface, as a unilateral spring-damper along the sur
 Coulomb friction against sliding, and applied at the tip. The sheet's own mode is not simulated:
 ``damping`` stands for its losses (a damping ratio of ~0.07 against a few kilograms of tool
 inertia, inside the 0.02-0.1 of PARAMETERS.md 4.3).
+
+Drilling, the sheet giving way under a spinning bit, is ``drill_env.sim.drilling``, which falls back
+on this contact wherever no hole holds the bit.
 """
 
 from __future__ import annotations
@@ -16,7 +19,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from drill_env.checks import check_number, require
+from drill_env.checks import require
 from drill_env.sim.workpiece import CYLINDER_KIND
 
 
@@ -110,231 +113,3 @@ def tip_contact_force(
         for i in range(3):
             force_out[i] = magnitude * normal[i] - friction * slide[i]
     return depth
-
-
-# -- drilling ------------------------------------------------------------------------------------
-
-# Layout of the hole state the tick reads and writes.
-HOLE_SPINDLE = 0
-"""1 while the spindle runs (cutting possible)."""
-HOLE_STARTED = 1
-HOLE_ENTRY = slice(2, 5)
-HOLE_AXIS = slice(5, 8)
-"""Unit axis of the hole, into the material (the bit's direction at the first cut)."""
-HOLE_CUT_DEPTH = 8
-HOLE_COMPLETE = 9
-HOLE_TIP_DEPTH = 10
-HOLE_THRUST = 11
-HOLE_FEED_RATE = 12
-HOLE_BREAKTHROUGH_TIME = 13
-HOLE_START_TIME = 14
-HOLE_SIZE = 15
-
-
-@dataclass(frozen=True)
-class DrillConfig:
-    """Drilling of the sheet: a twist drill in aluminium (PARAMETERS.md 4.1-4.2, 7.3).
-
-    The thrust law is Machinery's Handbook's, in SI: a chisel-edge threshold
-    ``F0 = 0.007 K_d D^2 J W`` and a lip-cutting term ``0.05 K_d B W D^0.8 f^0.8`` with the feed per
-    revolution ``f = 60 v / N`` [mm/rev, v in mm/s]. Defaults: a 3 mm bit (the small end of the 3-8 mm
-    range) at 3000 rpm in a 2 mm Al 6061 sheet, so that a one-hand push of ~30-60 N feeds it at
-    0.2-1 mm/s.
-    """
-
-    diameter: float = 0.003
-    """Bit diameter D [m]."""
-    spindle_speed: float = 3000.0
-    """N [rpm]."""
-    material_factor: float = 7000.0
-    """K_d (aluminium alloys ~7000, ~200 HB steel ~24000)."""
-    wear_factor: float = 1.0
-    """W (sharp 1.0, worn 1.1-1.3)."""
-    point_angle: float = np.deg2rad(118.0)
-    thickness: float = 0.002
-    """Sheet thickness [m]; set from the workpiece by the cell."""
-    lateral_stiffness: float = 3.0e4
-    """Stiffness holding the bit on the hole's axis once engaged [N/m] ([U] 1e4-1e5)."""
-    lateral_damping: float = 100.0
-    tilt_stiffness: float = 200.0
-    """Stiffness holding the bit parallel to the hole's axis once engaged [N m/rad] ([U] 50-1000)."""
-    breakthrough_margin: float = 0.0005
-    """The hole is complete once the tip is this far past the exit of the full diameter [m]."""
-
-    def __post_init__(self) -> None:
-        names = ("diameter", "spindle_speed", "material_factor", "wear_factor", "thickness")
-        require(self, names, positive=True, what="drill")
-        names = ("lateral_stiffness", "lateral_damping", "tilt_stiffness", "breakthrough_margin")
-        require(self, names, what="drill")
-        check_number("drill point_angle (rad)", self.point_angle, above=0.0, below=np.pi)
-
-    @property
-    def tip_length(self) -> float:
-        """Length of the drill point, (D/2) / tan(point angle / 2) [m]."""
-        return 0.5 * self.diameter / np.tan(0.5 * self.point_angle)
-
-    @property
-    def chisel_threshold(self) -> float:
-        """F0 [N]: the push below which the bit does not cut."""
-        diameter_mm = self.diameter * 1e3
-        return 0.007 * self.material_factor * diameter_mm**2 * 0.030 * self.wear_factor
-
-    @property
-    def cutting_coefficient(self) -> float:
-        """C in the lip term C f^0.8 [N / (mm/rev)^0.8]."""
-        return 0.05 * self.material_factor * 1.355 * self.wear_factor * (self.diameter * 1e3) ** 0.8
-
-    @property
-    def hole_depth(self) -> float:
-        """Tip depth below the entry at which the hole is complete [m]."""
-        return self.thickness + self.tip_length + self.breakthrough_margin
-
-    def thrust(self, feed_rate: float, engagement: float = 1.0, chisel: float = 1.0) -> float:
-        """Thrust [N] at a feed rate [m/s] (the law the tick inverts)."""
-        feed_per_rev = 60.0 * feed_rate * 1e3 / self.spindle_speed
-        return chisel * self.chisel_threshold + engagement * self.cutting_coefficient * feed_per_rev**0.8
-
-    def kernel_parameters(self) -> np.ndarray:
-        return np.array(
-            [
-                self.chisel_threshold,
-                self.cutting_coefficient,
-                self.spindle_speed,
-                self.thickness,
-                self.tip_length,
-                self.hole_depth,
-                self.diameter,
-                self.lateral_stiffness,
-                self.lateral_damping,
-                self.tilt_stiffness,
-            ]
-        )
-
-
-_MIN_ENGAGEMENT = 0.1
-"""Engagement of the cutting edges as the point enters (the chisel edge and lip centres)."""
-_HOLE_FORMING_TIME = 0.05
-"""Time constant with which a shallow hole's direction follows the bit [s]."""
-_CHISEL_HOLD = 0.3
-"""Fraction of the in-hole lateral hold the chisel point's own dimple gives from the first cut."""
-
-
-@numba.njit(cache=True)
-def _engagement(cut_depth: float, thickness: float, tip_length: float) -> tuple[float, float]:
-    """(lip engagement, chisel in material) at a cut depth: the point ramps in over its length,
-    the chisel edge leaves at the sheet's far side, the lips over the point's length after it."""
-    entering = min(max(cut_depth / tip_length, 0.0), 1.0)
-    leaving = min(max((thickness + tip_length - cut_depth) / tip_length, 0.0), 1.0)
-    engagement = max(entering, _MIN_ENGAGEMENT) * leaving
-    chisel = 1.0 if cut_depth < thickness else 0.0
-    return engagement, chisel
-
-
-@numba.njit(cache=True)
-def drilling_force(
-    surface: np.ndarray,
-    contact: np.ndarray,
-    drill: np.ndarray,
-    hole: np.ndarray,
-    tip_position: np.ndarray,
-    tip_velocity: np.ndarray,
-    bit_axis: np.ndarray,
-    time: float,
-    dt: float,
-    force_out: np.ndarray,
-    torque_out: np.ndarray,
-) -> float:
-    """Force and torque of the sheet on the bit at the tip; returns the tip's penetration [m].
-
-    Before a hole starts it is the sheet's contact (:func:`tip_contact_force`). With the spindle
-    running, a push above the chisel threshold starts a hole there, along the bit. In the hole the
-    sheet deflects by ``w`` under the tip (``k_e w``) and the material gives way at the feed rate at
-    which the thrust law carries that force (quasi-static cutting); at breakthrough the resistance
-    collapses over the point's length. As the lips cut in, a lateral spring and a tilt spring take
-    hold of the bit, holding it on the hole's axis.
-    """
-    torque_out[:] = 0.0
-    if hole[HOLE_STARTED] == 0.0:
-        depth = tip_contact_force(surface, contact, tip_position, tip_velocity, force_out)
-        if hole[HOLE_SPINDLE] != 0.0 and depth > 0.0 and hole[HOLE_COMPLETE] == 0.0:
-            push = np.sqrt(force_out[0] ** 2 + force_out[1] ** 2 + force_out[2] ** 2)
-            if push >= drill[0]:
-                hole[HOLE_STARTED] = 1.0
-                hole[HOLE_START_TIME] = time
-                normal = np.empty(3)
-                surface_distance(surface, tip_position, normal)
-                for i in range(3):
-                    hole[HOLE_ENTRY.start + i] = tip_position[i] + depth * normal[i]
-                    hole[HOLE_AXIS.start + i] = bit_axis[i]
-                hole[HOLE_CUT_DEPTH] = 0.0
-        hole[HOLE_TIP_DEPTH] = depth
-        hole[HOLE_THRUST] = np.sqrt(force_out[0] ** 2 + force_out[1] ** 2 + force_out[2] ** 2)
-        hole[HOLE_FEED_RATE] = 0.0
-        return depth
-
-    axis = hole[HOLE_AXIS]
-    entry = hole[HOLE_ENTRY]
-    engaged = hole[HOLE_CUT_DEPTH] >= 0.5 * drill[6]
-    if not engaged:
-        # A dimple has no direction of its own yet: the hole forms along the bit until the lips
-        # have cut half a diameter deep, and keeps that direction after.
-        rate = min(dt / _HOLE_FORMING_TIME, 1.0)
-        norm = 0.0
-        for i in range(3):
-            axis[i] += rate * (bit_axis[i] - axis[i])
-            norm += axis[i] * axis[i]
-        norm = np.sqrt(norm)
-        for i in range(3):
-            axis[i] /= norm
-    relative = np.empty(3)
-    for i in range(3):
-        relative[i] = tip_position[i] - entry[i]
-    tip_depth = relative[0] * axis[0] + relative[1] * axis[1] + relative[2] * axis[2]
-    axial_speed = tip_velocity[0] * axis[0] + tip_velocity[1] * axis[1] + tip_velocity[2] * axis[2]
-    chisel_threshold, coefficient, spindle_speed = drill[0], drill[1], drill[2]
-    thickness, tip_length, hole_depth = drill[3], drill[4], drill[5]
-    cut_depth = hole[HOLE_CUT_DEPTH]
-    deflection = tip_depth - cut_depth
-    thrust = 0.0
-    feed_rate = 0.0
-    if deflection > 0.0 and cut_depth < thickness + tip_length:
-        thrust = max(contact[0] * deflection + contact[1] * axial_speed, 0.0)
-        engagement, chisel = _engagement(cut_depth, thickness, tip_length)
-        if hole[HOLE_SPINDLE] != 0.0 and thrust > chisel * chisel_threshold:
-            per_rev = ((thrust - chisel * chisel_threshold) / (engagement * coefficient)) ** 1.25
-            feed_rate = per_rev * spindle_speed / 60.0 * 1e-3
-            new_cut = min(cut_depth + feed_rate * dt, tip_depth)
-            if cut_depth < thickness <= new_cut:
-                hole[HOLE_BREAKTHROUGH_TIME] = time
-            hole[HOLE_CUT_DEPTH] = new_cut
-            thrust = max(contact[0] * (tip_depth - new_cut) + contact[1] * axial_speed, 0.0)
-    elif cut_depth >= thickness + tip_length:
-        hole[HOLE_CUT_DEPTH] = max(cut_depth, tip_depth)
-    for i in range(3):
-        force_out[i] = -thrust * axis[i]
-    if tip_depth >= hole_depth and hole[HOLE_CUT_DEPTH] >= thickness + tip_length:
-        hole[HOLE_COMPLETE] = 1.0
-    # In the hole: hold the bit on the axis and parallel to it, from the chisel's dimple at the
-    # first cut to the full hold once the lips have cut half a diameter deep.
-    if tip_depth > 0.0:
-        off_axis_sq = 0.0
-        for i in range(3):
-            off_axis_sq += (relative[i] - tip_depth * axis[i]) ** 2
-        if off_axis_sq > drill[6] ** 2 and not engaged:
-            # The bit walked off its start a diameter away: no hole there; the sheet again.
-            hole[HOLE_STARTED] = 0.0
-            hole[HOLE_CUT_DEPTH] = 0.0
-            return tip_contact_force(surface, contact, tip_position, tip_velocity, force_out)
-        hold = min(max(hole[HOLE_CUT_DEPTH] / (0.5 * drill[6]), _CHISEL_HOLD), 1.0)
-        lateral_stiffness, lateral_damping, tilt_stiffness = hold * drill[7], hold * drill[8], hold * drill[9]
-        for i in range(3):
-            off_axis = relative[i] - tip_depth * axis[i]
-            off_axis_speed = tip_velocity[i] - axial_speed * axis[i]
-            force_out[i] -= lateral_stiffness * off_axis + lateral_damping * off_axis_speed
-        torque_out[0] = tilt_stiffness * (bit_axis[1] * axis[2] - bit_axis[2] * axis[1])
-        torque_out[1] = tilt_stiffness * (bit_axis[2] * axis[0] - bit_axis[0] * axis[2])
-        torque_out[2] = tilt_stiffness * (bit_axis[0] * axis[1] - bit_axis[1] * axis[0])
-    hole[HOLE_TIP_DEPTH] = tip_depth
-    hole[HOLE_THRUST] = thrust
-    hole[HOLE_FEED_RATE] = feed_rate
-    return max(tip_depth, 0.0)

@@ -7,9 +7,9 @@ compensation reads, the servo gains), and compiles.
 
 Collision: robot and tool geoms (contype 1) collide with the workpiece, its fixture and the floor
 (conaffinity 1), not with each other; the drill bit collides with nothing, because the sheet's force
-on it is applied explicitly (``drill_env.sim.contact``). The sheet is drawn from its mesh; links collide
-with a height field of the same surface (MuJoCo collides meshes by their convex hull, which a
-saddle is not).
+on it is applied explicitly (``drill_env.sim.contact``, ``drill_env.sim.drilling``). The sheet is drawn
+from its mesh; links collide with a height field of the same surface (MuJoCo collides meshes by
+their convex hull, which a saddle is not).
 """
 
 from __future__ import annotations

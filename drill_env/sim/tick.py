@@ -12,7 +12,7 @@ Order inside the tick, with the data it reads:
 
 1. the tool's kinematics from MuJoCo's joint axes and anchors (the tip Jacobian, the tip and
    handle twists);
-2. the sheet's force on the bit (contact, or drilling when the spindle runs; ``drill_env.sim.contact``)
+2. the sheet's force on the bit (contact, or drilling when the spindle runs; ``drill_env.sim.drilling``)
    and the hand's wrench from its command (``drill_env.sim.hand``), into ``xfrc_applied``;
 3. the sensor readings of the previous step (bias, noise, quantisation, tare, payload
    compensation, moving average; ``drill_env.sim.sensors``) -> filtered interaction wrench at the tip
@@ -50,7 +50,7 @@ from drill_env.sim.admittance import (
     admittance_update,
     ramp_damping,
 )
-from drill_env.sim.contact import drilling_force
+from drill_env.sim.drilling import drilling_force
 from drill_env.sim.ik import resolved_rate_step
 from drill_env.sim.oscillation import WINDOW_SUM, oscillation_tick
 
@@ -58,14 +58,15 @@ from drill_env.sim.oscillation import WINDOW_SUM, oscillation_tick
 def _drop_stale_kernel_cache() -> None:
     """Numba's on-disk cache of a function is keyed on its own file only: a change in a compiled
     function (or a constant) it takes from another module would not be seen. Drop the cached
-    kernels of this module, of ``contact`` (which reads ``workpiece``'s constants) and of ``ik``
-    (which calls ``jacobian``, ``joint_bounds`` and ``linalg``) when any module they take from is
-    newer than them."""
+    kernels of this module, of ``contact`` (which reads ``workpiece``'s constants), of
+    ``drilling`` (which calls ``contact``) and of ``ik`` (which calls ``jacobian``,
+    ``joint_bounds`` and ``linalg``) when any module they take from is newer than them."""
     here = Path(__file__).parent
     sources = (
         "tick.py",
         "admittance.py",
         "contact.py",
+        "drilling.py",
         "hand.py",
         "ik.py",
         "jacobian.py",
@@ -79,7 +80,7 @@ def _drop_stale_kernel_cache() -> None:
     try:
         newest = max((here / name).stat().st_mtime for name in sources)
         cache = here / "__pycache__"
-        dependents = ("tick", "contact", "ik")
+        dependents = ("tick", "contact", "drilling", "ik")
         for cached in [path for name in dependents for path in cache.glob(f"{name}.*.nb[ic]")]:
             if cached.stat().st_mtime < newest:
                 cached.unlink(missing_ok=True)

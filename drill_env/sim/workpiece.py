@@ -5,7 +5,8 @@ right above the fixture centre, z up). Closed forms give exact surface points an
 tests and targets; a triangle mesh of the same surface is what the scene draws and what the
 mesh-based normal estimation of the task reads; a MuJoCo height field of it is what the robot's
 links collide with. The drill bit never collides with it: the contact and drilling forces at the
-tip are applied explicitly from :func:`surface_kernel_parameters` (see ``drill_env.sim.contact``).
+tip are applied explicitly from :func:`surface_kernel_parameters` (see ``drill_env.sim.contact``
+and ``drill_env.sim.drilling``).
 
 Shapes (PARAMETERS.md 4.4):
 
