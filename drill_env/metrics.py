@@ -1,7 +1,8 @@
 """The paper's metrics (III-D) and the stability measures, accumulated every tick.
 
-The tick adds to a small array of sums (:data:`SIZE` numbers, offsets below) and writes the
-interaction force into a log; :func:`summarize` turns them into the per-episode figures:
+The tick adds to a small array of sums and writes the interaction force into a log (their layout
+and the kernel that writes them: ``drill_env.sim.recording``); :func:`summarize` turns them into
+the per-episode figures:
 
 | key | meaning | unit |
 |---|---|---|
@@ -38,27 +39,49 @@ from __future__ import annotations
 
 import numpy as np
 
-N_PHASES = 8
-TICKS = 0
-LINEAR_PATH = 1
-ANGULAR_PATH = 2
-EFFORT_FORCE = 3
-EFFORT_TORQUE = 4
-ACTIVATION = 5
-PEAK_INTERACTION_FORCE = 6
-PEAK_HUMAN_FORCE = 7
-PHASE_TICKS = 8
-PHASE_EFFORT = PHASE_TICKS + N_PHASES
-GRIP_TICKS = PHASE_EFFORT + N_PHASES
-OSCILLATION_ENERGY = GRIP_TICKS + 1
-"""Integral of the oscillation power p over the metered ticks [N^2 s]."""
-OSCILLATION_TICKS = GRIP_TICKS + 2
-PEAK_WINDOW_POWER = GRIP_TICKS + 3
-SIZE = GRIP_TICKS + 4
+# The sums' layout, re-exported: the task and the environment read the sums by these names.
+from drill_env.sim.recording import (
+    ACTIVATION,
+    ANGULAR_PATH,
+    EFFORT_FORCE,
+    EFFORT_TORQUE,
+    GRIP_TICKS,
+    LINEAR_PATH,
+    N_PHASES,
+    OSCILLATION_ENERGY,
+    OSCILLATION_TICKS,
+    PEAK_HUMAN_FORCE,
+    PEAK_INTERACTION_FORCE,
+    PEAK_WINDOW_POWER,
+    PHASE_EFFORT,
+    PHASE_TICKS,
+    SIZE,
+    TICKS,
+    new_accumulators,
+)
 
-
-def new_accumulators() -> np.ndarray:
-    return np.zeros(SIZE)
+__all__ = [
+    "ACTIVATION",
+    "ANGULAR_PATH",
+    "EFFORT_FORCE",
+    "EFFORT_TORQUE",
+    "GRIP_TICKS",
+    "LINEAR_PATH",
+    "N_PHASES",
+    "OSCILLATION_ENERGY",
+    "OSCILLATION_TICKS",
+    "PEAK_HUMAN_FORCE",
+    "PEAK_INTERACTION_FORCE",
+    "PEAK_WINDOW_POWER",
+    "PHASE_EFFORT",
+    "PHASE_TICKS",
+    "SIZE",
+    "TICKS",
+    "instability",
+    "new_accumulators",
+    "summarize",
+    "unsafe_events",
+]
 
 
 def unsafe_events(force_norm: np.ndarray, limit: float) -> int:

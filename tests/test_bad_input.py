@@ -20,8 +20,8 @@ from drill_env import ENV_ID, DrillEnvError
 from drill_env.env import CurvedSurfaceDrillingEnv, RewardWeights
 from drill_env.guidance import DampingSchedule, GuidanceConfig
 from drill_env.operator import HELD_OUT_SEED_START, sample_operator
-from drill_env.sim.admittance import AdmittanceController
-from drill_env.sim.cell import AdmittanceConfig, DrillingCell
+from drill_env.sim.admittance import AdmittanceConfig, AdmittanceController
+from drill_env.sim.cell import DrillingCell
 from drill_env.sim.contact import ContactConfig
 from drill_env.sim.drilling import DrillConfig
 from drill_env.sim.hand import COMMAND_SIZE, HandCommand

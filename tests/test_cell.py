@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from drill_env.sim import hand as hand_layout
-from drill_env.sim.cell import AdmittanceConfig, DrillingCell
+from drill_env.sim.admittance import AdmittanceConfig
+from drill_env.sim.cell import DrillingCell
 from drill_env.sim.hand import HandCommand
 from drill_env.sim.operator_protocol import ScriptedWrench
 from drill_env.sim.posture import solve_posture

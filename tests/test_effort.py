@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 from drill_env import metrics
-from drill_env.sim.cell import AdmittanceConfig, DrillingCell
+from drill_env.sim.admittance import AdmittanceConfig
+from drill_env.sim.cell import DrillingCell
 from drill_env.sim.operator_protocol import ScriptedWrench
 
 MASS = AdmittanceConfig().mass

@@ -9,6 +9,7 @@ import pytest
 from drill_env.sim import robot, tick
 from drill_env.sim.posture import solve_posture
 from drill_env.sim.scene import ASSETS
+from drill_env.sim.state import STATE_SIZE
 
 # KUKA "LBR iiwa technical data" (via RobotLocomotion/models iiwa_description/README.md).
 DATASHEET_RANGE_DEG = [170, 120, 170, 120, 170, 120, 175]
@@ -98,8 +99,8 @@ def test_compiled_tip_jacobian_matches_mujoco(idle_cell) -> None:
         data.qvel[:7] = rng.normal(size=7)
         mujoco.mj_forward(model, data)
         jacobian = np.empty((6, 7))
-        state = np.zeros(tick.STATE_SIZE)
-        tick.tool_kinematics(
+        state = np.zeros(STATE_SIZE)
+        robot.tool_kinematics(
             data.qvel, data.site_xpos, data.xanchor, data.xaxis, idle_cell._indices, jacobian, state
         )
         jac_position = np.zeros((3, model.nv))

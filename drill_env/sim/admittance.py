@@ -17,16 +17,47 @@ and damping are those of the three translational filters seen along the axis, ``
 rotation is held at zero.
 
 The update itself is a ``numba`` function so that the 1 kHz loop of the cell can call it in its
-compiled tick without a round trip through Python.
+compiled tick without a round trip through Python: :func:`admittance_tick` on the controller's
+packed parameters. :class:`AdmittanceConfig` holds the paper's values the cell starts from.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numba
 import numpy as np
 
-from drill_env.checks import check_array, check_number, is_number
+from drill_env.checks import check_array, check_number, is_number, require
 from drill_env.errors import BadValueError
+
+# Rows of AdmittanceController's packed parameters (what the cell's tick reads); the axis row
+# holds the unit axis, then the axis-constrained flag.
+MASS_ROW, DAMPING_ROW, TARGET_ROW, RATE_ROW, VELOCITY_ROW, AXIS_ROW = range(6)
+
+
+@dataclass(frozen=True)
+class AdmittanceConfig:
+    """The paper's Table I: virtual mass and the free-motion damping the cell starts with."""
+
+    mass: float = 50.0
+    """Translational virtual mass [kg]."""
+    inertia: float = 10.0
+    """Rotational virtual mass [kg m^2]."""
+    damping: float = 100.0
+    """Translational damping at start [N s/m] (free motion)."""
+    rotational_damping: float = 5.0
+    """Rotational damping at start [N m s/rad] (free motion)."""
+
+    def __post_init__(self) -> None:
+        require(self, ("mass", "inertia"), positive=True, what="admittance")
+        require(self, ("damping", "rotational_damping"), what="admittance")
+
+    def masses(self) -> np.ndarray:
+        return np.array([self.mass] * 3 + [self.inertia] * 3)
+
+    def dampings(self) -> np.ndarray:
+        return np.array([self.damping] * 3 + [self.rotational_damping] * 3)
 
 
 @numba.njit(cache=True)
@@ -77,9 +108,20 @@ def ramp_damping(damping: np.ndarray, target: np.ndarray, rate: np.ndarray, dt: 
         damping[i] += min(max(gap, -step), step)
 
 
-# Rows of AdmittanceController's packed parameters (what the cell's tick reads); the axis row
-# holds the unit axis, then the axis-constrained flag.
-MASS_ROW, DAMPING_ROW, TARGET_ROW, RATE_ROW, VELOCITY_ROW, AXIS_ROW = range(6)
+@numba.njit(cache=True)
+def admittance_tick(packed: np.ndarray, wrench: np.ndarray, enabled: bool, dt: float) -> None:
+    """One tick of a controller from its packed parameters (``AdmittanceController.packed``): the
+    damping ramps toward its target, then the filters run on ``wrench``; switched off
+    (``enabled`` false), the reference twist is held at zero, so that switching on starts at rest."""
+    damping = packed[DAMPING_ROW]
+    ramp_damping(damping, packed[TARGET_ROW], packed[RATE_ROW], dt)
+    velocity = packed[VELOCITY_ROW]
+    if enabled:
+        admittance_update(
+            packed[MASS_ROW], damping, velocity, packed[AXIS_ROW, :3], packed[AXIS_ROW, 3] != 0.0, wrench, dt
+        )
+    else:
+        velocity[:] = 0.0
 
 
 def _six_vector(name: str, value: float | np.ndarray, allow_zero: bool) -> np.ndarray:
@@ -190,9 +232,5 @@ class AdmittanceController:
 
     def step(self, wrench: np.ndarray) -> np.ndarray:
         """Advance one tick under ``wrench`` held over it; return the new reference twist."""
-        wrench = check_array("wrench", wrench, (6,))
-        ramp_damping(self._damping, self._damping_target, self._damping_rate, self.dt)
-        admittance_update(
-            self._mass, self._damping, self._velocity, self._axis, self.axis_constrained, wrench, self.dt
-        )
+        admittance_tick(self.packed, check_array("wrench", wrench, (6,)), True, self.dt)
         return self._velocity.copy()

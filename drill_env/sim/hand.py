@@ -10,7 +10,9 @@ of the cell) and the compiled tick turns it into a wrench every tick (PARAMETERS
     keeping the damping ratio), the force capped at ``force_cap``,
     T = K_r rotvec(R_d R^T) + B_r (w_d - w) + T_ff, capped at ``torque_cap``,
 
-at the handle site, world axes. ``grasp = False`` is a hand off the handle: no wrench.
+at the handle site, world axes. ``grasp = False`` is a hand off the handle: no wrench. The law is
+:func:`hand_wrench`, compiled, which the tick calls with the command packed by
+:meth:`HandCommand.pack`.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 from drill_env.checks import check_array, check_bool, check_number, is_number
@@ -147,6 +150,20 @@ class HandCommand:
             names = [name for name, part, _ in fields if not finite[part].all()]
             raise BadValueError(f"hand command {', '.join(names) or 'start_time'} must be finite")
 
+    def pack_tremor(self, out: np.ndarray) -> None:
+        """Write the tremor of each tick the command is held into ``out`` (ticks x 3), cycled or
+        cut to its length; zeros for no tremor."""
+        if self.tremor is None:
+            out[:] = 0.0
+            return
+        tremor = np.asarray(self.tremor, dtype=float)
+        if tremor.ndim != 2 or tremor.shape[1] != 3 or not np.all(np.isfinite(tremor)):
+            raise BadValueError(f"hand command tremor must be a finite (ticks, 3) array, got {tremor.shape}")
+        if tremor.shape[0] == out.shape[0]:
+            out[:] = tremor
+        else:
+            out[:] = np.resize(tremor, out.shape)
+
 
 _ARRAY_FIELDS = (
     ("position", (3,)),
@@ -170,3 +187,73 @@ _SCALAR_FIELDS = (
 
 RELEASED = HandCommand(grasp=False)
 """A hand off the handle."""
+
+
+@numba.njit(cache=True)
+def hand_wrench(
+    command: np.ndarray,
+    tremor: np.ndarray,
+    time: float,
+    handle: np.ndarray,
+    handle_rotation: np.ndarray,
+    handle_twist: np.ndarray,
+    handle_proper_acceleration: np.ndarray,
+    previous_force: float,
+    out: np.ndarray,
+) -> None:
+    """The operator's wrench at the handle this tick from the packed ``command`` (the module
+    docstring's law), into ``out`` (world axes, about the handle); ``previous_force`` is the
+    magnitude of the last tick's force, by which the arm stiffens."""
+    if command[GRASP] == 0.0:
+        out[:] = 0.0
+        return
+    elapsed = time - command[START_TIME]
+    stiffness = command[STIFFNESS]
+    base = (stiffness[0] + stiffness[4] + stiffness[8]) / 3.0
+    scale = 1.0
+    if base > 0.0:
+        scale = 1.0 + command[FORCE_SLOPE] * previous_force / base
+    damping_scale = np.sqrt(scale)
+    error = np.empty(3)
+    rate_error = np.empty(3)
+    for i in range(3):
+        error[i] = command[POSITION.start + i] + command[VELOCITY.start + i] * elapsed - handle[i]
+        rate_error[i] = command[VELOCITY.start + i] - handle_twist[i]
+    mass = command[MASS]
+    force = np.empty(3)
+    for i in range(3):
+        f = command[FEEDFORWARD.start + i] + tremor[i]
+        for j in range(3):
+            f += scale * stiffness[3 * i + j] * error[j]
+            f += damping_scale * command[DAMPING.start + 3 * i + j] * rate_error[j]
+        acceleration = handle_proper_acceleration[i] + (-9.81 if i == 2 else 0.0)
+        force[i] = f - mass * acceleration
+    cap = command[FORCE_CAP]
+    norm = np.sqrt(force[0] ** 2 + force[1] ** 2 + force[2] ** 2)
+    if norm > cap:
+        for i in range(3):
+            force[i] *= cap / norm
+    # Wrist: rotation vector from the handle's frame to the intended one (small-angle form).
+    intended = command[ORIENTATION]
+    rotation_error = np.zeros(3)
+    for c in range(3):
+        a0, a1, a2 = handle_rotation[c], handle_rotation[3 + c], handle_rotation[6 + c]
+        b0, b1, b2 = intended[c], intended[3 + c], intended[6 + c]
+        rotation_error[0] += 0.5 * (a1 * b2 - a2 * b1)
+        rotation_error[1] += 0.5 * (a2 * b0 - a0 * b2)
+        rotation_error[2] += 0.5 * (a0 * b1 - a1 * b0)
+    torque = np.empty(3)
+    for i in range(3):
+        torque[i] = (
+            command[FEEDFORWARD.start + 3 + i]
+            + command[ROTATIONAL_STIFFNESS] * rotation_error[i]
+            + command[ROTATIONAL_DAMPING] * (command[ANGULAR_VELOCITY.start + i] - handle_twist[3 + i])
+        )
+    cap = command[TORQUE_CAP]
+    norm = np.sqrt(torque[0] ** 2 + torque[1] ** 2 + torque[2] ** 2)
+    if norm > cap:
+        for i in range(3):
+            torque[i] *= cap / norm
+    for i in range(3):
+        out[i] = force[i]
+        out[3 + i] = torque[i]

@@ -18,6 +18,7 @@ import numpy as np
 
 from drill_env.checks import check_array
 from drill_env.sim.hand import HandCommand
+from drill_env.sim.state import HANDLE_POSITION, HANDLE_TWIST, HUMAN_WRENCH, TIP_AXIS, TIP_POSITION, TIP_TWIST
 
 
 class ToolState:
@@ -33,19 +34,17 @@ class ToolState:
         tip_rotation: np.ndarray | None = None,
         handle_rotation: np.ndarray | None = None,
     ) -> None:
-        from drill_env.sim import tick
-
         def view(part: slice) -> np.ndarray:
             array = state[part]
             array.flags.writeable = False
             return array
 
-        self.tip_position = view(tick.TIP_POSITION)
-        self.tip_twist = view(tick.TIP_TWIST)
-        self.handle_position = view(tick.HANDLE_POSITION)
-        self.handle_twist = view(tick.HANDLE_TWIST)
-        self.tip_axis = view(tick.TIP_AXIS)
-        self.human_wrench = view(tick.HUMAN_WRENCH)
+        self.tip_position = view(TIP_POSITION)
+        self.tip_twist = view(TIP_TWIST)
+        self.handle_position = view(HANDLE_POSITION)
+        self.handle_twist = view(HANDLE_TWIST)
+        self.tip_axis = view(TIP_AXIS)
+        self.human_wrench = view(HUMAN_WRENCH)
         """The human sensor's filtered wrench: what the hand feels it applies."""
         self.tip_rotation = np.eye(3) if tip_rotation is None else tip_rotation
         """Orientation of the tip frame (z along the bit), world."""

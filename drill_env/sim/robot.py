@@ -15,7 +15,7 @@ tracks it with its own stiff joint controller. Modelled here, in this order:
    delivered so, it is scaled down along its own direction: the tool slows or stops where the arm
    cannot follow, keeps its orientation, and never moves faster than the reference. The position
    limits are ``joint_limit_margin`` inside the datasheet stops, as lbr-stack's limits are; the
-   braking and singularity constants are ``drill_env.sim.ik``'s;
+   braking constants are ``drill_env.sim.joint_bounds``' and the singularity ones ``drill_env.sim.ik``'s;
 4. joint impedance: MuJoCo position actuators ``tau = kp (q_ref - q) - kv dq``, with gains set so
    that each joint, with its reflected rotor inertia, is a ``servo_frequency`` Hz,
    ``servo_damping_ratio`` second-order servo at the home posture; gravity compensation of arm
@@ -28,15 +28,22 @@ admittance damping unstable in stiff contact. Latency 5 ms and damping ratio 0.9
 12 Hz is chosen so that the paper's drilling damping, 1000 N s/m, which the paper found stable, is
 stable against the default sheet (k_e = 1e5 N/m) with a margin: the simulated boundary is ~780 N s/m
 at 12 Hz, ~960 N s/m at 15 Hz and ~1170 N s/m at 20 Hz (docs/stability.md).
+
+The compiled parts the tick runs are here too: :func:`tool_kinematics`, the tip Jacobian from
+MuJoCo's hinge axes and anchors (the tick needs it every millisecond, and ``mj_jacSite`` from
+Python would cost more than the rest of the kinematics), and :func:`delay_twist`, the latency ring.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from drill_env.checks import require
+from drill_env.sim.linalg import N_JOINTS, cross
+from drill_env.sim.state import HANDLE_POSITION, HANDLE_SITE, HANDLE_TWIST, TIP_POSITION, TIP_SITE, TIP_TWIST
 
 JOINT_NAMES = tuple(f"iiwa_joint_{i}" for i in range(1, 8))
 ACTUATOR_NAMES = tuple(f"iiwa_actuator_{i}" for i in range(1, 8))
@@ -92,3 +99,57 @@ class InnerLoopConfig:
         stiffness = joint_inertia * omega**2
         damping = 2.0 * self.servo_damping_ratio * np.sqrt(stiffness * joint_inertia)
         return stiffness, damping
+
+
+@numba.njit(cache=True)
+def tool_kinematics(
+    qvel: np.ndarray,
+    site_xpos: np.ndarray,
+    xanchor: np.ndarray,
+    xaxis: np.ndarray,
+    indices: np.ndarray,
+    jacobian: np.ndarray,
+    state: np.ndarray,
+) -> None:
+    """The tip Jacobian (world axes, into ``jacobian``) from the hinge axes and anchors, and the
+    tip and handle positions and twists (into ``state``)."""
+    tip = site_xpos[indices[TIP_SITE]]
+    handle = site_xpos[indices[HANDLE_SITE]]
+    offset = np.empty(3)
+    column = np.empty(3)
+    for j in range(N_JOINTS):
+        for i in range(3):
+            offset[i] = tip[i] - xanchor[j, i]
+        cross(xaxis[j], offset, column)
+        for i in range(3):
+            jacobian[i, j] = column[i]
+            jacobian[3 + i, j] = xaxis[j, i]
+    tip_twist = np.zeros(6)
+    for i in range(6):
+        for j in range(N_JOINTS):
+            tip_twist[i] += jacobian[i, j] * qvel[j]
+    lever = np.empty(3)
+    for i in range(3):
+        lever[i] = handle[i] - tip[i]
+    spin = np.empty(3)
+    cross(tip_twist[3:], lever, spin)
+    for i in range(3):
+        state[TIP_POSITION.start + i] = tip[i]
+        state[HANDLE_POSITION.start + i] = handle[i]
+        state[HANDLE_TWIST.start + i] = tip_twist[i] + spin[i]
+        state[HANDLE_TWIST.start + 3 + i] = tip_twist[3 + i]
+    for i in range(6):
+        state[TIP_TWIST.start + i] = tip_twist[i]
+
+
+@numba.njit(cache=True)
+def delay_twist(latency_ring: np.ndarray, slot: int, reference: np.ndarray, out: np.ndarray) -> int:
+    """The reference twist of ``latency_ring.shape[0]`` ticks ago into ``out``, this tick's into
+    the ring at ``slot``; returns the next slot. An empty ring is no latency."""
+    n_latency = latency_ring.shape[0]
+    if n_latency == 0:
+        out[:] = reference
+        return slot
+    out[:] = latency_ring[slot]
+    latency_ring[slot] = reference
+    return (slot + 1) % n_latency

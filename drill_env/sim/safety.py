@@ -3,19 +3,23 @@
 A real cobot cell stops the moment a limit is passed, not at the next decision of whatever sets
 its damping: the tick checks every limit each millisecond and the cell stops at the tick that
 passes one (``DrillingCell.stop_reason``), whatever the agent's ``policy_hz``. The names of the
-limits are what ``termination`` reports.
+limits are what ``termination`` reports. :func:`first_limit_passed` is the check, compiled, on the
+packed limits.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from drill_env.checks import check_bool, check_number
 
 STOP_NAMES = ("force", "speed", "oscillation", "collision")
 """What a safety stop reports, in the order the tick checks them."""
+FORCE_STOP, SPEED_STOP, OSCILLATION_STOP, COLLISION_STOP = range(len(STOP_NAMES))
+NO_STOP = -1
 
 # Offsets in the packed limits.
 MAX_FORCE, MAX_SPEED, OSCILLATION_POWER, COLLISIONS, ENABLED = range(5)
@@ -55,3 +59,28 @@ def no_limits() -> np.ndarray:
     packed = np.zeros(PACKED_SIZE)
     packed[MAX_FORCE] = packed[MAX_SPEED] = packed[OSCILLATION_POWER] = np.inf
     return packed
+
+
+@numba.njit(cache=True)
+def first_limit_passed(
+    limits: np.ndarray,
+    interaction_force: np.ndarray,
+    tip_velocity: np.ndarray,
+    window_power: float,
+    contacts: float,
+) -> int:
+    """The first limit this tick passes, in the order of ``STOP_NAMES`` (its index there), or
+    ``NO_STOP``: the filtered interaction force, the tip speed, the oscillation window's mean
+    power and the number of contacts of robot or tool with the cell, against the packed ``limits``."""
+    if limits[ENABLED] != 0.0:
+        force = np.sqrt(interaction_force[0] ** 2 + interaction_force[1] ** 2 + interaction_force[2] ** 2)
+        if force > limits[MAX_FORCE]:
+            return FORCE_STOP
+        speed = np.sqrt(tip_velocity[0] ** 2 + tip_velocity[1] ** 2 + tip_velocity[2] ** 2)
+        if speed > limits[MAX_SPEED]:
+            return SPEED_STOP
+        if window_power > limits[OSCILLATION_POWER]:
+            return OSCILLATION_STOP
+        if limits[COLLISIONS] != 0.0 and contacts > 0.0:
+            return COLLISION_STOP
+    return NO_STOP

@@ -20,6 +20,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from drill_env.sim import sensors
 from drill_env.sim.robot import ACTUATOR_NAMES, HOME_POSTURE, JOINT_NAMES, InnerLoopConfig
 from drill_env.sim.workpiece import Workpiece
 
@@ -189,6 +190,24 @@ class Scene:
     """Diagonal of the joint-space inertia at the home posture (incl. rotor inertia) [kg m^2]."""
 
 
+def _check_sensor_layout(model: mujoco.MjModel) -> None:
+    """The compiled tick reads the sensors at fixed offsets (``drill_env.sim.sensors``)."""
+    expected = {
+        "interaction_force": sensors.SENSOR_INTERACTION,
+        "interaction_torque": sensors.SENSOR_INTERACTION + 3,
+        "human_force": sensors.SENSOR_HUMAN,
+        "human_torque": sensors.SENSOR_HUMAN + 3,
+        "interaction_payload_linacc": sensors.SENSOR_INTERACTION_ACC,
+        "human_payload_linacc": sensors.SENSOR_HUMAN_ACC,
+        "tool_angvel": sensors.SENSOR_TOOL_ANGVEL,
+        "tool_angacc": sensors.SENSOR_TOOL_ANGACC,
+        "robot_contacts": sensors.SENSOR_CONTACTS,
+    }
+    for name, address in expected.items():
+        if model.sensor(name).adr[0] != address:
+            raise RuntimeError(f"sensor {name} is at {model.sensor(name).adr[0]}, the tick expects {address}")
+
+
 def build_scene(workpiece: Workpiece, inner_loop: InnerLoopConfig) -> Scene:
     """Compile the cell, place the payload accelerometers, set the joint servo gains."""
     spec = build_spec(workpiece)
@@ -216,4 +235,5 @@ def build_scene(workpiece: Workpiece, inner_loop: InnerLoopConfig) -> Scene:
         actuator.gainprm[0] = stiffness[j]
         actuator.biasprm[1] = -stiffness[j]
         actuator.biasprm[2] = -damping[j]
+    _check_sensor_layout(model)
     return Scene(model=model, payloads=payloads, joint_inertia=joint_inertia)

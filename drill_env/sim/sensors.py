@@ -15,16 +15,31 @@ gets, a reading goes through (PARAMETERS.md 2):
 5. a ``filter_length``-sample moving average at 1 kHz (group delay (N - 1)/2 ms), as in the lab.
 
 The compensated, filtered wrenches are expressed in world axes: the interaction wrench about the
-drill tip (the admittance's control point), the human wrench about the handle.
+drill tip (the admittance's control point), the human wrench about the handle. Steps 1, 2, 4 and 5
+run in the compiled tick (:func:`filtered_wrenches`, with :func:`payload_wrench` for step 4); the
+bias and the tare are drawn at reset (:class:`SensorConfig`).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from drill_env.checks import check_integer, require
+from drill_env.sim.linalg import cross
+
+# Offsets of the sensors in ``sensordata`` (``drill_env.sim.scene`` builds them and checks them).
+SENSOR_INTERACTION = 0
+SENSOR_HUMAN = 6
+SENSOR_INTERACTION_ACC = 12
+SENSOR_HUMAN_ACC = 15
+SENSOR_TOOL_ANGVEL = 18
+SENSOR_TOOL_ANGACC = 21
+SENSOR_CONTACTS = 24
+"""Number of contacts of robot or tool with the environment (a ``contact`` sensor, position stage:
+current at the tick, since the tick runs after ``mj_step1``)."""
 
 
 @dataclass(frozen=True)
@@ -72,3 +87,149 @@ class SensorConfig:
 def quantise(values: np.ndarray, resolution: np.ndarray) -> np.ndarray:
     step = np.where(resolution > 0.0, resolution, 1.0)
     return np.where(resolution > 0.0, np.round(values / step) * step, values)
+
+
+@numba.njit(cache=True)
+def payload_wrench(
+    reading: np.ndarray,
+    rotation: np.ndarray,
+    sensor_origin: np.ndarray,
+    payload: np.ndarray,
+    proper_acceleration: np.ndarray,
+    angular_velocity: np.ndarray,
+    angular_acceleration: np.ndarray,
+    reference_point: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """External wrench on a payload (world axes, about ``reference_point``) from the wrench its
+    parent exerts on it (``reading``, sensor axes) and its motion.
+
+    Newton-Euler for the payload: parent wrench + external wrench + weight = rate of momentum, so
+    external = m (a_c - g) - F_parent and, about the sensor, I alpha + w x I w + (c - s) x m(a_c - g)
+    - T_parent. ``proper_acceleration`` is a_c - g at the centre of mass, what an accelerometer
+    there reads (MuJoCo's ``framelinacc`` includes gravity so). ``payload`` is mass, centre of mass
+    and inertia (row-major, about the centre of mass), both in the sensor's frame.
+    """
+    mass = payload[0]
+    force_parent = np.empty(3)
+    torque_parent = np.empty(3)
+    lever = np.empty(3)
+    for i in range(3):
+        force_parent[i] = (
+            rotation[3 * i] * reading[0] + rotation[3 * i + 1] * reading[1] + rotation[3 * i + 2] * reading[2]
+        )
+        torque_parent[i] = (
+            rotation[3 * i] * reading[3] + rotation[3 * i + 1] * reading[4] + rotation[3 * i + 2] * reading[5]
+        )
+        lever[i] = (
+            rotation[3 * i] * payload[1] + rotation[3 * i + 1] * payload[2] + rotation[3 * i + 2] * payload[3]
+        )
+    inertial_force = np.empty(3)
+    for i in range(3):
+        inertial_force[i] = mass * proper_acceleration[i]
+    # World inertia I_w = R I R^T applied to alpha and omega.
+    body_alpha = np.empty(3)
+    body_omega = np.empty(3)
+    for i in range(3):
+        body_alpha[i] = (
+            rotation[i] * angular_acceleration[0]
+            + rotation[3 + i] * angular_acceleration[1]
+            + rotation[6 + i] * angular_acceleration[2]
+        )
+        body_omega[i] = (
+            rotation[i] * angular_velocity[0]
+            + rotation[3 + i] * angular_velocity[1]
+            + rotation[6 + i] * angular_velocity[2]
+        )
+    body_moment = np.zeros(3)
+    body_momentum = np.zeros(3)
+    for i in range(3):
+        for j in range(3):
+            body_moment[i] += payload[4 + 3 * i + j] * body_alpha[j]
+            body_momentum[i] += payload[4 + 3 * i + j] * body_omega[j]
+    gyroscopic = np.empty(3)
+    cross(body_omega, body_momentum, gyroscopic)
+    lever_moment = np.empty(3)
+    cross(lever, inertial_force, lever_moment)
+    transport = np.empty(3)
+    for i in range(3):
+        out[i] = inertial_force[i] - force_parent[i]
+        transport[i] = sensor_origin[i] - reference_point[i]
+    moment_arm = np.empty(3)
+    cross(transport, out[:3], moment_arm)
+    for i in range(3):
+        body_term = (
+            rotation[3 * i] * (body_moment[0] + gyroscopic[0])
+            + rotation[3 * i + 1] * (body_moment[1] + gyroscopic[1])
+            + rotation[3 * i + 2] * (body_moment[2] + gyroscopic[2])
+        )
+        out[3 + i] = body_term + lever_moment[i] - torque_parent[i] + moment_arm[i]
+
+
+@numba.njit(cache=True)
+def filtered_wrenches(
+    sensordata: np.ndarray,
+    noise: np.ndarray,
+    offset: np.ndarray,
+    resolution: np.ndarray,
+    payloads: np.ndarray,
+    interaction_rotation: np.ndarray,
+    interaction_origin: np.ndarray,
+    human_rotation: np.ndarray,
+    human_origin: np.ndarray,
+    tip: np.ndarray,
+    handle: np.ndarray,
+    filter_ring: np.ndarray,
+    slot: int,
+    out: np.ndarray,
+) -> int:
+    """The two sensors' wrenches as the controller gets them this tick (the module docstring's
+    steps), into ``out``: interaction wrench about ``tip``, then human wrench about ``handle``
+    (world axes, 12 numbers). Returns the filter ring's next slot.
+
+    ``noise`` is this tick's 12 noise samples; ``offset`` the per-episode bias, then the tare
+    (2 x 12); ``payloads`` the packed payload of each sensor (``drill_env.sim.scene.Payload``);
+    ``interaction_*`` and ``human_*`` the sensor sites' rotation (row-major) and position.
+    """
+    reading = np.empty(12)
+    for i in range(12):
+        raw = sensordata[i] + offset[0, i] + noise[i]
+        if resolution[i] > 0.0:
+            raw = np.round(raw / resolution[i]) * resolution[i]
+        reading[i] = raw - offset[1, i]
+    compensated = np.empty(12)
+    angular_velocity = sensordata[SENSOR_TOOL_ANGVEL : SENSOR_TOOL_ANGVEL + 3]
+    angular_acceleration = sensordata[SENSOR_TOOL_ANGACC : SENSOR_TOOL_ANGACC + 3]
+    payload_wrench(
+        reading[0:6],
+        interaction_rotation,
+        interaction_origin,
+        payloads[0],
+        sensordata[SENSOR_INTERACTION_ACC : SENSOR_INTERACTION_ACC + 3],
+        angular_velocity,
+        angular_acceleration,
+        tip,
+        compensated[0:6],
+    )
+    payload_wrench(
+        reading[6:12],
+        human_rotation,
+        human_origin,
+        payloads[1],
+        sensordata[SENSOR_HUMAN_ACC : SENSOR_HUMAN_ACC + 3],
+        angular_velocity,
+        angular_acceleration,
+        handle,
+        compensated[6:12],
+    )
+    n_filter = filter_ring.shape[0]
+    for i in range(12):
+        filter_ring[slot, i] = compensated[i]
+    for i in range(12):
+        out[i] = 0.0
+    for k in range(n_filter):
+        for i in range(12):
+            out[i] += filter_ring[k, i]
+    for i in range(12):
+        out[i] /= n_filter
+    return (slot + 1) % n_filter
