@@ -108,7 +108,8 @@ def ramp_damping(damping: np.ndarray, target: np.ndarray, rate: np.ndarray, dt: 
         damping[i] += min(max(gap, -step), step)
 
 
-@numba.njit(cache=True)
+# Inlined where the tick calls it (``drill_env.sim.tick`` says why).
+@numba.njit(cache=True, inline="always")
 def admittance_tick(packed: np.ndarray, wrench: np.ndarray, enabled: bool, dt: float) -> None:
     """One tick of a controller from its packed parameters (``AdmittanceController.packed``): the
     damping ramps toward its target, then the filters run on ``wrench``; switched off

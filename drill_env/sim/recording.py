@@ -52,7 +52,8 @@ def new_accumulators() -> np.ndarray:
     return np.zeros(SIZE)
 
 
-@numba.njit(cache=True)
+# Inlined where the tick calls it (``drill_env.sim.tick`` says why).
+@numba.njit(cache=True, inline="always")
 def record_tick(
     sums: np.ndarray,
     force_log: np.ndarray,

@@ -142,7 +142,8 @@ def tool_kinematics(
         state[TIP_TWIST.start + i] = tip_twist[i]
 
 
-@numba.njit(cache=True)
+# Inlined where the tick calls it (``drill_env.sim.tick`` says why).
+@numba.njit(cache=True, inline="always")
 def delay_twist(latency_ring: np.ndarray, slot: int, reference: np.ndarray, out: np.ndarray) -> int:
     """The reference twist of ``latency_ring.shape[0]`` ticks ago into ``out``, this tick's into
     the ring at ``slot``; returns the next slot. An empty ring is no latency."""

@@ -61,7 +61,8 @@ def no_limits() -> np.ndarray:
     return packed
 
 
-@numba.njit(cache=True)
+# Inlined where the tick calls it (``drill_env.sim.tick`` says why).
+@numba.njit(cache=True, inline="always")
 def first_limit_passed(
     limits: np.ndarray,
     interaction_force: np.ndarray,

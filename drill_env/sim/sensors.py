@@ -166,7 +166,8 @@ def payload_wrench(
         out[3 + i] = body_term + lever_moment[i] - torque_parent[i] + moment_arm[i]
 
 
-@numba.njit(cache=True)
+# Inlined where the tick calls it (``drill_env.sim.tick`` says why).
+@numba.njit(cache=True, inline="always")
 def filtered_wrenches(
     sensordata: np.ndarray,
     noise: np.ndarray,

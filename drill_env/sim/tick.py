@@ -32,9 +32,13 @@ Each step is a kernel beside the model it computes; in order, with the data it r
 All vectors are world axes; the admittance and the IK act at the drill tip; the tool state the
 tick leaves is laid out in ``drill_env.sim.state``.
 
-The arguments are flat, grouped by subsystem in the order of the steps (the signature's comments;
-``drill_env.sim.tick_arrays`` binds them). A tuple per subsystem would read better, but the tick
-measured 1-2.5 us slower with them (of about 10 us it takes itself, the mj_step pair aside).
+Speed decided two things here. The arguments are flat, grouped by subsystem in the order of the
+steps (the signature's comments; ``drill_env.sim.tick_arrays`` binds them): a tuple per subsystem
+would read better, but made the tick 1-2.5 us slower (of the ~10 us it takes, the mj_step pair
+aside). And the kernels that exist only to give a step of the tick a name (the sensors' reading,
+the admittance's packed tick, the latency ring, the sums, the safety check, :func:`_apply_wrench`)
+are compiled inline into it (``inline="always"``): as calls, with their dozen array arguments, they
+cost the tick 0.5 us.
 """
 
 from __future__ import annotations
@@ -129,7 +133,7 @@ STOPS = {SAFETY_STOP + i: name for i, name in enumerate(STOP_NAMES)}
 """Status codes of the safety stops, with the names ``termination`` reports (``drill_env.sim.safety``)."""
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _apply_wrench(
     xfrc_applied: np.ndarray,
     xipos: np.ndarray,

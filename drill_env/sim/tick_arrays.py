@@ -31,7 +31,8 @@ NOISE_BLOCK = 1024
 
 
 class TickArrays:
-    """The tick's arrays for one cell, grouped as ``control_tick`` takes them.
+    """The tick's arrays for one cell, grouped as ``control_tick`` takes them; the kernels'
+    parameters come from the configurations (``workpiece`` to ``safety``).
 
     Args:
         data: the cell's MuJoCo data, whose arrays the tick reads and writes.
@@ -43,7 +44,6 @@ class TickArrays:
         force_log_seconds: length of the interaction-force log [s].
         safety: the limits the tick checks; ``None`` for none.
         dt: the tick [s].
-        The configurations give the kernels' parameters.
     """
 
     def __init__(
