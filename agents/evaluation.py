@@ -34,6 +34,7 @@ EPISODE_METRICS = (
     "instability",
     "peak_oscillation_power",
     "peak_force",
+    "peak_tip_speed",
     "holes_drilled",
     "holes_total",
     "stopped",

@@ -16,6 +16,7 @@ the per-episode figures:
 | ``peak_oscillation_power`` | largest mean of ``p`` over the measure's window (1 s) | N^2 |
 | ``oscillation_time`` | time with ``p`` > 0 | s |
 | ``peak_force`` | largest interaction force | N |
+| ``peak_tip_speed`` | largest tip speed | m/s |
 | ``unsafe_events`` | runs of interaction force above ``force_limit`` | count |
 | ``effort_by_phase`` | ``E_tot`` split by guidance phase | J |
 | ``termination`` | how the episode ended: "done", a safety limit's name, "time_limit" (or "running") | - |
@@ -52,6 +53,7 @@ from drill_env.sim.recording import (
     OSCILLATION_TICKS,
     PEAK_HUMAN_FORCE,
     PEAK_INTERACTION_FORCE,
+    PEAK_TIP_SPEED,
     PEAK_WINDOW_POWER,
     PHASE_EFFORT,
     PHASE_TICKS,
@@ -72,6 +74,7 @@ __all__ = [
     "OSCILLATION_TICKS",
     "PEAK_HUMAN_FORCE",
     "PEAK_INTERACTION_FORCE",
+    "PEAK_TIP_SPEED",
     "PEAK_WINDOW_POWER",
     "PHASE_EFFORT",
     "PHASE_TICKS",
@@ -137,6 +140,7 @@ def summarize(
         "oscillation_time": sums[OSCILLATION_TICKS] * dt,
         "peak_force": sums[PEAK_INTERACTION_FORCE],
         "peak_human_force": sums[PEAK_HUMAN_FORCE],
+        "peak_tip_speed": sums[PEAK_TIP_SPEED],
         "unsafe_events": unsafe_events(norm, force_limit),
         "effort_by_phase": {name: float(sums[PHASE_EFFORT + i]) for i, name in enumerate(phase_names)},
         "time_by_phase": {name: float(sums[PHASE_TICKS + i] * dt) for i, name in enumerate(phase_names)},

@@ -98,3 +98,14 @@ def test_force_at_the_side_handle_also_turns_the_tool() -> None:
     expected = force**2 * window * (1.0 / damping + across / rotational_damping)
     assert summary["E_F"] == pytest.approx(expected, rel=3e-3)
     assert summary["E_F"] > 1.05 * force**2 * window / damping
+
+
+@pytest.mark.parametrize(("force", "damping"), [(10.0, 200.0), (30.0, 300.0), (20.0, 1000.0)])
+def test_peak_tip_speed_is_the_admittance_steady_speed(force: float, damping: float) -> None:
+    """A constant push F on a first-order admittance m dv/dt + b v = F never overshoots F / b,
+    so the episode's peak tip speed is the steady speed (within the sensors' noise)."""
+    cell = DrillingCell(ScriptedWrench(np.array([force, 0.0, 0.0, 0.0, 0.0, 0.0])), seed=2)
+    cell.set_damping(damping, STIFF_ROTATION)
+    cell.set_metrics(True)
+    cell.step(int(1000 * 6.0 * MASS / damping) + 500)
+    assert cell.metric_sums[metrics.PEAK_TIP_SPEED] == pytest.approx(force / damping, rel=0.02)

@@ -13,10 +13,19 @@ against the paper's schedule on the same operators and seeds (``PaperReference``
 * ``unfinished_holes``: holes not drilled, summed over the episodes;
 * ``safety_stops``: episodes ended by a safety limit (or a diverged simulation);
 * ``instability_excess``: mean instability minus the paper's;
-* ``time_excess``: mean ``t_tot`` minus ``(1 + max_time_increase)`` times the paper's.
+* ``time_excess``: mean ``t_tot`` minus ``(1 + max_time_increase)`` times the paper's;
+* ``speed_margin`` / ``force_margin``: the largest tip speed / interaction force of any episode
+  minus ``SAFETY_MARGIN`` (80 %) of the safety limit (0.5 m/s, 150 N).
 
-A schedule that stops on a safety limit (or leaves a hole undrilled) is infeasible whatever its
-effort, so the trial ends there: the episodes not run count as all their holes unfinished, which
+The margins are there because the first reference study found what an optimiser finds without
+them: a schedule (light virtual mass, 44 N s/m while retracting) that took a training operator to
+0.486 m/s, 97 % of the speed limit, and passed; on held-out operators it stopped 7 of 40 episodes
+on that limit. A schedule that brings the people it was tuned on within 20 % of a limit will push
+some unseen ones past it; the paper's schedule stays below 65 % (0.32 m/s, 58 N) on the same
+training operators.
+
+A schedule that stops on a safety limit, leaves a hole undrilled or passes a margin is infeasible
+whatever its effort, so the trial ends there: the episodes not run count as all their holes unfinished, which
 keeps the constraint honest and saves the time of running a crashing schedule on every operator.
 For the pruner, each episode reports the running mean of the effort *charged* for unfinished work
 (40 J per hole left, the env's ``RewardWeights.unfinished_hole_effort``), so a schedule that
@@ -31,12 +40,24 @@ import numpy as np
 import optuna
 
 from agents.evaluation import Episode, run_episode
+from drill_env.sim.safety import SafetyLimits
 from tuning.schedule import TunedSchedule
 from tuning.space import suggest
 from tuning.storage import claim, recover_dead_trials
 
 OBJECTIVES = {"effort": ("E_tot",), "pareto": ("E_tot", "instability", "t_tot")}
-CONSTRAINTS = ("unfinished_holes", "safety_stops", "instability_excess", "time_excess")
+CONSTRAINTS = (
+    "unfinished_holes",
+    "safety_stops",
+    "instability_excess",
+    "time_excess",
+    "speed_margin",
+    "force_margin",
+)
+SAFETY_MARGIN = 0.8
+"""Fraction of each safety limit that no training episode may pass (see the module docstring)."""
+LIMITS = SafetyLimits()
+"""The env's default safety limits, which every episode of a study runs under."""
 UNFINISHED_HOLE_EFFORT = 40.0
 """Effort charged per unfinished hole in the pruner's reports [J] (``RewardWeights``)."""
 
@@ -113,7 +134,12 @@ class Objective:
         for step, episode in enumerate(self.episodes):
             record = run_episode(policy, episode, env_kwargs)
             records.append(record)
-            infeasible = record["stopped"] > 0 or record["holes_drilled"] < record["holes_total"]
+            infeasible = (
+                record["stopped"] > 0
+                or record["holes_drilled"] < record["holes_total"]
+                or record["peak_tip_speed"] > SAFETY_MARGIN * LIMITS.max_speed
+                or record["peak_force"] > SAFETY_MARGIN * LIMITS.max_force
+            )
             if single:
                 charged = [
                     r["E_tot"] + UNFINISHED_HOLE_EFFORT * (r["holes_total"] - r["holes_drilled"])

@@ -20,6 +20,7 @@ human-sensor wrench and ``v`` the handle's twist (world axes):
 | ``OSCILLATION_TICKS`` | ticks with ``p`` > 0 | - |
 | ``PEAK_WINDOW_POWER`` | largest mean of ``p`` over the measure's window | N^2 |
 | ``PEAK_INTERACTION_FORCE`` / ``PEAK_HUMAN_FORCE`` | largest filtered force of each sensor | N |
+| ``PEAK_TIP_SPEED`` | largest tip speed | m/s |
 """
 
 from __future__ import annotations
@@ -45,7 +46,9 @@ OSCILLATION_ENERGY = GRIP_TICKS + 1
 """Integral of the oscillation power p over the metered ticks [N^2 s]."""
 OSCILLATION_TICKS = GRIP_TICKS + 2
 PEAK_WINDOW_POWER = GRIP_TICKS + 3
-SIZE = GRIP_TICKS + 4
+PEAK_TIP_SPEED = GRIP_TICKS + 4
+"""How close the episode came to the speed limit: an optimiser's margin to it (``tuning``)."""
+SIZE = GRIP_TICKS + 5
 
 
 def new_accumulators() -> np.ndarray:
@@ -81,7 +84,9 @@ def record_tick(
         effort_force += abs(human_wrench[i] * handle_twist[i]) * dt
         effort_torque += abs(human_wrench[3 + i] * handle_twist[3 + i]) * dt
     sums[TICKS] += 1.0
-    sums[LINEAR_PATH] += np.sqrt(tip_twist[0] ** 2 + tip_twist[1] ** 2 + tip_twist[2] ** 2) * dt
+    tip_speed = np.sqrt(tip_twist[0] ** 2 + tip_twist[1] ** 2 + tip_twist[2] ** 2)
+    sums[LINEAR_PATH] += tip_speed * dt
+    sums[PEAK_TIP_SPEED] = max(sums[PEAK_TIP_SPEED], tip_speed)
     sums[ANGULAR_PATH] += np.sqrt(tip_twist[3] ** 2 + tip_twist[4] ** 2 + tip_twist[5] ** 2) * dt
     sums[EFFORT_FORCE] += effort_force
     sums[EFFORT_TORQUE] += effort_torque
