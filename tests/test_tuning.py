@@ -267,3 +267,40 @@ def test_a_study_on_a_postgresql_server_with_two_workers(tmp_path: Path, postgre
     assert len({t.user_attrs["worker"]["pid"] for t in complete}) == 2
     assert np.isfinite(study.best_value)
     optuna.delete_study(study_name=name, storage=postgres_url)
+
+
+def test_the_unconstrained_studys_best_is_now_infeasible_by_its_speed_margin() -> None:
+    """The first reference study's best schedule passed its training operators and then stopped 7
+    of 40 held-out episodes on the speed limit (``results/tuned_without_margins/NOTE.md``). On the
+    training operator where it came to 97 % of the limit it must now be infeasible, though it
+    stops nowhere, while the paper's schedule on the same operator is feasible."""
+    episode = training_episodes(8, seed=0)[3]
+    parameters = load_schedule(ROOT / "results/tuned_without_margins/best_schedule.json")
+    paper_record = run_episode(PaperSchedule(), episode, {"guidance": True})
+    reference = PaperReference.from_records([paper_record])
+    study = optuna.create_study()
+    objective = Objective([episode], reference, "full", True, "effort", 0.05)
+    study.enqueue_trial(_full_space_point(parameters))
+    study.enqueue_trial(paper_point("full", True))
+    study.optimize(objective, n_trials=2)
+    light, paper = study.trials
+    record = light.user_attrs["episodes"][0]
+    assert record["stopped"] == 0.0 and record["holes_drilled"] == 3.0
+    assert record["peak_tip_speed"] > 0.4 > paper.user_attrs["episodes"][0]["peak_tip_speed"]
+    assert light.constraints["speed_margin"] > 0.0 and light.value < paper.value
+    assert all(value <= 0.0 for value in paper.constraints.values())
+    assert study.best_trial.number == paper.number
+
+
+def _full_space_point(parameters: ScheduleParameters) -> dict[str, float]:
+    """The ``full`` space's trial parameters of a schedule (the inverse of ``tuning.space.suggest``)."""
+    point: dict[str, float] = {}
+    for phase in SCHEDULE_PHASES:
+        point[f"{phase}_translational"], point[f"{phase}_rotational"] = parameters.damping(phase, True)
+        point[f"ramp_{phase}"] = parameters.ramp_times[phase]
+        mass = parameters.virtual_mass[phase]
+        point[f"mass_{phase}_translational"], point[f"mass_{phase}_rotational"] = mass
+    point["near_radius"] = parameters.near_radius
+    point["free_speed_gain"] = parameters.free_speed_gain
+    point["free_damping_floor"] = parameters.free_damping_floor
+    return point

@@ -98,6 +98,8 @@ def constraint_values(
         "instability_excess": float(np.mean([r["instability"] for r in records])) - paper.instability,
         "time_excess": float(np.mean([r["t_tot"] for r in records]))
         - (1.0 + max_time_increase) * paper.t_tot,
+        "speed_margin": max(r["peak_tip_speed"] for r in records) - SAFETY_MARGIN * LIMITS.max_speed,
+        "force_margin": max(r["peak_force"] for r in records) - SAFETY_MARGIN * LIMITS.max_force,
     }
 
 
