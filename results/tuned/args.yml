@@ -1,0 +1,14 @@
+guidance: true
+held_out: 20
+max_time_increase: 0.05
+n_jobs: 2
+n_trials: 300
+objectives: effort
+operators: 8
+out: results/tuned
+pruner: median
+sampler: tpe
+seed: 0
+space: full
+storage: null
+study_name: drill-schedule
