@@ -124,13 +124,17 @@ def run_episode(policy, episode: Episode, env_kwargs: dict | None = None) -> dic
     except SimulationDivergedError:
         metrics = env.task.metrics()
         termination = "diverged"
-    record = {"operator": episode.operator, "seed": episode.seed, "termination": termination}
+    record = {
+        "operator": episode.operator,
+        "seed": episode.seed,
+        "termination": termination,
+        "holes_total": float(len(env.task.holes)),
+        "holes_drilled": float(sum(hole.complete for hole in env.task.holes)),
+        "stopped": float(termination not in ("done", "time_limit")),
+        "return": float(total),
+    }
     for name in EPISODE_METRICS:
-        record[name] = float(metrics.get(name, np.nan))
-    record["holes_total"] = float(len(env.task.holes))
-    record["holes_drilled"] = float(sum(hole.complete for hole in env.task.holes))
-    record["stopped"] = float(termination not in ("done", "time_limit"))
-    record["return"] = float(total)
+        record.setdefault(name, float(metrics.get(name, np.nan)))
     return record
 
 

@@ -272,7 +272,7 @@ def test_a_study_on_a_postgresql_server_with_two_workers(tmp_path: Path, postgre
 def test_the_unconstrained_studys_best_is_now_infeasible_by_its_speed_margin() -> None:
     """The first reference study's best schedule passed its training operators and then stopped 7
     of 40 held-out episodes on the speed limit (``results/tuned_without_margins/NOTE.md``). On the
-    training operator where it came to 97 % of the limit it must now be infeasible, though it
+    training operator where it came past 90 % of the limit it must now be infeasible, though it
     stops nowhere, while the paper's schedule on the same operator is feasible."""
     episode = training_episodes(8, seed=0)[3]
     parameters = load_schedule(ROOT / "results/tuned_without_margins/best_schedule.json")
@@ -286,7 +286,7 @@ def test_the_unconstrained_studys_best_is_now_infeasible_by_its_speed_margin() -
     light, paper = study.trials
     record = light.user_attrs["episodes"][0]
     assert record["stopped"] == 0.0 and record["holes_drilled"] == 3.0
-    assert record["peak_tip_speed"] > 0.4 > paper.user_attrs["episodes"][0]["peak_tip_speed"]
+    assert record["peak_tip_speed"] > 0.9 * 0.5 > 0.4 > paper.user_attrs["episodes"][0]["peak_tip_speed"]
     assert light.constraints["speed_margin"] > 0.0 and light.value < paper.value
     assert all(value <= 0.0 for value in paper.constraints.values())
     assert study.best_trial.number == paper.number

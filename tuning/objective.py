@@ -18,15 +18,16 @@ against the paper's schedule on the same operators and seeds (``PaperReference``
   minus ``SAFETY_MARGIN`` (80 %) of the safety limit (0.5 m/s, 150 N).
 
 The margins are there because the first reference study found what an optimiser finds without
-them: a schedule (light virtual mass, 44 N s/m while retracting) that took a training operator to
-0.486 m/s, 97 % of the speed limit, and passed; on held-out operators it stopped 7 of 40 episodes
-on that limit. A schedule that brings the people it was tuned on within 20 % of a limit will push
-some unseen ones past it; the paper's schedule stays below 65 % (0.32 m/s, 58 N) on the same
-training operators.
+them: a schedule (light virtual mass, 44 N s/m while retracting) that took a training operator
+past 90 % of the speed limit (``tests/test_tuning.py``) and passed; on held-out operators it
+stopped 7 of 40 episodes on that limit. A schedule that brings the people it was tuned on within
+20 % of a limit will push some unseen ones past it; the paper's schedule stays below 65 %
+(0.32 m/s, 58 N: trial 0 of ``results/tuned/trials.csv``) on the same training operators.
 
 A schedule that stops on a safety limit, leaves a hole undrilled or passes a margin is infeasible
-whatever its effort, so the trial ends there: the episodes not run count as all their holes unfinished, which
-keeps the constraint honest and saves the time of running a crashing schedule on every operator.
+whatever its effort, so the trial ends there: the episodes not run count as all their holes
+unfinished, which keeps the constraint honest and saves the time of running a crashing schedule
+on every operator.
 For the pruner, each episode reports the running mean of the effort *charged* for unfinished work
 (40 J per hole left, the env's ``RewardWeights.unfinished_hole_effort``), so a schedule that
 crashes early does not look cheap to the pruner either.

@@ -12,6 +12,7 @@ import argparse
 import csv
 import json
 import warnings
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -143,7 +144,7 @@ def plot_study(study: optuna.Study, out: Path, reference: PaperReference) -> Non
         chosen = [(e, i) for t, e, i in points if _feasible(t) == feasible]
         if chosen:
             axis.scatter(*zip(*chosen, strict=True), **style)
-    front = [t for t in chosen_trials(study)] if len(study.directions) > 1 else []
+    front = chosen_trials(study) if len(study.directions) > 1 else []
     if front:
         xy = sorted(_episode_means(t) for t in front)
         axis.plot(*zip(*xy, strict=True), "C1-", marker="s", label="Pareto front")
@@ -170,28 +171,17 @@ def plot_study(study: optuna.Study, out: Path, reference: PaperReference) -> Non
     plt.close(figure)
 
 
-class _ScheduleFactory:
-    def __init__(self, parameters: ScheduleParameters) -> None:
-        self.parameters = parameters
-
-    def __call__(self) -> TunedSchedule:
-        return TunedSchedule(self.parameters)
-
-
-class _PaperFactory:
-    def __call__(self) -> PaperSchedule:
-        return PaperSchedule()
-
-
 def held_out_check(
     parameters: ScheduleParameters, n_operators: int, guidance: bool, jobs: int, label: str
 ) -> tuple[list[dict], list[dict]]:
     """The schedule and the paper's on the same held-out operators and seeds (two episodes each)."""
     episodes = held_out_episodes(n_operators, episodes_per_operator=2)
     tuned_kwargs = {"guidance": guidance, **TunedSchedule(parameters).env_kwargs}
-    tuned = run_episodes(_ScheduleFactory(parameters), episodes, tuned_kwargs, jobs=jobs, progress=label)
+    tuned = run_episodes(
+        partial(TunedSchedule, parameters), episodes, tuned_kwargs, jobs=jobs, progress=label
+    )
     paper = run_episodes(
-        _PaperFactory(), episodes, {"guidance": guidance}, jobs=jobs, progress="paper, held out"
+        PaperSchedule, episodes, {"guidance": guidance}, jobs=jobs, progress="paper, held out"
     )
     return tuned, paper
 

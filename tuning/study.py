@@ -119,7 +119,7 @@ def _check(args: argparse.Namespace) -> None:
         args.out = Path("runs/tuning") / args.study_name
 
 
-def make_sampler(name: str, seed: int, multi: bool) -> optuna.samplers.BaseSampler:
+def make_sampler(name: str, seed: int) -> optuna.samplers.BaseSampler:
     """The sampler; constraints are read from ``trial.set_constraint`` by TPE and NSGA-II."""
     if name == "tpe":
         return optuna.samplers.TPESampler(seed=seed, multivariate=True, n_startup_trials=10)
@@ -177,7 +177,7 @@ def _open_study(args: argparse.Namespace, sampler_seed: int) -> tuple[optuna.Stu
         storage=storage,
         study_name=args.study_name,
         directions=["minimize"] * len(OBJECTIVES[args.objectives]),
-        sampler=make_sampler(args.sampler, sampler_seed, len(OBJECTIVES[args.objectives]) > 1),
+        sampler=make_sampler(args.sampler, sampler_seed),
         pruner=make_pruner(args.pruner),
     )
     try:
@@ -193,17 +193,12 @@ def _paper_reference(study: optuna.Study, args: argparse.Namespace) -> PaperRefe
         return PaperReference(**stored)
     episodes = training_episodes(args.operators, seed=args.seed)
     records = run_episodes(
-        _PaperFactory(), episodes, {"guidance": args.guidance}, jobs=args.n_jobs, progress="paper's schedule"
+        PaperSchedule, episodes, {"guidance": args.guidance}, jobs=args.n_jobs, progress="paper's schedule"
     )
     reference = PaperReference.from_records(records)
     study.set_user_attr("paper_reference", reference.to_dict())
     study.set_user_attr("paper_episodes", records)
     return reference
-
-
-class _PaperFactory:
-    def __call__(self) -> PaperSchedule:
-        return PaperSchedule()
 
 
 def _worker(args: argparse.Namespace, worker: int, n_trials: int, reference: dict) -> None:
