@@ -9,7 +9,12 @@
 | ``"ppo:PATH"`` | a stable-baselines3 PPO model zip (with ``vecnormalize.pkl`` beside it, if saved) |
 | ``"sac:PATH"`` | a stable-baselines3 SAC model zip (same) |
 
-Every policy has stable-baselines3's ``predict(obs, state, episode_start, deterministic)``.
+Every policy has stable-baselines3's ``predict(obs, state, episode_start, deterministic)``. A model
+written by ``python -m agents.train`` carries what it was trained with (``drill_env_run``: the env
+keywords that change what an action or observation means, and the residual action if any), so
+that the loaded policy acts in the env's own action space and says in ``env_kwargs`` which env it
+needs. Its normalisation is ``vecnormalize.pkl`` beside the zip, or for a checkpoint
+``rl_model_<n>_steps.zip`` the ``rl_model_vecnormalize_<n>_steps.pkl`` beside it.
 """
 
 from __future__ import annotations
@@ -24,11 +29,13 @@ POLICY_KINDS = ("baseline", "tuned:PATH", "ppo:PATH", "sac:PATH")
 
 
 class NormalizedPolicy:
-    """A stable-baselines3 model behind the observation normalisation it was trained with."""
+    """A stable-baselines3 model behind the observation normalisation it was trained with;
+    ``env_kwargs`` are the env keywords it needs (from its training record)."""
 
-    def __init__(self, model, normalizer) -> None:
+    def __init__(self, model, normalizer, env_kwargs: dict | None = None) -> None:
         self.model = model
         self.normalizer = normalizer
+        self.env_kwargs = dict(env_kwargs or {})
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
         observation = np.asarray(observation, dtype=np.float32)
@@ -83,8 +90,8 @@ def load_policy(spec: str, **options):
             f"cannot read {file} as a stable-baselines3 {kind.upper()} model: {error}"
         ) from error
     normalizer = None
-    statistics = file.with_name("vecnormalize.pkl")
-    if statistics.is_file():
+    statistics = _statistics_file(file)
+    if statistics is not None:
         import pickle
 
         try:
@@ -96,4 +103,25 @@ def load_policy(spec: str, **options):
             raise BadValueError(f"{statistics} does not hold VecNormalize statistics")
         normalizer.training = False
         normalizer.norm_reward = False
-    return NormalizedPolicy(model, normalizer)
+    record = getattr(model, "drill_env_run", None) or {}
+    policy = NormalizedPolicy(model, normalizer, record.get("env_kwargs"))
+    if record.get("residual") is not None:
+        from agents.residual import ResidualPolicy, ResidualSpec
+
+        residual = ResidualPolicy(policy, ResidualSpec.from_dict(record["residual"]))
+        residual.env_kwargs = policy.env_kwargs
+        return residual
+    return policy
+
+
+def _statistics_file(model_file: Path) -> Path | None:
+    """The ``VecNormalize`` statistics saved with ``model_file``, if any (see the module docstring)."""
+    import re
+
+    beside = model_file.with_name("vecnormalize.pkl")
+    checkpoint = re.fullmatch(r"(.+)_(\d+)_steps\.zip", model_file.name)
+    if checkpoint:
+        named = model_file.with_name(f"{checkpoint.group(1)}_vecnormalize_{checkpoint.group(2)}_steps.pkl")
+        if named.is_file():
+            return named
+    return beside if beside.is_file() else None

@@ -20,11 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from drill_env.human import HELD_OUT_SEED_START
-
-VALIDATION_SEED_START = 900_000
-"""Training-population seeds from here to ``HELD_OUT_SEED_START`` are kept for validation while
-learning; tuning and learning draw below it."""
+from drill_env.human import HELD_OUT_SEED_START, VALIDATION_SEED_START
 
 EPISODE_METRICS = (
     "E_tot",

@@ -100,7 +100,9 @@ class CurvedSurfaceDrillingEnv(gym.Env):
     The arm at its home posture (drill pointing down 0.2 m above the workpiece), at rest; damping
     at the paper's free-motion values (100 N s/m, 5 N m s/rad); sensors tared. The operator is
     drawn anew from the population at each reset (unless fixed), and with ``randomize_targets``
-    the targets' places and angles too.
+    the targets' places and angles too. ``population`` picks the part of the population seeds:
+    "training" below 900 000 (tuning, learning), "validation" 900 000 to 999 999 (a learner's
+    checks while it trains), "held_out" from 1 000 000 on (every reported evaluation).
 
     ## Episode End
 
@@ -129,7 +131,7 @@ class CurvedSurfaceDrillingEnv(gym.Env):
     |---|---|---|---|
     | `guidance` | bool | True | haptic guidance (WH) or not (WOH) |
     | `operator` | None, int, Operator | None | None: drawn anew at each reset (reset seed); int: that one |
-    | `population` | str | "training" | seeds `operator=None` draws: "training" (< 1e6) or "held_out" |
+    | `population` | str | "training" | whom `operator=None` draws: "training", "validation", "held_out" |
     | `targets` | sequence of (phi, theta) | the paper's three | drilling angles [deg] |
     | `randomize_targets` | bool | False | draw target places and azimuths at each reset (for training) |
     | `workpiece` | str | "cylinder" | "cylinder" or "saddle" |
@@ -146,6 +148,9 @@ class CurvedSurfaceDrillingEnv(gym.Env):
     * v0: first release (iiwa 7 R800 cell, 1 kHz admittance loop, simulated operator population);
       safety checked every tick, one oscillation measure for metric, reward and stop, an end cost
       for unfinished work, finite observation bounds, the IK holding joint limits.
+    * v0, populations: "validation" (seeds 900 000 to 999 999) split from "training", which now
+      draws below 900 000, so that a learner's validation people are never trained on; a
+      "training" env made with the same reset seed meets other people than before.
     """
 
     metadata: ClassVar[dict] = {"render_modes": ["rgb_array", "human"], "render_fps": 30}

@@ -9,6 +9,7 @@ import pytest
 
 from drill_env.human import (
     HELD_OUT_SEED_START,
+    VALIDATION_SEED_START,
     HumanOperator,
     OperatorParameters,
     sample_operator,
@@ -67,12 +68,15 @@ def test_the_same_seed_is_the_same_person_and_another_seed_another() -> None:
     assert isinstance(sample_operator(7), HumanOperator)
 
 
-def test_the_held_out_people_are_not_among_the_training_people() -> None:
+def test_the_held_out_and_validation_people_are_not_among_the_training_people() -> None:
     assert HELD_OUT_SEED_START == 1_000_000  # as README.md and docs/model.md say
+    assert VALIDATION_SEED_START == 900_000  # as docs/learning.md says
     training = {sample_parameters(seed) for seed in range(300)}
+    validation = {sample_parameters(VALIDATION_SEED_START + seed) for seed in range(300)}
     held_out = {sample_parameters(HELD_OUT_SEED_START + seed) for seed in range(300)}
-    assert len(training) == len(held_out) == 300
-    assert training.isdisjoint(held_out)
+    assert len(training) == len(validation) == len(held_out) == 300
+    assert training.isdisjoint(held_out) and training.isdisjoint(validation)
+    assert validation.isdisjoint(held_out)
 
 
 def test_a_person_outside_the_physical_range_is_refused_by_name() -> None:

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from drill_env import metrics
-from drill_env.human import HELD_OUT_SEED_START
+from drill_env.human import HELD_OUT_SEED_START, VALIDATION_SEED_START
 from drill_env.rl.actions import (
     action_from_damping,
     action_from_mass,
@@ -246,9 +246,13 @@ def test_reward_weights_argument_takes_weights_a_dict_or_none() -> None:
 def test_operator_seeds_come_from_the_asked_population() -> None:
     rng = np.random.default_rng(0)
     training = [draw_operator_seed(rng, "training") for _ in range(200)]
+    validation = [draw_operator_seed(rng, "validation") for _ in range(200)]
     held_out = [draw_operator_seed(rng, "held_out") for _ in range(200)]
-    assert all(0 <= seed < HELD_OUT_SEED_START for seed in training)
+    assert all(0 <= seed < VALIDATION_SEED_START for seed in training)
+    assert all(VALIDATION_SEED_START <= seed < HELD_OUT_SEED_START for seed in validation)
     assert all(HELD_OUT_SEED_START <= seed < 2 * HELD_OUT_SEED_START for seed in held_out)
+    # Over the whole range, not only its start: the draws spread across each part.
+    assert max(training) > VALIDATION_SEED_START // 2 and min(validation) < VALIDATION_SEED_START + 50_000
 
 
 def test_drawn_targets_keep_the_polar_angles_and_stay_near_the_defaults(task: DrillingTask) -> None:

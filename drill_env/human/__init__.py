@@ -17,10 +17,16 @@ as a state machine) and ``operator`` (:class:`HumanOperator`, putting them toget
 """
 
 from drill_env.human.operator import HumanOperator, sample_operator
-from drill_env.human.population import HELD_OUT_SEED_START, OperatorParameters, sample_parameters
+from drill_env.human.population import (
+    HELD_OUT_SEED_START,
+    VALIDATION_SEED_START,
+    OperatorParameters,
+    sample_parameters,
+)
 
 __all__ = [
     "HELD_OUT_SEED_START",
+    "VALIDATION_SEED_START",
     "HumanOperator",
     "OperatorParameters",
     "sample_operator",

@@ -1,8 +1,9 @@
 """Who a simulated person is: their parameters, what a person can physically be, and the
 population they are drawn from (PARAMETERS.md 7.2); the same seed is the same person.
 
-Seeds below :data:`HELD_OUT_SEED_START` are the training people, from it on the held-out ones, so
-that a schedule tuned or learnt on some people is scored on others.
+Seeds below :data:`VALIDATION_SEED_START` are the training people, from it to
+:data:`HELD_OUT_SEED_START` the validation people (a learner's checks while it trains), from that
+on the held-out ones, so that a schedule tuned or learnt on some people is scored on others.
 """
 
 from __future__ import annotations
@@ -144,10 +145,14 @@ POPULATION: dict[str, tuple[float, float, str]] = {
 }
 
 
+VALIDATION_SEED_START = 900_000
+"""Population seeds from here to :data:`HELD_OUT_SEED_START` are kept for validation while
+learning (choosing the best model, pruning a hyperparameter search); tuning and learning train on
+operators below it, so that the people who pick the best model are not the ones it learnt from."""
 HELD_OUT_SEED_START = 1_000_000
 """Population seeds from here on are kept for evaluation (Experiment I, comparisons of schedules);
-tuning and learning draw operators below it, so that no schedule is scored on the people it was
-fitted to."""
+tuning and learning never draw operators from it, so that no schedule is scored on the people it
+was fitted to or chosen by."""
 
 
 def sample_parameters(seed: int) -> OperatorParameters:

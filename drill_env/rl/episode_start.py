@@ -10,14 +10,21 @@ import numpy as np
 
 from drill_env.checks import check_seed, shown
 from drill_env.errors import BadValueError
-from drill_env.human import HELD_OUT_SEED_START, sample_operator
+from drill_env.human import HELD_OUT_SEED_START, VALIDATION_SEED_START, sample_operator
 from drill_env.sim.operator_protocol import Operator
 from drill_env.sim.workpiece import Workpiece
 from drill_env.task.targets import DEFAULT_LOCATIONS, Target, make_targets
 
-POPULATIONS = ("training", "held_out")
-"""Where ``operator=None`` draws its seeds: tuning and learning below ``HELD_OUT_SEED_START``,
-evaluation from it on."""
+POPULATION_SEEDS: dict[str, tuple[int, int]] = {
+    "training": (0, VALIDATION_SEED_START),
+    "validation": (VALIDATION_SEED_START, HELD_OUT_SEED_START),
+    "held_out": (HELD_OUT_SEED_START, 2 * HELD_OUT_SEED_START),
+}
+"""Where ``operator=None`` draws its seeds, ``[low, high)``: tuning and learning train on
+"training", a learner checks itself on "validation" while it trains (best model, pruning), and
+every reported evaluation uses "held_out". Disjoint, so that no person is both learnt from and
+judged on."""
+POPULATIONS = tuple(POPULATION_SEEDS)
 
 
 def checked_operator(operator: object) -> int | Operator | None:
@@ -42,11 +49,7 @@ def first_operator(operator: int | Operator | None) -> Operator:
 
 def draw_operator_seed(rng: np.random.Generator, population: str) -> int:
     """A population seed (``drill_env.human.sample_operator``) from ``population``."""
-    low, high = (
-        (0, HELD_OUT_SEED_START)
-        if population == "training"
-        else (HELD_OUT_SEED_START, 2 * HELD_OUT_SEED_START)
-    )
+    low, high = POPULATION_SEEDS[population]
     return int(rng.integers(low, high))
 
 

@@ -1,0 +1,164 @@
+"""The residual action: the policy scales the paper's schedule instead of replacing it.
+
+A policy that sets the damping outright starts from a random schedule: early in training it
+drills at a few hundred N s/m, under the stability boundary of the sheet (~780 N s/m,
+docs/stability.md), and most of its first episodes end in an oscillation stop. The residual
+policy starts from the paper's schedule (action 0 is exactly ``PaperSchedule``) and can move each
+value only within a bounded factor, so that what it learns is a correction of a schedule known to
+drill every hole, and its worst case stays near it.
+
+With a residual action ``r`` in [-1, 1] per entry the env is asked for
+
+    damping = schedule's damping * damping_factor ** r      (translational, rotational)
+    mass    = paper's virtual mass * mass_factor ** r       (with ``control_mass``)
+
+so that ``r = -1`` divides by the factor, ``r = 1`` multiplies by it, and each decade of the
+factor gets the same share of the action, as in the env's own log-uniform damping map. The env
+clips what it is asked for to its bounds and lets a mass rise only as fast as passivity allows.
+
+The schedule follows its own ramps: it is shown the damping it asked for itself, not the scaled
+damping the env applied, so that a factor is not compounded into the next ramp's start.
+
+:class:`ResidualSchedule` is the mapping for one episode, :class:`ResidualAction` the Gymnasium
+wrapper that trains through it, and :class:`ResidualPolicy` the loaded model that acts through it
+(``agents.load_policy``), both from the same :class:`ResidualSpec` saved with the model.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import gymnasium as gym
+import numpy as np
+
+from agents.baseline import PaperSchedule
+from drill_env.checks import check_bool, check_number
+from drill_env.rl.actions import (
+    DAMPING_ACTIONS,
+    MASS_ACTIONS,
+    action_from_damping,
+    action_from_mass,
+    damping_from_action,
+)
+from drill_env.rl.observation import OBSERVATION_NAMES
+
+PAPER_VIRTUAL_MASS = (50.0, 10.0)
+"""The paper's virtual mass (translational [kg], rotational [kg m^2]), the base of a mass residual."""
+
+_APPLIED_DAMPING = [OBSERVATION_NAMES.index("log_damping"), OBSERVATION_NAMES.index("log_rotational_damping")]
+
+
+@dataclass(frozen=True)
+class ResidualSpec:
+    """How a residual policy's action maps to the env's (see the module docstring).
+
+    Args:
+        damping_factor: the policy's factor on the schedule's damping lies in [1/f, f]. The default
+            2 lets the free-motion damping fall to 50 N s/m and keeps the drilling damping at
+            500 N s/m or more, where a stop is rare and costly enough to be learnt quickly.
+        mass_factor: the same for the virtual mass (``control_mass``); 5 spans the env's whole
+            translational range from the paper's 50 kg (10 kg to the 100 kg bound).
+        policy_hz: the env's ``policy_hz``, for the schedule's ramps.
+        control_mass: the env's ``control_mass``: the action also scales the virtual mass.
+    """
+
+    damping_factor: float = 2.0
+    mass_factor: float = 5.0
+    policy_hz: float = 10.0
+    control_mass: bool = False
+
+    def __post_init__(self) -> None:
+        check_number("damping_factor", self.damping_factor, low=1.0)
+        check_number("mass_factor", self.mass_factor, low=1.0)
+        check_number("policy_hz", self.policy_hz, positive=True)
+        check_bool("control_mass", self.control_mass)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, values: dict) -> ResidualSpec:
+        return cls(**values)
+
+
+class ResidualSchedule:
+    """The paper's schedule for one episode with the policy's factors on it: residual in, env action
+    out. Call :meth:`reset` at every episode start."""
+
+    def __init__(self, spec: ResidualSpec) -> None:
+        self.spec = spec
+        self.schedule = PaperSchedule(policy_hz=spec.policy_hz, control_mass=False)
+        self.reset()
+
+    def reset(self) -> None:
+        self._state: np.ndarray | None = None
+        self._own_log_damping: np.ndarray | None = None
+
+    def env_action(self, observation: np.ndarray, residual: np.ndarray) -> np.ndarray:
+        """The env's action for this observation and residual action (clipped to [-1, 1])."""
+        residual = np.clip(np.asarray(residual, dtype=float), -1.0, 1.0)
+        seen = np.array(observation, dtype=float)
+        if self._own_log_damping is not None:
+            seen[_APPLIED_DAMPING] = self._own_log_damping
+        base_action, self._state = self.schedule.predict(seen, self._state)
+        base = np.array(damping_from_action(base_action), dtype=float)
+        self._own_log_damping = np.log10(base)
+        damping = base * self.spec.damping_factor ** residual[DAMPING_ACTIONS]
+        action = action_from_damping(*damping)
+        if self.spec.control_mass:
+            mass = np.array(PAPER_VIRTUAL_MASS) * self.spec.mass_factor ** residual[MASS_ACTIONS]
+            action = np.concatenate([action, action_from_mass(*mass)])
+        return action.astype(np.float32)
+
+
+class ResidualAction(gym.Wrapper):
+    """The env seen through a residual action: the agent's action is the factor's exponent in
+    [-1, 1] per entry (same shape as the env's action), the env gets the scaled schedule."""
+
+    def __init__(self, env: gym.Env, spec: ResidualSpec) -> None:
+        super().__init__(env)
+        expected = 4 if spec.control_mass else 2
+        if env.action_space.shape != (expected,):
+            raise ValueError(
+                f"the residual spec (control_mass={spec.control_mass}) needs an env action of shape "
+                f"({expected},), the env has {env.action_space.shape}"
+            )
+        self.residual = ResidualSchedule(spec)
+        self._observation: np.ndarray | None = None
+
+    def reset(self, **kwargs):
+        observation, info = self.env.reset(**kwargs)
+        self.residual.reset()
+        self._observation = observation
+        return observation, info
+
+    def step(self, action):
+        env_action = self.residual.env_action(self._observation, action)
+        observation, reward, terminated, truncated, info = self.env.step(env_action)
+        self._observation = observation
+        return observation, reward, terminated, truncated, info
+
+
+class ResidualPolicy:
+    """A loaded residual model (``agents.load_policy``): stable-baselines3's ``predict``, returning
+    the env's action. ``state`` holds one :class:`ResidualSchedule` per row of the batch; pass back
+    what the last call returned, and ``episode_start`` at each new episode."""
+
+    def __init__(self, policy, spec: ResidualSpec) -> None:
+        self.policy = policy
+        self.spec = spec
+
+    def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
+        observation = np.asarray(observation, dtype=np.float32)
+        batch = observation.reshape(-1, observation.shape[-1])
+        if not isinstance(state, list) or len(state) != batch.shape[0]:
+            state = [ResidualSchedule(self.spec) for _ in range(batch.shape[0])]
+        if episode_start is not None:
+            for schedule, start in zip(state, np.asarray(episode_start, dtype=bool).reshape(-1), strict=True):
+                if start:
+                    schedule.reset()
+        residual, _ = self.policy.predict(batch, deterministic=deterministic)
+        actions = np.stack(
+            [schedule.env_action(row, r) for schedule, row, r in zip(state, batch, residual, strict=True)]
+        )
+        return (actions if observation.ndim > 1 else actions[0]), state

@@ -1,0 +1,549 @@
+"""Train a policy that sets the admittance damping, with stable-baselines3.
+
+    python -m agents.train --algo ppo [--timesteps N] [--n-envs 2] [--seed 0] [--hyperparams FILE]
+                           [--env-kwargs key=value ...] [--residual] [--out DIR] [--held-out 20]
+    python -m agents.train --out DIR --resume [--timesteps N]
+    python -m agents.train --algo ppo --optimize --n-trials N [--storage URL] [--study-name NAME]
+
+rl-baselines3-zoo's conventions, written with SB3 directly (the zoo pins gymnasium below 1.3):
+hyperparameters from YAML (``agents/hyperparams/<algo>.yml``, overridden by ``--hyperparams``),
+``VecNormalize`` saved with the model, checkpoints, evaluation on validation people with the best
+model kept, TensorBoard, SB3's progress bar, and an Optuna search (``agents.optimize``).
+
+Training operators are drawn anew at every episode from the training population (seeds below
+900 000); every evaluation meets the same validation people (900 000 to 999 999); the held-out
+people (from 1 000 000) are met only by ``--held-out``, after training, by the best model.
+
+One folder per run (``--out``)::
+
+    model.zip, vecnormalize.pkl      the final model and its normalisation
+    best/                            the best model on the validation people, its normalisation
+    checkpoints/                     every --checkpoint-freq steps (what --resume starts from)
+    evaluations.npz                  every evaluation: returns, lengths, E_tot, holes, stops
+    validation_reference.yml         the paper's schedule on the same validation people
+    learning_curve.png               training episodes and validations against steps
+    tensorboard/, progress*.csv      SB3's logs (tensorboard --logdir DIR/tensorboard)
+    monitor/                         one row per training episode, per worker
+    args.yml, config.yml             the resolved arguments; hyperparameters, env keywords, residual
+    command.txt, run.yml             the command as typed; version, commit
+    held_out.md, held_out.csv        with --held-out: the best model beside the paper's schedule
+
+``--resume`` continues a killed run from its newest checkpoint with its recorded arguments: the
+step count, the normalisation statistics, the evaluation record (and SAC's replay buffer) go on.
+A Ctrl-C or SIGTERM saves a checkpoint before ending.
+
+Malformed YAML, an unknown algorithm, hyperparameter or env keyword, a folder holding another run:
+one line naming it, exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import signal
+import sys
+import time
+from pathlib import Path
+
+import yaml
+
+from agents.config import (
+    ALGORITHM_NAMES,
+    UsageError,
+    algorithm_kwargs,
+    algorithms,
+    load_hyperparams,
+    normalize_kwargs,
+    parse_env_kwargs,
+    read_yaml_mapping,
+)
+
+COMMAND = "agents.train"
+RESUMABLE_FLAGS = (
+    "--resume",
+    "--out",
+    "--timesteps",
+    "--progress-bar",
+    "--no-progress-bar",
+    "--verbose",
+    "--torch-threads",
+    "--held-out",
+)
+"""What ``--resume`` may be given besides the run's recorded arguments."""
+RECORD_KEYWORDS = ("policy_hz", "control_mass", "guidance")
+"""Env keywords a saved model records for ``load_policy``: what they change is what its actions or
+observations mean (``guidance`` the condition it was trained in)."""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m agents.train", description=__doc__.split("\n")[0])
+    parser.add_argument("--algo", default="ppo", choices=ALGORITHM_NAMES, help="stable-baselines3 algorithm")
+    parser.add_argument(
+        "--timesteps", type=int, default=None, help="training steps (default: the YAML's n_timesteps)"
+    )
+    parser.add_argument("--n-envs", type=int, default=None, help="parallel envs (default: the YAML's n_envs)")
+    parser.add_argument(
+        "--vec-env",
+        default="auto",
+        choices=("auto", "dummy", "subproc"),
+        help="auto: SubprocVecEnv workers for 2 envs or more, DummyVecEnv for 1",
+    )
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--hyperparams", type=Path, default=None, help="YAML overriding agents/hyperparams/ALGO.yml"
+    )
+    parser.add_argument(
+        "--env-kwargs",
+        nargs="*",
+        default=[],
+        metavar="KEY=VALUE",
+        help="env keywords, values as YAML (guidance=false policy_hz=10 control_mass=true)",
+    )
+    parser.add_argument("--residual", action="store_true", help="the action scales the paper's schedule")
+    parser.add_argument("--residual-factor", type=float, default=2.0, help="bound of the damping factor")
+    parser.add_argument("--residual-mass-factor", type=float, default=5.0, help="bound of the mass factor")
+    parser.add_argument(
+        "--out", type=Path, default=None, help="run folder (default: runs/learned/ALGO-seedSEED)"
+    )
+    parser.add_argument(
+        "--resume", action="store_true", help="continue the run in --out from its last checkpoint"
+    )
+    parser.add_argument(
+        "--eval-freq", type=int, default=50_000, help="training steps between evaluations (0: none)"
+    )
+    parser.add_argument("--eval-episodes", type=int, default=10, help="validation episodes per evaluation")
+    parser.add_argument(
+        "--checkpoint-freq", type=int, default=50_000, help="training steps between checkpoints"
+    )
+    parser.add_argument(
+        "--held-out", type=int, default=0, help="held-out operators for the final comparison (0: none)"
+    )
+    parser.add_argument(
+        "--compare",
+        nargs="*",
+        default=[],
+        metavar="SPEC",
+        help="more policies for the held-out table, as load_policy specs (tuned:PATH, ppo:PATH)",
+    )
+    parser.add_argument("--progress-bar", action=argparse.BooleanOptionalAction, default=True)
+    parser.add_argument("--verbose", type=int, default=1, help="0: quiet, 1: SB3's tables")
+    parser.add_argument(
+        "--torch-threads", type=int, default=1, help="torch's threads (the envs use the cores)"
+    )
+    search = parser.add_argument_group("hyperparameter search (agents.optimize)")
+    search.add_argument("--optimize", action="store_true", help="search the hyperparameters with Optuna")
+    search.add_argument("--n-trials", type=int, default=20, help="trials this process adds")
+    search.add_argument(
+        "--storage", default=None, help="Optuna URL or .journal path (default: journal in --out)"
+    )
+    search.add_argument("--study-name", default=None, help="default: drill-learn-ALGO")
+    search.add_argument("--sampler", default="tpe", choices=("tpe", "random"))
+    search.add_argument("--pruner", default="median", choices=("median", "none"))
+    return parser
+
+
+def check_args(args: argparse.Namespace) -> None:
+    for name, low in (
+        ("eval_freq", 0),
+        ("eval_episodes", 1),
+        ("checkpoint_freq", 1),
+        ("held_out", 0),
+        ("n_trials", 1),
+        ("torch_threads", 1),
+    ):
+        if getattr(args, name) < low:
+            raise UsageError(f"--{name.replace('_', '-')} must be at least {low}, got {getattr(args, name)}")
+    for name in ("timesteps", "n_envs"):
+        value = getattr(args, name)
+        if value is not None and value < 1:
+            raise UsageError(f"--{name.replace('_', '-')} must be at least 1, got {value}")
+    if args.residual_factor < 1.0 or args.residual_mass_factor < 1.0:
+        raise UsageError("--residual-factor and --residual-mass-factor must be at least 1")
+    if args.out is None:
+        args.out = Path("runs/learned") / (
+            f"{args.algo}-search" if args.optimize else f"{args.algo}-seed{args.seed}"
+        )
+    if args.study_name is None:
+        args.study_name = f"drill-learn-{args.algo}"
+
+
+def resolve(args: argparse.Namespace) -> dict:
+    """Everything a run is built from, checked: hyperparameters, steps, envs, env keywords,
+    residual spec. Bad input raises :class:`UsageError` before anything heavy is made."""
+    from agents.envs import check_training_operator
+    from agents.residual import ResidualSpec
+
+    hyperparams = load_hyperparams(args.algo, args.hyperparams)
+    env_kwargs = parse_env_kwargs(args.env_kwargs)
+    try:
+        check_training_operator(env_kwargs)
+    except ValueError as error:
+        raise UsageError(str(error)) from error
+    timesteps = args.timesteps or int(hyperparams.get("n_timesteps", 1_000_000))
+    n_envs = args.n_envs or int(hyperparams.get("n_envs", 1))
+    subprocess = args.vec_env == "subproc" or (args.vec_env == "auto" and n_envs > 1)
+    residual = None
+    if args.residual:
+        residual = ResidualSpec(
+            damping_factor=args.residual_factor,
+            mass_factor=args.residual_mass_factor,
+            policy_hz=float(env_kwargs.get("policy_hz", 10.0)),
+            control_mass=bool(env_kwargs.get("control_mass", False)),
+        )
+    check_env_kwargs(env_kwargs, residual)
+    return {
+        "hyperparams": hyperparams,
+        "env_kwargs": env_kwargs,
+        "timesteps": timesteps,
+        "n_envs": n_envs,
+        "subprocess": subprocess,
+        "residual": residual,
+    }
+
+
+def check_env_kwargs(env_kwargs: dict, residual) -> None:
+    """Make one env (and its residual wrapper) here, so that a bad value is one line, not a
+    worker process's traceback; it also compiles the simulation's kernels once for the workers."""
+    from agents.envs import EnvFactory, training_env_kwargs
+
+    try:
+        env = EnvFactory(training_env_kwargs(env_kwargs), residual)()
+    except (TypeError, ValueError) as error:
+        raise UsageError(f"--env-kwargs: {error}") from error
+    env.close()
+
+
+def record(env_kwargs: dict, residual) -> dict:
+    """What a saved model carries for ``load_policy`` (see ``agents/__init__.py``)."""
+    kept = {key: env_kwargs[key] for key in RECORD_KEYWORDS if key in env_kwargs}
+    return {"env_kwargs": kept, "residual": None if residual is None else residual.to_dict()}
+
+
+def write_config(out: Path, args: argparse.Namespace, run: dict) -> None:
+    """``config.yml``: what the run was built from, resolved (the zoo's file of the same name)."""
+    import drill_env
+
+    config = {
+        "algo": args.algo,
+        "env_id": drill_env.ENV_ID,
+        "timesteps": run["timesteps"],
+        "n_envs": run["n_envs"],
+        "vec_env": "SubprocVecEnv" if run["subprocess"] else "DummyVecEnv",
+        # n_timesteps and n_envs are only defaults of the flags: what was used is above.
+        "hyperparams": {k: v for k, v in run["hyperparams"].items() if k not in ("n_timesteps", "n_envs")},
+        "env_kwargs": run["env_kwargs"],
+        "residual": None if run["residual"] is None else run["residual"].to_dict(),
+    }
+    (out / "config.yml").write_text(yaml.safe_dump(config, sort_keys=False))
+
+
+def build_envs(run: dict, out: Path, seed: int, append_monitor: bool):
+    """The training vector env (with ``VecNormalize`` unless off) and the validation one."""
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from agents.envs import make_vec_env, training_env_kwargs, validation_env_kwargs
+
+    monitor = out / "monitor"
+    monitor.mkdir(parents=True, exist_ok=True)
+    train_env = make_vec_env(
+        training_env_kwargs(run["env_kwargs"]),
+        run["residual"],
+        run["n_envs"],
+        run["subprocess"],
+        monitor,
+        "train",
+        monitor_append=append_monitor,
+    )
+    train_env.seed(seed)
+    eval_env = make_vec_env(
+        validation_env_kwargs(run["env_kwargs"]), run["residual"], 1, False, None, "validation"
+    )
+    normalize = normalize_kwargs(run["hyperparams"])
+    if normalize is not None:
+        train_env = VecNormalize(train_env, **normalize)
+        eval_env = VecNormalize(
+            eval_env, training=False, norm_obs=normalize.get("norm_obs", True), norm_reward=False
+        )
+    return train_env, eval_env
+
+
+def validation_reference(run: dict, out: Path, n_episodes: int) -> dict:
+    """The paper's schedule on the validation people every evaluation meets (the same reset seed,
+    the same env): the line a learning curve has to cross. Kept in ``validation_reference.yml``."""
+    path = out / "validation_reference.yml"
+    if path.is_file():
+        return yaml.safe_load(path.read_text())
+    import numpy as np
+
+    from agents.baseline import PaperSchedule
+    from agents.envs import VALIDATION_RESET_SEED, EnvFactory, validation_env_kwargs
+
+    control_mass = bool(run["env_kwargs"].get("control_mass", False))
+    policy_hz = float(run["env_kwargs"].get("policy_hz", 10.0))
+    env = EnvFactory(validation_env_kwargs(run["env_kwargs"]))()
+    rows = []
+    for episode in range(n_episodes):
+        observation, _ = env.reset(seed=VALIDATION_RESET_SEED if episode == 0 else None)
+        policy, state, total = PaperSchedule(policy_hz=policy_hz, control_mass=control_mass), None, 0.0
+        while True:
+            action, state = policy.predict(observation, state)
+            observation, reward, terminated, truncated, info = env.step(action)
+            total += reward
+            if terminated or truncated:
+                break
+        rows.append(
+            {
+                "return": total,
+                "E_tot": info["E_tot"],
+                "safety_stop": info["safety_stop"],
+                "holes_drilled": info["holes_drilled"],
+                "operator_seed": info["operator_seed"],
+            }
+        )
+    env.close()
+    reference = {
+        key: float(np.mean([row[key] for row in rows]))
+        for key in ("return", "E_tot", "safety_stop", "holes_drilled")
+    }
+    reference["operators"] = [int(row["operator_seed"]) for row in rows]
+    path.write_text(yaml.safe_dump(reference, sort_keys=False))
+    return reference
+
+
+def make_logger(out: Path, verbose: int, csv_name: str):
+    """SB3's logger: stdout (verbose), ``progress*.csv`` and TensorBoard in ``tensorboard/``."""
+    from stable_baselines3.common.logger import (
+        CSVOutputFormat,
+        HumanOutputFormat,
+        Logger,
+        TensorBoardOutputFormat,
+    )
+
+    formats = [CSVOutputFormat(str(out / csv_name)), TensorBoardOutputFormat(str(out / "tensorboard"))]
+    if verbose >= 1:
+        formats.insert(0, HumanOutputFormat(sys.stdout))
+    return Logger(folder=str(out), output_formats=formats)
+
+
+def _raise_on_sigterm(signum, frame) -> None:
+    raise KeyboardInterrupt
+
+
+def train(args: argparse.Namespace, argv: list[str], extra_callbacks: tuple = ()) -> int:
+    """A training run as ``args`` says (new or resumed); the exit code. ``extra_callbacks`` are
+    SB3 callbacks to run beside the project's (tests record actions with one)."""
+    import torch
+    from stable_baselines3.common.callbacks import CallbackList
+
+    from agents.callbacks import Checkpoints, TrainingMetrics, Validation
+    from agents.curves import plot_learning_curve
+    from agents.envs import VALIDATION_RESET_SEED
+    from drill_env.runinfo import write_run_info
+
+    torch.set_num_threads(args.torch_threads)
+    out: Path = args.out
+    checkpoints_dir = out / "checkpoints"
+    start_steps, resume_from = 0, None
+    if args.resume:
+        resume_from = newest_checkpoint(out, args)
+    elif (out / "args.yml").exists() or checkpoints_dir.exists():
+        raise UsageError(f"{out} holds a run already: continue it with --resume, or choose another --out")
+    run = resolve(args)
+    if resume_from is not None:
+        start_steps = resume_from[0]
+        write_config(out, args, run)  # a resume may extend --timesteps
+        recorded = read_yaml_mapping(out / "args.yml", "recorded arguments")
+        (out / "args.yml").write_text(
+            yaml.safe_dump({**recorded, "timesteps": args.timesteps}, sort_keys=True)
+        )
+    else:
+        out.mkdir(parents=True, exist_ok=True)
+        write_run_info(out, COMMAND, args, argv)
+        write_config(out, args, run)
+    if start_steps >= run["timesteps"]:
+        print(
+            f"{out}: the run has its {run['timesteps']} steps already (checkpoint at {start_steps}); "
+            "nothing to do"
+        )
+        return 0
+    seed = args.seed + start_steps  # a resumed run meets new people, reproducibly
+    train_env, eval_env = build_envs(run, out, seed, append_monitor=resume_from is not None)
+    algorithm = algorithms()[args.algo]
+    if resume_from is None:
+        model = algorithm(
+            run["hyperparams"].get("policy", "MlpPolicy"),
+            train_env,
+            seed=args.seed,
+            device="cpu",
+            verbose=args.verbose,
+            **algorithm_kwargs(run["hyperparams"]),
+        )
+        model.drill_env_run = record(run["env_kwargs"], run["residual"])
+        csv_name = "progress.csv"
+    else:
+        model = load_checkpoint(algorithm, resume_from, train_env)
+        model.set_random_seed(seed)
+        csv_name = f"progress_resumed_{start_steps}.csv"
+        print(f"resuming {out} from its checkpoint at {start_steps} steps, to {run['timesteps']}")
+    model.set_logger(make_logger(out, args.verbose, csv_name))
+    checkpoints = Checkpoints(checkpoints_dir, args.checkpoint_freq)
+    callbacks = [TrainingMetrics(), checkpoints, *extra_callbacks]
+    if args.eval_freq > 0:
+        validation_reference(run, out, args.eval_episodes)
+        validation = Validation(
+            eval_env,
+            VALIDATION_RESET_SEED,
+            out / "best",
+            out,
+            n_eval_episodes=args.eval_episodes,
+            every=args.eval_freq,
+            deterministic=True,
+            verbose=args.verbose,
+            warn=False,
+        )
+        if resume_from is not None:
+            validation.restore(out / "evaluations.npz", start_steps)
+        callbacks.append(validation)
+    previous = signal.signal(signal.SIGTERM, _raise_on_sigterm)
+    started = time.monotonic()
+    try:
+        model.learn(
+            run["timesteps"] - start_steps,
+            callback=CallbackList(callbacks),
+            reset_num_timesteps=resume_from is None,
+            progress_bar=args.progress_bar,
+        )
+    except KeyboardInterrupt:
+        path = checkpoints.save()
+        print(
+            f"\ninterrupted at {model.num_timesteps} steps; saved {path}; continue with: "
+            f"python -m agents.train --out {out} --resume",
+            file=sys.stderr,
+        )
+        return 130
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    elapsed = time.monotonic() - started
+    model.logger.dump(model.num_timesteps)  # the last update's losses, recorded after the last dump
+    checkpoints.save()
+    model.save(out / "model.zip")
+    normalizer = model.get_vec_normalize_env()
+    if normalizer is not None:
+        normalizer.save(str(out / "vecnormalize.pkl"))
+    train_env.close()
+    eval_env.close()
+    steps = model.num_timesteps - start_steps
+    timing = {"steps": steps, "seconds": round(elapsed, 1), "steps_per_second": round(steps / elapsed, 1)}
+    with open(out / "timing.yml", "a") as handle:
+        handle.write(yaml.safe_dump([{"from_step": start_steps, **timing}], sort_keys=False))
+    plot_learning_curve(
+        out, f"{args.algo.upper()}{' residual' if run['residual'] else ''} on drill_env ({out.name})"
+    )
+    print(f"trained {steps} steps in {elapsed:.0f} s ({timing['steps_per_second']} steps/s); model in {out}")
+    if args.held_out > 0:
+        final_comparison(args, run, out)
+    return 0
+
+
+def final_comparison(args: argparse.Namespace, run: dict, out: Path) -> None:
+    """The best model (or the final one without evaluations) on held-out people, beside the
+    paper's schedule and ``--compare``'s policies: ``held_out.md``."""
+    from agents.held_out import compare_on_held_out
+
+    best = out / "best" / "best_model.zip"
+    model_file = best if best.is_file() else out / "model.zip"
+    specs = {"learned": f"{args.algo}:{model_file}"}
+    for spec in args.compare:
+        specs[spec.split(":", 1)[0]] = spec
+    common = {key: value for key, value in run["env_kwargs"].items() if key not in ("operator", "population")}
+    table = compare_on_held_out(specs, common, args.held_out, out, jobs=min(2, os.cpu_count() or 1))
+    print(table)
+
+
+def newest_checkpoint(out: Path, args: argparse.Namespace) -> tuple[int, Path]:
+    """The newest complete checkpoint of the run in ``out`` (a file cut short by a kill is
+    skipped), after taking the run's recorded arguments into ``args``."""
+    from agents.callbacks import checkpoint_companion, checkpoints_newest_first
+
+    recorded = out / "args.yml"
+    if not recorded.is_file():
+        raise UsageError(f"--resume: {out} holds no run (no args.yml)")
+    values = read_yaml_mapping(recorded, "recorded arguments")
+    for name, value in values.items():
+        if name in ("timesteps",) and args.timesteps is not None:
+            continue
+        if name in ("out", "resume", "progress_bar", "verbose", "torch_threads", "held_out", "compare"):
+            continue
+        if hasattr(args, name):
+            setattr(args, name, Path(value) if name == "hyperparams" and value is not None else value)
+    normalized = (out / "vecnormalize.pkl").exists() or any(
+        (out / "checkpoints").glob("*_vecnormalize_*.pkl")
+    )
+    for steps, path in checkpoints_newest_first(out / "checkpoints"):
+        statistics = checkpoint_companion(out / "checkpoints", "vecnormalize", steps)
+        if normalized and not statistics.is_file():
+            continue
+        try:
+            import zipfile
+
+            with zipfile.ZipFile(path) as archive:
+                if archive.testzip() is not None:
+                    continue
+        except (OSError, zipfile.BadZipFile):
+            print(f"skipping the unreadable checkpoint {path}", file=sys.stderr)
+            continue
+        return steps, path
+    raise UsageError(f"--resume: {out / 'checkpoints'} holds no complete checkpoint to resume from")
+
+
+def load_checkpoint(algorithm, checkpoint: tuple[int, Path], train_env):
+    """The model of a checkpoint on ``train_env``, its normalisation statistics and (off-policy)
+    replay buffer restored, so that learning goes on where it stopped."""
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from agents.callbacks import checkpoint_companion
+
+    steps, path = checkpoint
+    folder = path.parent
+    statistics = checkpoint_companion(folder, "vecnormalize", steps)
+    if isinstance(train_env, VecNormalize) and statistics.is_file():
+        train_env = VecNormalize.load(str(statistics), train_env.venv)
+        train_env.training = True
+    model = algorithm.load(path, env=train_env, device="cpu")
+    buffer = checkpoint_companion(folder, "replay_buffer", steps)
+    if hasattr(model, "load_replay_buffer") and buffer.is_file():
+        model.load_replay_buffer(buffer)
+    return model
+
+
+def check_resume_flags(argv: list[str]) -> None:
+    """``--resume`` takes the run's recorded arguments: other flags would silently differ."""
+    given = {token.split("=", 1)[0] for token in argv if token.startswith("--")}
+    extra = sorted(given.difference(RESUMABLE_FLAGS))
+    if extra:
+        raise UsageError(
+            f"--resume continues a run with its recorded arguments (args.yml); {', '.join(extra)} cannot "
+            f"change them (allowed: {', '.join(RESUMABLE_FLAGS)})"
+        )
+
+
+def main(argv: list[str] | None = None, extra_callbacks: tuple = ()) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        check_args(args)
+        if args.resume:
+            check_resume_flags(argv)
+        if args.optimize:
+            from agents.optimize import search
+
+            return search(args, argv)
+        return train(args, argv, extra_callbacks)
+    except UsageError as error:
+        print(f"{parser.prog}: error: {error}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,307 @@
+"""Training learned damping policies (``python -m agents.train``): end to end with PPO and SAC,
+the residual action, a resume after a kill, reproducibility, bad input, the hyperparameter search.
+
+Runs are small: 20 s episodes (200 steps at policy_hz 10), a few thousand steps, one validation
+episode per evaluation."""
+
+from __future__ import annotations
+
+import csv
+import os
+import pickle
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import optuna
+import pytest
+import yaml
+from stable_baselines3 import PPO, SAC
+from stable_baselines3.common.callbacks import BaseCallback
+
+from agents import load_policy
+from agents.baseline import PaperSchedule
+from agents.config import load_hyperparams
+from agents.envs import EnvFactory, training_env_kwargs, validation_env_kwargs
+from agents.evaluation import Episode, run_episode
+from agents.residual import ResidualAction, ResidualSpec
+from agents.train import main
+from drill_env.human import HELD_OUT_SEED_START, VALIDATION_SEED_START
+
+ROOT = Path(__file__).resolve().parent.parent
+SHORT_EPISODES = ["--env-kwargs", "time_limit=20"]
+QUIET = ["--no-progress-bar", "--verbose", "0"]
+SMALL = {
+    "ppo": {"n_steps": 256, "batch_size": 64, "n_epochs": 2},
+    "sac": {
+        "learning_starts": 256,
+        "batch_size": 64,
+        "buffer_size": 5000,
+        "policy_kwargs": {"net_arch": [64, 64]},
+    },
+}
+
+
+def small_hyperparams(folder: Path, algo: str) -> Path:
+    path = folder / f"small_{algo}.yml"
+    path.write_text(yaml.safe_dump(SMALL[algo]))
+    return path
+
+
+def small_run(folder: Path, algo: str, out: Path, timesteps: int, *extra: str) -> list[str]:
+    return [
+        "--algo", algo, "--timesteps", str(timesteps), "--n-envs", "1", "--seed", "0",
+        "--hyperparams", str(small_hyperparams(folder, algo)), "--out", str(out),
+        "--eval-freq", "1024", "--eval-episodes", "1", "--checkpoint-freq", "1024",
+        *QUIET, *extra,
+    ]  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def ppo_run(tmp_path_factory) -> Path:
+    """A 2k-step residual PPO run that also sets the virtual mass."""
+    folder = tmp_path_factory.mktemp("ppo")
+    out = folder / "run"
+    env_kwargs = ["--env-kwargs", "time_limit=20", "control_mass=true"]
+    argv = small_run(folder, "ppo", out, 2048, "--residual", *env_kwargs)
+    assert main(argv) == 0
+    return out
+
+
+def test_a_ppo_run_writes_its_folder_and_its_model_drills_a_held_out_operator(ppo_run: Path) -> None:
+    written = (
+        "model.zip", "vecnormalize.pkl", "args.yml", "config.yml", "command.txt", "run.yml",
+        "evaluations.npz", "learning_curve.png", "progress.csv", "validation_reference.yml",
+        "best/best_model.zip", "best/vecnormalize.pkl", "checkpoints/rl_model_2048_steps.zip",
+    )  # fmt: skip
+    for name in written:
+        assert (ppo_run / name).is_file(), name
+    assert list((ppo_run / "tensorboard").glob("events.out.tfevents.*"))
+    config = yaml.safe_load((ppo_run / "config.yml").read_text())
+    assert config["residual"]["control_mass"] is True and config["hyperparams"]["n_steps"] == 256
+    assert PPO.load(ppo_run / "model.zip").num_timesteps == 2048
+    evaluations = np.load(ppo_run / "evaluations.npz")
+    assert list(evaluations["timesteps"]) == [1024, 2048] and evaluations["E_tot"].shape == (2, 1)
+
+    policy = load_policy(f"ppo:{ppo_run / 'model.zip'}")
+    assert policy.env_kwargs == {"control_mass": True}
+    # Barely trained, the residual policy plays close to the paper's schedule: it drills every hole.
+    record = run_episode(policy, Episode(HELD_OUT_SEED_START + 1, 7), policy.env_kwargs)
+    assert record["operator"] == HELD_OUT_SEED_START + 1
+    assert record["termination"] == "done" and record["holes_drilled"] == 3
+    assert 0.0 < record["E_tot"] < 200.0
+
+
+def test_a_checkpoint_loads_with_its_own_normalisation(ppo_run: Path) -> None:
+    early = load_policy(f"ppo:{ppo_run / 'checkpoints' / 'rl_model_1024_steps.zip'}")
+    final = load_policy(f"ppo:{ppo_run / 'model.zip'}")
+    assert early.policy.normalizer.obs_rms.count < final.policy.normalizer.obs_rms.count
+    assert early.policy.normalizer.obs_rms.count == pytest.approx(1024, abs=5)
+
+
+def test_a_sac_run_end_to_end(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    assert main(small_run(tmp_path, "sac", out, 2048, *SHORT_EPISODES)) == 0
+    model = SAC.load(out / "model.zip")
+    assert model.num_timesteps == 2048 and model.learning_starts == 256
+    assert (out / "checkpoints" / "rl_model_replay_buffer_2048_steps.pkl").is_file()
+    policy = load_policy(f"sac:{out / 'best' / 'best_model.zip'}")
+    action, _ = policy.predict(np.zeros(37, dtype=np.float32))
+    assert action.shape == (2,) and np.all(np.abs(action) <= 1.0)
+    record = run_episode(policy, Episode(HELD_OUT_SEED_START + 2, 3), {"time_limit": 20.0})
+    assert record["operator"] == HELD_OUT_SEED_START + 2
+    ends = ("done", "time_limit", "force", "speed", "oscillation", "collision", "diverged")
+    assert record["termination"] in ends
+    assert np.isfinite(record["E_tot"]) and record["E_tot"] > 0.0
+
+
+@pytest.mark.parametrize("control_mass", [False, True], ids=["damping", "damping+mass"])
+def test_a_zero_residual_plays_exactly_the_papers_schedule(control_mass: bool) -> None:
+    kwargs = {"operator": 123, "time_limit": 15.0, "control_mass": control_mass}
+    paper_env = EnvFactory(kwargs)()
+    residual_env = EnvFactory(kwargs, ResidualSpec(control_mass=control_mass))()
+    paper, state = PaperSchedule(control_mass=control_mass), None
+    observation, _ = paper_env.reset(seed=4)
+    residual_env.reset(seed=4)
+    damping = []
+    while True:
+        action, state = paper.predict(observation, state)
+        observation, reward, terminated, truncated, info = paper_env.step(action)
+        twin = residual_env.step(np.zeros(residual_env.action_space.shape))
+        np.testing.assert_allclose(twin[0], observation, rtol=1e-6, atol=1e-6)
+        assert twin[1] == pytest.approx(reward, rel=1e-6, abs=1e-9)
+        damping.append(info["damping"])
+        if terminated or truncated:
+            break
+    assert {100, 600, 1000} <= set(np.round(np.array(damping)[:, 0]).astype(int))  # the table's values met
+
+
+def test_the_residual_moves_the_damping_by_its_bounded_factor() -> None:
+    env = ResidualAction(EnvFactory({"operator": 5, "time_limit": 5.0})(), ResidualSpec(damping_factor=2.0))
+    env.reset(seed=0)
+    for _ in range(15):  # 1.5 s: the damping ramps reach the asked value within a step
+        *_, info = env.step(np.array([1.0, -1.0]))
+    assert info["phase"] == "free"
+    np.testing.assert_allclose(info["damping"], [200.0, 2.5], rtol=1e-6)  # free motion: 100, 5 scaled
+    for _ in range(3):
+        *_, info = env.step(np.array([5.0, -5.0]))  # clipped to the bound
+    np.testing.assert_allclose(info["damping"], [200.0, 2.5], rtol=1e-6)
+
+
+def test_training_meets_new_training_people_and_validation_its_own() -> None:
+    training = EnvFactory(training_env_kwargs({"time_limit": 1.0}))()
+    seeds = {training.reset(seed=0 if i == 0 else None)[1]["operator_seed"] for i in range(5)}
+    assert len(seeds) == 5 and all(0 <= s < VALIDATION_SEED_START for s in seeds)
+    validation = EnvFactory(validation_env_kwargs({"operator": 17, "time_limit": 1.0}))()
+    seeds = {validation.reset(seed=0 if i == 0 else None)[1]["operator_seed"] for i in range(5)}
+    assert len(seeds) == 5 and all(VALIDATION_SEED_START <= s < HELD_OUT_SEED_START for s in seeds)
+
+
+def _wait_for(path: Path, process: subprocess.Popen, timeout: float) -> None:
+    deadline = time.monotonic() + timeout
+    while not path.is_file():
+        assert process.poll() is None, "the run ended before its first checkpoint"
+        assert time.monotonic() < deadline, f"no {path.name} within {timeout} s"
+        time.sleep(0.1)
+
+
+def test_a_killed_run_resumes_its_step_count_and_normalisation(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    argv = small_run(tmp_path, "ppo", out, 2048, *SHORT_EPISODES)
+    argv[argv.index("--checkpoint-freq") + 1] = "512"
+    process = subprocess.Popen(
+        [sys.executable, "-m", "agents.train", *argv],
+        cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )  # fmt: skip
+    try:
+        _wait_for(out / "checkpoints" / "rl_model_512_steps.zip", process, timeout=180.0)
+        time.sleep(0.5)  # let the model file be written whole
+    finally:
+        os.killpg(process.pid, signal.SIGKILL)
+        process.wait()
+    assert not (out / "model.zip").exists()
+    saved = (out / "checkpoints").glob("rl_model_*_steps.zip")
+    checkpoints = sorted(int(p.name.split("_")[2]) for p in saved)
+    assert main(["--out", str(out), "--resume", *QUIET]) == 0
+    model = PPO.load(out / "model.zip")
+    assert model.num_timesteps == 2048
+    with open(out / "vecnormalize.pkl", "rb") as handle:
+        statistics = pickle.load(handle)
+    # Continued from the checkpoint's statistics: counted over all 2048 steps, not the resumed part.
+    assert statistics.obs_rms.count >= 2048
+    resumed = list(out.glob("progress_resumed_*.csv"))
+    assert len(resumed) == 1
+    resumed_from = int(resumed[0].stem.rsplit("_", 1)[1])
+    assert resumed_from in checkpoints and resumed_from >= 512
+    with open(resumed[0]) as handle:
+        steps = [
+            int(row["time/total_timesteps"]) for row in csv.DictReader(handle) if row["time/total_timesteps"]
+        ]
+    assert steps[0] > resumed_from and steps[-1] == 2048  # the step count went on from the checkpoint
+    evaluations = np.load(out / "evaluations.npz")["timesteps"]
+    assert list(evaluations) == sorted(set(evaluations)) and evaluations[-1] == 2048
+
+
+class RecordActions(BaseCallback):
+    def __init__(self, steps: int) -> None:
+        super().__init__()
+        self.steps = steps
+        self.actions: list[np.ndarray] = []
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps <= self.steps:
+            self.actions.append(np.array(self.locals["actions"]))
+        return True
+
+
+def _losses(out: Path) -> list[dict]:
+    with open(out / "progress.csv") as handle:
+        return [
+            {k: v for k, v in row.items() if k.startswith("train/") and v}
+            for row in csv.DictReader(handle)
+            if row.get("train/loss")
+        ]
+
+
+def test_the_same_seed_gives_the_same_first_thousand_steps(tmp_path: Path) -> None:
+    runs = []
+    for name, seed in (("a", "0"), ("b", "0"), ("c", "1")):
+        recorder = RecordActions(1024)
+        argv = small_run(tmp_path, "ppo", tmp_path / name, 1024, *SHORT_EPISODES, "--eval-freq", "0")
+        argv[argv.index("--seed") + 1] = seed
+        assert main(argv, extra_callbacks=(recorder,)) == 0
+        runs.append((np.concatenate(recorder.actions), _losses(tmp_path / name)))
+    (actions_a, losses_a), (actions_b, losses_b), (actions_c, losses_c) = runs
+    assert actions_a.shape == (1024, 2) and len(losses_a) == 4  # four updates of 256 steps
+    np.testing.assert_array_equal(actions_a, actions_b)
+    assert losses_a == losses_b
+    assert not np.array_equal(actions_a, actions_c) and losses_a != losses_c  # another seed, another run
+
+
+@pytest.mark.parametrize(
+    ("flags", "message"),
+    [
+        (["--algo", "dqn"], "invalid choice: 'dqn'"),
+        (["--hyperparams", "BAD_YAML"], "is not valid YAML"),
+        (["--hyperparams", "UNKNOWN_KEY"], "unknown PPO hyperparameter 'n_stepz'"),
+        (["--env-kwargs", "guidance=false", "tiem_limit=20"], "unknown env keyword 'tiem_limit'"),
+        (["--env-kwargs", "time_limit=-3"], "time_limit"),
+        (["--env-kwargs", "population=held_out"], "trains on the training population only"),
+        (["--env-kwargs", f"operator={HELD_OUT_SEED_START + 4}"], "never trained on"),
+    ],
+    ids=[
+        "algorithm",
+        "malformed-yaml",
+        "hyperparameter",
+        "env-keyword",
+        "env-value",
+        "population",
+        "held-out",
+    ],
+)
+def test_bad_input_names_itself_and_exits_with_code_2(tmp_path: Path, flags: list[str], message: str) -> None:
+    files = {"BAD_YAML": "n_steps: [256\nbatch_size: 64\n", "UNKNOWN_KEY": "n_stepz: 256\n"}
+    for i, flag in enumerate(flags):
+        if flag in files:
+            path = tmp_path / f"{flag.lower()}.yml"
+            path.write_text(files[flag])
+            flags[i] = str(path)
+    result = subprocess.run(
+        [sys.executable, "-m", "agents.train", "--out", str(tmp_path / "run"), *flags, *QUIET],
+        cwd=ROOT, capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert result.returncode == 2, result.stderr
+    assert message in result.stderr
+    assert "Traceback" not in result.stderr
+    assert not (tmp_path / "run" / "model.zip").exists()
+
+
+def test_a_folder_holding_a_run_is_not_overwritten(ppo_run: Path, capsys) -> None:
+    assert main(["--out", str(ppo_run), "--timesteps", "256", *QUIET]) == 2
+    assert "holds a run already" in capsys.readouterr().err
+    assert main(["--out", str(ppo_run), "--resume", "--seed", "3", *QUIET]) == 2
+    assert "--seed cannot change them" in capsys.readouterr().err
+
+
+def test_optimize_runs_a_two_trial_search(tmp_path: Path) -> None:
+    out = tmp_path / "search"
+    argv = [
+        "--algo", "ppo", "--optimize", "--n-trials", "2", "--timesteps", "256", "--n-envs", "1",
+        "--eval-freq", "256", "--eval-episodes", "1", "--out", str(out), "--env-kwargs", "time_limit=10",
+        *QUIET,
+    ]  # fmt: skip
+    assert main(argv) == 0
+    journal = optuna.storages.journal.JournalFileBackend(str(out / "study.journal"))
+    storage = optuna.storages.JournalStorage(journal)
+    study = optuna.load_study(study_name="drill-learn-ppo", storage=storage)
+    assert [t.state for t in study.trials] == [optuna.trial.TrialState.COMPLETE] * 2
+    assert study.trials[0].params != study.trials[1].params
+    assert all(np.isfinite(t.value) and "E_tot" in t.user_attrs for t in study.trials)
+    with open(out / "trials.csv") as handle:
+        assert len(list(csv.DictReader(handle))) == 2
+    best = load_hyperparams("ppo", out / "best_hyperparams.yml")  # usable as --hyperparams
+    assert best["n_steps"] == study.best_trial.params["n_steps"]
+    assert (out / "trials" / f"{study.best_trial.number:04d}" / "evaluations.npz").is_file()
