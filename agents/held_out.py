@@ -1,5 +1,11 @@
 """A learned policy judged on held-out people beside the paper's schedule (and any other policy).
 
+    python -m agents.held_out --policy ppo:results/learned/best/best_model.zip
+                              [--compare tuned:results/tuned/best_schedule.json ...] [--operators 20]
+                              [--env-kwargs key=value ...] [--jobs 2] [--out results/learned]
+
+(``python -m agents.train --held-out N`` runs the same at the end of training.)
+
 Every policy runs the same held-out episodes (operators from ``HELD_OUT_SEED_START`` on, two
 episodes each, the same episode seeds), each in the env it needs (its ``env_kwargs``, e.g.
 ``control_mass``). The paired unit is the operator: each operator's mean over its episodes, so
@@ -8,7 +14,9 @@ that the confidence interval counts people, not the episodes of one person twice
 
 from __future__ import annotations
 
+import argparse
 import csv
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -34,18 +42,22 @@ class PolicyFactory:
 
 def policy_env_kwargs(spec: str, common: dict) -> tuple[PolicyFactory, dict]:
     """The factory for ``spec`` and the env keywords it runs in: ``common`` (guidance, policy_hz,
-    ...) with what the policy itself needs. The paper's schedule runs in the paper's env (no mass
-    action), its ramps at the env's rate."""
-    policy_hz = common.get("policy_hz", 10.0)
+    ...) with what the policy itself needs (``control_mass`` only if it sets the mass: the shape
+    of its action). The paper's schedule runs in the paper's env, its ramps at the env's rate."""
+    shared = {key: value for key, value in common.items() if key != "control_mass"}
     if spec == "baseline":
-        kwargs = {key: value for key, value in common.items() if key != "control_mass"}
-        return PolicyFactory("baseline", {"policy_hz": policy_hz}), kwargs
+        return PolicyFactory("baseline", {"policy_hz": common.get("policy_hz", 10.0)}), shared
     policy = load_policy(spec)
-    return PolicyFactory(spec), {**common, **getattr(policy, "env_kwargs", {})}
+    return PolicyFactory(spec), {**shared, **getattr(policy, "env_kwargs", {})}
 
 
 def compare_on_held_out(
-    specs: dict[str, str], common_env_kwargs: dict, n_operators: int, out: Path, jobs: int = 1
+    specs: dict[str, str],
+    common_env_kwargs: dict,
+    n_operators: int,
+    out: Path,
+    jobs: int = 1,
+    command: str = "",
 ) -> str:
     """Run every policy of ``specs`` (name -> load_policy spec; "paper" is added) on
     ``n_operators`` held-out operators, two episodes each; write ``held_out.csv`` (one row per
@@ -64,6 +76,8 @@ def compare_on_held_out(
             for row in rows:
                 writer.writerow({"policy": name, **row})
     text = held_out_table(records, n_operators)
+    if command:
+        text = f"`{command}`\n\n{text}"
     (out / "held_out.md").write_text(text)
     return text
 
@@ -102,10 +116,48 @@ def held_out_table(records: dict[str, list[dict]], n_operators: int) -> str:
                         f"{d['percent']:+.1f} % ({d['ci_low']:+.2f} to {d['ci_high']:+.2f} J, "
                         f"p = {d['p_wilcoxon']:.3g})"
                     )
-                else:
+                elif np.isfinite(d["percent"]):
                     versus.append(f"{d['percent']:+.1f} % ({d['ci_low']:+.3g} to {d['ci_high']:+.3g})")
+                else:  # the paper's mean is zero: the difference itself
+                    versus.append(f"{d['difference']:+.3g} ({d['ci_low']:+.3g} to {d['ci_high']:+.3g})")
         lines.append(
             f"| {name} | {means[0]:.2f} | {means[1]:.1f} | {means[2]:.3g} | {holes:.0f}/{total:.0f} "
             f"| {stops} | " + " | ".join(versus) + " |"
         )
     return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    from agents.config import UsageError, parse_env_kwargs
+
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = argparse.ArgumentParser(prog="python -m agents.held_out", description=__doc__.split("\n")[0])
+    parser.add_argument(
+        "--policy", required=True, help="the load_policy spec of the policy judged (ppo:PATH, ...)"
+    )
+    parser.add_argument(
+        "--compare", nargs="*", default=[], metavar="SPEC", help="more policies for the table"
+    )
+    parser.add_argument("--operators", type=int, default=20, help="held-out operators, two episodes each")
+    parser.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE", help="as agents.train's")
+    parser.add_argument("--jobs", type=int, default=2, help="worker processes")
+    parser.add_argument("--out", type=Path, default=Path("."), help="where held_out.md and held_out.csv go")
+    args = parser.parse_args(argv)
+    try:
+        if args.operators < 1 or args.jobs < 1:
+            raise UsageError("--operators and --jobs must be at least 1")
+        common = parse_env_kwargs(args.env_kwargs)
+        specs = {"learned": args.policy}
+        for spec in args.compare:
+            specs[spec.split(":", 1)[0]] = spec
+        args.out.mkdir(parents=True, exist_ok=True)
+        command = " ".join(["python -m agents.held_out", *argv])
+        print(compare_on_held_out(specs, common, args.operators, args.out, jobs=args.jobs, command=command))
+    except (UsageError, ValueError) as error:
+        print(f"{parser.prog}: error: {error}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

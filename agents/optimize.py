@@ -107,7 +107,7 @@ class Objective:
 
     def __call__(self, trial: optuna.Trial) -> float:
         from agents.envs import VALIDATION_RESET_SEED
-        from agents.train import build_envs, make_logger, record
+        from agents.runs import build_envs, make_logger, record
         from tuning.storage import claim
 
         claim(trial)
@@ -171,14 +171,14 @@ def make_pruner(name: str, evaluations: int) -> optuna.pruners.BasePruner:
 
 def search(args: argparse.Namespace, argv: list[str]) -> int:
     """Add ``--n-trials`` trials to the study; write the study's tables into ``--out``."""
-    from agents.train import COMMAND, resolve
+    from agents.runs import resolve
     from drill_env.runinfo import write_run_info
     from tuning.storage import StorageError, describe, open_storage, recover_dead_trials
 
     run = resolve(args)
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
-    write_run_info(out, f"{COMMAND} --optimize", args, argv)
+    write_run_info(out, "agents.train", args, argv)
     try:
         storage = open_storage(args.storage, out)
     except StorageError as error:

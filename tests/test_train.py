@@ -102,6 +102,21 @@ def test_a_checkpoint_loads_with_its_own_normalisation(ppo_run: Path) -> None:
     assert early.policy.normalizer.obs_rms.count == pytest.approx(1024, abs=5)
 
 
+def test_the_held_out_table_pairs_the_learned_policy_with_the_papers(ppo_run: Path, tmp_path: Path) -> None:
+    from agents.held_out import main as held_out_main
+
+    argv = ["--policy", f"ppo:{ppo_run / 'model.zip'}", "--operators", "1", "--jobs", "1"]
+    assert held_out_main([*argv, "--env-kwargs", "time_limit=20", "--out", str(tmp_path)]) == 0
+    with open(tmp_path / "held_out.csv") as handle:
+        rows = list(csv.DictReader(handle))
+    assert [(r["policy"], int(r["operator"])) for r in rows] == [
+        (policy, HELD_OUT_SEED_START) for policy in ("paper", "paper", "learned", "learned")
+    ]
+    assert [r["seed"] for r in rows[:2]] == [r["seed"] for r in rows[2:]]  # the same episodes
+    table = (tmp_path / "held_out.md").read_text()
+    assert "| paper |" in table and "| learned |" in table and "E_tot vs paper" in table
+
+
 def test_a_sac_run_end_to_end(tmp_path: Path) -> None:
     out = tmp_path / "run"
     assert main(small_run(tmp_path, "sac", out, 2048, *SHORT_EPISODES)) == 0

@@ -1,0 +1,106 @@
+"""How fast the learners train here: training steps per second for PPO and SAC with one and two
+envs, in one process (``DummyVecEnv``) and in worker processes (``SubprocVecEnv``).
+
+    python -m agents.bench_train [--algos ppo sac] [--ppo-steps 4096] [--sac-steps 2048] [--out FILE]
+
+Each row is ``model.learn`` over its steps with the default hyperparameters
+(``agents/hyperparams/<algo>.yml``; SAC's learning starts after 256 steps so that its gradient
+steps are in the figure), the envs made and reset before the clock starts. The "env only" rows step
+the same vector envs with random actions: the ceiling the learner's own work comes off. The time
+is wall time, so a busy machine reads slow: run it alone.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+CONFIGS = (("DummyVecEnv", 1), ("DummyVecEnv", 2), ("SubprocVecEnv", 1), ("SubprocVecEnv", 2))
+
+
+def make_envs(vec_env: str, n_envs: int, normalize: dict | None):
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+
+    from agents.envs import EnvFactory, training_env_kwargs
+
+    factories = [EnvFactory(training_env_kwargs({})) for _ in range(n_envs)]
+    envs = SubprocVecEnv(factories) if vec_env == "SubprocVecEnv" else DummyVecEnv(factories)
+    envs.seed(0)
+    return VecNormalize(envs, **normalize) if normalize is not None else envs
+
+
+def env_only(vec_env: str, n_envs: int, steps: int) -> float:
+    """Steps per second of the vector env alone, random actions."""
+    envs = make_envs(vec_env, n_envs, None)
+    envs.reset()
+    rng = np.random.default_rng(0)
+    started = time.perf_counter()
+    for _ in range(steps // n_envs):
+        envs.step(rng.uniform(-1.0, 1.0, (n_envs, *envs.action_space.shape)).astype(np.float32))
+    elapsed = time.perf_counter() - started
+    envs.close()
+    return steps / elapsed
+
+
+def learner(algo: str, vec_env: str, n_envs: int, steps: int) -> float:
+    """Training steps per second of ``algo`` with the project's defaults."""
+    from agents.config import algorithm_kwargs, algorithms, load_hyperparams, normalize_kwargs
+
+    hyperparams = load_hyperparams(algo, None)
+    if algo == "sac":
+        hyperparams["learning_starts"] = 256
+    envs = make_envs(vec_env, n_envs, normalize_kwargs(hyperparams))
+    model = algorithms()[algo](
+        hyperparams.get("policy", "MlpPolicy"), envs, seed=0, device="cpu", verbose=0,
+        **algorithm_kwargs(hyperparams),
+    )  # fmt: skip
+    envs.reset()
+    started = time.perf_counter()
+    model.learn(steps)
+    elapsed = time.perf_counter() - started
+    envs.close()
+    return model.num_timesteps / elapsed
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m agents.bench_train", description=__doc__.split("\n")[0])
+    parser.add_argument("--algos", nargs="+", default=["ppo", "sac"], choices=("ppo", "sac"))
+    parser.add_argument(
+        "--ppo-steps", type=int, default=4096, help="PPO steps per row (4 rollouts of one env)"
+    )
+    parser.add_argument("--sac-steps", type=int, default=2048, help="SAC steps per row")
+    parser.add_argument("--torch-threads", type=int, default=1)
+    parser.add_argument("--out", type=Path, default=None, help="also write the table here (markdown)")
+    args = parser.parse_args(argv)
+    import torch
+
+    torch.set_num_threads(args.torch_threads)
+    rows = ["| learner | vector env | envs | steps | steps/s |", "|---|---|---|---|---|"]
+    print("\n".join(rows), flush=True)
+    for name, steps in [
+        ("env only", args.ppo_steps),
+        *((a, getattr(args, f"{a}_steps")) for a in args.algos),
+    ]:
+        for vec_env, n_envs in CONFIGS:
+            rate = (
+                env_only(vec_env, n_envs, steps)
+                if name == "env only"
+                else learner(name, vec_env, n_envs, steps)
+            )
+            label = name if name == "env only" else name.upper()
+            row = f"| {label} | {vec_env} | {n_envs} | {steps} | {rate:.0f} |"
+            rows.append(row)
+            print(row, flush=True)
+    print(f"torch threads: {args.torch_threads}; cores: {os.cpu_count()}")
+    if args.out is not None:
+        args.out.write_text("\n".join(rows) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

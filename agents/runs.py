@@ -1,0 +1,176 @@
+"""A training run's parts, made from its arguments: the resolved configuration (hyperparameters,
+steps, envs, env keywords, residual spec) checked before anything heavy is built, the vector envs,
+the logger, the record a saved model carries, and the paper's schedule on the validation people.
+Shared by ``agents.train`` and ``agents.optimize``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import yaml
+
+from agents.config import UsageError, load_hyperparams, normalize_kwargs, parse_env_kwargs
+
+RECORD_KEYWORDS = ("policy_hz", "control_mass", "guidance")
+"""Env keywords a saved model records for ``load_policy``: what they change is what its actions or
+observations mean (``guidance`` the condition it was trained in)."""
+
+
+def resolve(args: argparse.Namespace) -> dict:
+    """Everything a run is built from, checked: hyperparameters, steps, envs, env keywords,
+    residual spec. Bad input raises :class:`UsageError` before anything heavy is made."""
+    from agents.envs import check_training_operator
+    from agents.residual import ResidualSpec
+
+    hyperparams = load_hyperparams(args.algo, args.hyperparams)
+    env_kwargs = parse_env_kwargs(args.env_kwargs)
+    try:
+        check_training_operator(env_kwargs)
+    except ValueError as error:
+        raise UsageError(str(error)) from error
+    timesteps = args.timesteps or int(hyperparams.get("n_timesteps", 1_000_000))
+    n_envs = args.n_envs or int(hyperparams.get("n_envs", 1))
+    subprocess = args.vec_env == "subproc" or (args.vec_env == "auto" and n_envs > 1)
+    residual = None
+    if args.residual:
+        residual = ResidualSpec(
+            damping_factor=args.residual_factor,
+            mass_factor=args.residual_mass_factor,
+            policy_hz=float(env_kwargs.get("policy_hz", 10.0)),
+            control_mass=bool(env_kwargs.get("control_mass", False)),
+        )
+    check_env_kwargs(env_kwargs, residual)
+    return {
+        "hyperparams": hyperparams,
+        "env_kwargs": env_kwargs,
+        "timesteps": timesteps,
+        "n_envs": n_envs,
+        "subprocess": subprocess,
+        "residual": residual,
+    }
+
+
+def check_env_kwargs(env_kwargs: dict, residual) -> None:
+    """Make one env (and its residual wrapper) here, so that a bad value is one line, not a
+    worker process's traceback; it also compiles the simulation's kernels once for the workers."""
+    from agents.envs import EnvFactory, training_env_kwargs
+
+    try:
+        env = EnvFactory(training_env_kwargs(env_kwargs), residual)()
+    except (TypeError, ValueError) as error:
+        raise UsageError(f"--env-kwargs: {error}") from error
+    env.close()
+
+
+def record(env_kwargs: dict, residual) -> dict:
+    """What a saved model carries for ``load_policy`` (see ``agents/__init__.py``)."""
+    kept = {key: env_kwargs[key] for key in RECORD_KEYWORDS if key in env_kwargs}
+    return {"env_kwargs": kept, "residual": None if residual is None else residual.to_dict()}
+
+
+def write_config(out: Path, args: argparse.Namespace, run: dict) -> None:
+    """``config.yml``: what the run was built from, resolved (the zoo's file of the same name)."""
+    import drill_env
+
+    config = {
+        "algo": args.algo,
+        "env_id": drill_env.ENV_ID,
+        "timesteps": run["timesteps"],
+        "n_envs": run["n_envs"],
+        "vec_env": "SubprocVecEnv" if run["subprocess"] else "DummyVecEnv",
+        # n_timesteps and n_envs are only defaults of the flags: what was used is above.
+        "hyperparams": {k: v for k, v in run["hyperparams"].items() if k not in ("n_timesteps", "n_envs")},
+        "env_kwargs": run["env_kwargs"],
+        "residual": None if run["residual"] is None else run["residual"].to_dict(),
+    }
+    (out / "config.yml").write_text(yaml.safe_dump(config, sort_keys=False))
+
+
+def build_envs(run: dict, out: Path, seed: int, append_monitor: bool):
+    """The training vector env (with ``VecNormalize`` unless off) and the validation one."""
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from agents.envs import make_vec_env, training_env_kwargs, validation_env_kwargs
+
+    monitor = out / "monitor"
+    monitor.mkdir(parents=True, exist_ok=True)
+    train_env = make_vec_env(
+        training_env_kwargs(run["env_kwargs"]),
+        run["residual"],
+        run["n_envs"],
+        run["subprocess"],
+        monitor,
+        "train",
+        monitor_append=append_monitor,
+    )
+    train_env.seed(seed)
+    eval_env = make_vec_env(
+        validation_env_kwargs(run["env_kwargs"]), run["residual"], 1, False, None, "validation"
+    )
+    normalize = normalize_kwargs(run["hyperparams"])
+    if normalize is not None:
+        train_env = VecNormalize(train_env, **normalize)
+        eval_env = VecNormalize(
+            eval_env, training=False, norm_obs=normalize.get("norm_obs", True), norm_reward=False
+        )
+    return train_env, eval_env
+
+
+def validation_reference(run: dict, out: Path, n_episodes: int) -> dict:
+    """The paper's schedule on the validation people every evaluation meets (the same reset seed,
+    the same env): the line a learning curve has to cross. Kept in ``validation_reference.yml``."""
+    path = out / "validation_reference.yml"
+    if path.is_file():
+        return yaml.safe_load(path.read_text())
+    import numpy as np
+
+    from agents.baseline import PaperSchedule
+    from agents.envs import VALIDATION_RESET_SEED, EnvFactory, validation_env_kwargs
+
+    control_mass = bool(run["env_kwargs"].get("control_mass", False))
+    policy_hz = float(run["env_kwargs"].get("policy_hz", 10.0))
+    env = EnvFactory(validation_env_kwargs(run["env_kwargs"]))()
+    rows = []
+    for episode in range(n_episodes):
+        observation, _ = env.reset(seed=VALIDATION_RESET_SEED if episode == 0 else None)
+        policy, state, total = PaperSchedule(policy_hz=policy_hz, control_mass=control_mass), None, 0.0
+        while True:
+            action, state = policy.predict(observation, state)
+            observation, reward, terminated, truncated, info = env.step(action)
+            total += reward
+            if terminated or truncated:
+                break
+        rows.append(
+            {
+                "return": total,
+                "E_tot": info["E_tot"],
+                "safety_stop": info["safety_stop"],
+                "holes_drilled": info["holes_drilled"],
+                "operator_seed": info["operator_seed"],
+            }
+        )
+    env.close()
+    reference = {
+        key: float(np.mean([row[key] for row in rows]))
+        for key in ("return", "E_tot", "safety_stop", "holes_drilled")
+    }
+    reference["operators"] = [int(row["operator_seed"]) for row in rows]
+    path.write_text(yaml.safe_dump(reference, sort_keys=False))
+    return reference
+
+
+def make_logger(out: Path, verbose: int, csv_name: str):
+    """SB3's logger: stdout (verbose), ``progress*.csv`` and TensorBoard in ``tensorboard/``."""
+    from stable_baselines3.common.logger import (
+        CSVOutputFormat,
+        HumanOutputFormat,
+        Logger,
+        TensorBoardOutputFormat,
+    )
+
+    formats = [CSVOutputFormat(str(out / csv_name)), TensorBoardOutputFormat(str(out / "tensorboard"))]
+    if verbose >= 1:
+        formats.insert(0, HumanOutputFormat(sys.stdout))
+    return Logger(folder=str(out), output_formats=formats)
