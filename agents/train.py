@@ -60,6 +60,7 @@ RESUMABLE_FLAGS = (
     "--verbose",
     "--torch-threads",
     "--held-out",
+    "--compare",
 )
 """What ``--resume`` may be given besides the run's recorded arguments."""
 
@@ -164,83 +165,26 @@ def train(args: argparse.Namespace, argv: list[str], extra_callbacks: tuple = ()
     """A training run as ``args`` says (new or resumed); the exit code. ``extra_callbacks`` are
     SB3 callbacks to run beside the project's (tests record actions with one)."""
     import torch
-    from stable_baselines3.common.callbacks import CallbackList
-
-    from agents.callbacks import Checkpoints, TrainingMetrics, Validation
-    from agents.curves import plot_learning_curve
-    from agents.envs import VALIDATION_RESET_SEED
-    from drill_env.runinfo import write_run_info
 
     torch.set_num_threads(args.torch_threads)
     out: Path = args.out
-    checkpoints_dir = out / "checkpoints"
-    start_steps, resume_from = 0, None
-    if args.resume:
-        resume_from = newest_checkpoint(out, args)
-    elif (out / "args.yml").exists() or checkpoints_dir.exists():
+    resume_from = newest_checkpoint(out, args, argv) if args.resume else None
+    if resume_from is None and ((out / "args.yml").exists() or (out / "checkpoints").exists()):
         raise UsageError(f"{out} holds a run already: continue it with --resume, or choose another --out")
     run = resolve(args)
-    if resume_from is not None:
-        start_steps = resume_from[0]
-        write_config(out, args, run)  # a resume may extend --timesteps
-        recorded = read_yaml_mapping(out / "args.yml", "recorded arguments")
-        (out / "args.yml").write_text(
-            yaml.safe_dump({**recorded, "timesteps": args.timesteps}, sort_keys=True)
-        )
-    else:
-        out.mkdir(parents=True, exist_ok=True)
-        write_run_info(out, COMMAND, args, argv)
-        write_config(out, args, run)
+    record_run(out, args, argv, run, resumed=resume_from is not None)
+    start_steps = resume_from[0] if resume_from is not None else 0
     if start_steps >= run["timesteps"]:
-        print(
-            f"{out}: the run has its {run['timesteps']} steps already (checkpoint at {start_steps}); "
-            "nothing to do"
-        )
+        print(f"{out}: the run has its {run['timesteps']} steps already (checkpoint at {start_steps})")
         return 0
-    seed = args.seed + start_steps  # a resumed run meets new people, reproducibly
-    train_env, eval_env = build_envs(run, out, seed, append_monitor=resume_from is not None)
-    algorithm = algorithms()[args.algo]
-    if resume_from is None:
-        model = algorithm(
-            run["hyperparams"].get("policy", "MlpPolicy"),
-            train_env,
-            seed=args.seed,
-            device="cpu",
-            verbose=args.verbose,
-            **algorithm_kwargs(run["hyperparams"]),
-        )
-        model.drill_env_run = record(run["env_kwargs"], run["residual"])
-        csv_name = "progress.csv"
-    else:
-        model = load_checkpoint(algorithm, resume_from, train_env)
-        model.set_random_seed(seed)
-        csv_name = f"progress_resumed_{start_steps}.csv"
-        print(f"resuming {out} from its checkpoint at {start_steps} steps, to {run['timesteps']}")
-    model.set_logger(make_logger(out, args.verbose, csv_name))
-    checkpoints = Checkpoints(checkpoints_dir, args.checkpoint_freq)
-    callbacks = [TrainingMetrics(), checkpoints, *extra_callbacks]
-    if args.eval_freq > 0:
-        validation_reference(run, out, args.eval_episodes)
-        validation = Validation(
-            eval_env,
-            VALIDATION_RESET_SEED,
-            out / "best",
-            out,
-            n_eval_episodes=args.eval_episodes,
-            every=args.eval_freq,
-            deterministic=True,
-            verbose=args.verbose,
-            warn=False,
-        )
-        if resume_from is not None:
-            validation.restore(out / "evaluations.npz", start_steps)
-        callbacks.append(validation)
+    model, train_env, eval_env = make_model(args, run, resume_from)
+    checkpoints, callbacks = make_callbacks(args, run, eval_env, start_steps, extra_callbacks)
     previous = signal.signal(signal.SIGTERM, _raise_on_sigterm)
     started = time.monotonic()
     try:
         model.learn(
             run["timesteps"] - start_steps,
-            callback=CallbackList(callbacks),
+            callback=callbacks,
             reset_num_timesteps=resume_from is None,
             progress_bar=args.progress_bar,
         )
@@ -257,23 +201,109 @@ def train(args: argparse.Namespace, argv: list[str], extra_callbacks: tuple = ()
     elapsed = time.monotonic() - started
     model.logger.dump(model.num_timesteps)  # the last update's losses, recorded after the last dump
     checkpoints.save()
+    save_final(model, out)
+    train_env.close()
+    eval_env.close()
+    report_timing(out, model.num_timesteps - start_steps, start_steps, elapsed)
+    from agents.curves import plot_learning_curve
+
+    residual = " residual" if run["residual"] else ""
+    plot_learning_curve(out, f"{args.algo.upper()}{residual} on drill_env ({out.name})")
+    if args.held_out > 0:
+        final_comparison(args, run, out)
+    return 0
+
+
+def record_run(out: Path, args: argparse.Namespace, argv: list[str], run: dict, resumed: bool) -> None:
+    """The run's record: ``command.txt``, ``args.yml``, ``run.yml`` and ``config.yml`` for a new
+    run; for a resumed one ``config.yml`` and ``args.yml``'s steps again (``--timesteps`` may
+    extend the run)."""
+    from drill_env.runinfo import write_run_info
+
+    if resumed:
+        recorded = read_yaml_mapping(out / "args.yml", "recorded arguments")
+        (out / "args.yml").write_text(
+            yaml.safe_dump({**recorded, "timesteps": args.timesteps}, sort_keys=True)
+        )
+    else:
+        out.mkdir(parents=True, exist_ok=True)
+        write_run_info(out, COMMAND, args, argv)
+    write_config(out, args, run)
+
+
+def make_model(args: argparse.Namespace, run: dict, resume_from: tuple[int, Path] | None):
+    """The model on its training env, new or from the checkpoint, its logger set; and the
+    validation env. A resumed run's envs and sampling are seeded with ``seed + steps``: it meets
+    new people, reproducibly."""
+    start_steps = resume_from[0] if resume_from is not None else 0
+    seed = args.seed + start_steps
+    train_env, eval_env = build_envs(run, args.out, seed, append_monitor=resume_from is not None)
+    algorithm = algorithms()[args.algo]
+    if resume_from is None:
+        model = algorithm(
+            run["hyperparams"].get("policy", "MlpPolicy"),
+            train_env,
+            seed=args.seed,
+            device="cpu",
+            verbose=args.verbose,
+            **algorithm_kwargs(run["hyperparams"]),
+        )
+        model.drill_env_run = record(run["env_kwargs"], run["residual"])
+        csv_name = "progress.csv"
+    else:
+        model = load_checkpoint(algorithm, resume_from, train_env)
+        model.set_random_seed(seed)
+        csv_name = f"progress_resumed_{start_steps}.csv"
+        print(f"resuming {args.out} from its checkpoint at {start_steps} steps, to {run['timesteps']}")
+    model.set_logger(make_logger(args.out, args.verbose, csv_name))
+    return model, train_env, eval_env
+
+
+def make_callbacks(args: argparse.Namespace, run: dict, eval_env, start_steps: int, extra: tuple):
+    """The checkpoints (also returned alone: an interrupt saves one), the training metrics, the
+    validation with its reference and, resumed, its record so far."""
+    from stable_baselines3.common.callbacks import CallbackList
+
+    from agents.callbacks import Checkpoints, TrainingMetrics, Validation
+    from agents.envs import VALIDATION_RESET_SEED
+
+    out: Path = args.out
+    checkpoints = Checkpoints(out / "checkpoints", args.checkpoint_freq)
+    callbacks = [TrainingMetrics(), checkpoints, *extra]
+    if args.eval_freq > 0:
+        validation_reference(run, out, args.eval_episodes)
+        validation = Validation(
+            eval_env,
+            VALIDATION_RESET_SEED,
+            out / "best",
+            out,
+            n_eval_episodes=args.eval_episodes,
+            every=args.eval_freq,
+            deterministic=True,
+            verbose=args.verbose,
+            warn=False,
+        )
+        if start_steps > 0:
+            validation.restore(out / "evaluations.npz", start_steps)
+        callbacks.append(validation)
+    return checkpoints, CallbackList(callbacks)
+
+
+def save_final(model, out: Path) -> None:
+    """``model.zip`` and ``vecnormalize.pkl`` beside it (what ``load_policy`` reads)."""
     model.save(out / "model.zip")
     normalizer = model.get_vec_normalize_env()
     if normalizer is not None:
         normalizer.save(str(out / "vecnormalize.pkl"))
-    train_env.close()
-    eval_env.close()
-    steps = model.num_timesteps - start_steps
-    timing = {"steps": steps, "seconds": round(elapsed, 1), "steps_per_second": round(steps / elapsed, 1)}
+
+
+def report_timing(out: Path, steps: int, start_steps: int, elapsed: float) -> None:
+    """Print and append to ``timing.yml`` this segment's steps per second (one entry per resume)."""
+    timing = {"from_step": start_steps, "steps": steps, "seconds": round(elapsed, 1)}
+    timing["steps_per_second"] = round(steps / elapsed, 1)
     with open(out / "timing.yml", "a") as handle:
-        handle.write(yaml.safe_dump([{"from_step": start_steps, **timing}], sort_keys=False))
-    plot_learning_curve(
-        out, f"{args.algo.upper()}{' residual' if run['residual'] else ''} on drill_env ({out.name})"
-    )
+        handle.write(yaml.safe_dump([timing], sort_keys=False))
     print(f"trained {steps} steps in {elapsed:.0f} s ({timing['steps_per_second']} steps/s); model in {out}")
-    if args.held_out > 0:
-        final_comparison(args, run, out)
-    return 0
 
 
 def final_comparison(args: argparse.Namespace, run: dict, out: Path) -> None:
@@ -291,19 +321,19 @@ def final_comparison(args: argparse.Namespace, run: dict, out: Path) -> None:
     print(table)
 
 
-def newest_checkpoint(out: Path, args: argparse.Namespace) -> tuple[int, Path]:
+def newest_checkpoint(out: Path, args: argparse.Namespace, argv: list[str]) -> tuple[int, Path]:
     """The newest complete checkpoint of the run in ``out`` (a file cut short by a kill is
-    skipped), after taking the run's recorded arguments into ``args``."""
+    skipped), after taking the run's recorded arguments into ``args`` (but those of
+    ``RESUMABLE_FLAGS`` given now)."""
     from agents.callbacks import checkpoint_companion, checkpoints_newest_first
 
     recorded = out / "args.yml"
     if not recorded.is_file():
         raise UsageError(f"--resume: {out} holds no run (no args.yml)")
-    values = read_yaml_mapping(recorded, "recorded arguments")
-    for name, value in values.items():
-        if name in ("timesteps",) and args.timesteps is not None:
-            continue
-        if name in ("out", "resume", "progress_bar", "verbose", "torch_threads", "held_out", "compare"):
+    given = {token.split("=", 1)[0] for token in argv if token.startswith("--")}
+    for name, value in read_yaml_mapping(recorded, "recorded arguments").items():
+        flag = f"--{name.replace('_', '-')}"
+        if flag in given or f"--no-{name.replace('_', '-')}" in given or name in ("out", "resume"):
             continue
         if hasattr(args, name):
             setattr(args, name, Path(value) if name == "hyperparams" and value is not None else value)
