@@ -175,6 +175,24 @@ def test_training_meets_new_training_people_and_validation_its_own() -> None:
     assert len(seeds) == 5 and all(VALIDATION_SEED_START <= s < HELD_OUT_SEED_START for s in seeds)
 
 
+def test_a_diverged_simulation_ends_the_episode_as_a_costly_stop(monkeypatch) -> None:
+    from drill_env.errors import SimulationDivergedError
+    from drill_env.rl.reward import RewardWeights
+
+    env = EnvFactory({"operator": 3, "time_limit": 5.0})()
+    env.reset(seed=0)
+
+    def diverge(action):
+        raise SimulationDivergedError("the reference twist became non-finite")
+
+    monkeypatch.setattr(env.unwrapped, "step", diverge)
+    _, reward, terminated, truncated, info = env.step(np.zeros(2))
+    weights = RewardWeights()
+    assert terminated and not truncated and info["termination"] == "diverged" and info["safety_stop"] == 1.0
+    assert reward == pytest.approx(-(weights.safety + weights.unfinished_cost(3)))
+    assert "episode" in info  # Monitor counted it as an episode's end
+
+
 def _wait_for(path: Path, process: subprocess.Popen, timeout: float) -> None:
     deadline = time.monotonic() + timeout
     while not path.is_file():
