@@ -1,10 +1,15 @@
 """The learning curve of a run folder (``learning_curve.png``): return, effort and safety against
 training steps, the training episodes (a running mean of ``monitor/train_*.monitor.csv``) beside
 each validation evaluation (``evaluations.npz``), with the paper's schedule on the same validation
-people (``validation_reference.yml``) as the line to beat."""
+people (``validation_reference.yml``) as the line to beat.
+
+    python -m agents.curves RUN [RUN ...] --out FILE     several runs' curves in one figure
+"""
 
 from __future__ import annotations
 
+import argparse
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -119,3 +124,69 @@ def plot_learning_curve(run: Path, title: str) -> Path | None:
     figure.savefig(path, dpi=110)
     plt.close(figure)
     return path
+
+
+def plot_runs(runs: list[Path], out: Path) -> Path:
+    """Several runs in one figure (e.g. the residual action against the direct one): each run's
+    training running mean and validation means of return, effort and safety stops."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    panels = (
+        ("return", "return per episode"),
+        ("E_tot", "effort E_tot [J]"),
+        ("safety_stop", "safety stops"),
+    )
+    figure, axes = plt.subplots(1, 3, figsize=(15, 4.2))
+    for index, run in enumerate(runs):
+        color = f"C{index}"
+        train = training_episodes(run)
+        evaluations = run / "evaluations.npz"
+        validation = dict(np.load(evaluations)) if evaluations.is_file() else {}
+        for axis, (name, label) in zip(axes, panels, strict=True):
+            if train:
+                axis.plot(
+                    train["steps"],
+                    _running_mean(train[name]),
+                    color=color,
+                    alpha=0.6,
+                    label=f"{run.name}: training, mean of {WINDOW}",
+                )
+            key = "results" if name == "return" else name
+            if validation and key in validation and len(validation["timesteps"]):
+                axis.plot(
+                    validation["timesteps"],
+                    np.asarray(validation[key], dtype=float).mean(axis=1),
+                    color=color,
+                    marker="o",
+                    linestyle="--",
+                    label=f"{run.name}: validation",
+                )
+            axis.set_xlabel("training steps")
+            axis.set_ylabel(label)
+            axis.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    figure.tight_layout()
+    figure.savefig(out, dpi=110)
+    plt.close(figure)
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m agents.curves", description="runs' learning curves in one figure"
+    )
+    parser.add_argument("runs", nargs="+", type=Path, help="run folders of agents.train")
+    parser.add_argument("--out", type=Path, required=True, help="the figure's file (png)")
+    args = parser.parse_args(argv)
+    missing = [run for run in args.runs if not (run / "monitor").is_dir()]
+    if missing:
+        parser.error(f"not a run folder of agents.train: {', '.join(map(str, missing))}")
+    print(plot_runs(args.runs, args.out))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

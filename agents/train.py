@@ -190,6 +190,7 @@ def train(args: argparse.Namespace, argv: list[str], extra_callbacks: tuple = ()
         )
     except KeyboardInterrupt:
         path = checkpoints.save()
+        plot_curve(args, run)
         print(
             f"\ninterrupted at {model.num_timesteps} steps; saved {path}; continue with: "
             f"python -m agents.train --out {out} --resume",
@@ -205,10 +206,7 @@ def train(args: argparse.Namespace, argv: list[str], extra_callbacks: tuple = ()
     train_env.close()
     eval_env.close()
     report_timing(out, model.num_timesteps - start_steps, start_steps, elapsed)
-    from agents.curves import plot_learning_curve
-
-    residual = " residual" if run["residual"] else ""
-    plot_learning_curve(out, f"{args.algo.upper()}{residual} on drill_env ({out.name})")
+    plot_curve(args, run)
     if args.held_out > 0:
         final_comparison(args, run, out)
     return 0
@@ -287,6 +285,13 @@ def make_callbacks(args: argparse.Namespace, run: dict, eval_env, start_steps: i
             validation.restore(out / "evaluations.npz", start_steps)
         callbacks.append(validation)
     return checkpoints, CallbackList(callbacks)
+
+
+def plot_curve(args: argparse.Namespace, run: dict) -> None:
+    from agents.curves import plot_learning_curve
+
+    residual = " residual" if run["residual"] else ""
+    plot_learning_curve(args.out, f"{args.algo.upper()}{residual} on drill_env ({args.out.name})")
 
 
 def save_final(model, out: Path) -> None:
