@@ -19,11 +19,12 @@ import time
 from pathlib import Path
 
 import numpy as np
+from stable_baselines3.common.vec_env import VecEnv
 
 CONFIGS = (("DummyVecEnv", 1), ("DummyVecEnv", 2), ("SubprocVecEnv", 1), ("SubprocVecEnv", 2))
 
 
-def make_envs(vec_env: str, n_envs: int, normalize: dict | None):
+def make_envs(vec_env: str, n_envs: int, normalize: dict | None) -> VecEnv:
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
     from agents.envs import EnvFactory, training_env_kwargs

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import copy
 import inspect
+from collections.abc import Callable
 from pathlib import Path
 
 import yaml
@@ -118,7 +119,7 @@ def _linear_start(key: str, value: str, source: Path | str) -> float:
         raise UsageError(f"{key} in {source} must be a number or lin_<number>, got {value!r}") from error
 
 
-def linear_schedule(start: float):
+def linear_schedule(start: float) -> Callable[[float], float]:
     """The zoo's ``lin_<value>``: ``start`` at the beginning of the run, 0 at its end."""
 
     def schedule(progress_remaining: float) -> float:

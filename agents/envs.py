@@ -20,6 +20,7 @@ from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
+from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
 import drill_env
 from agents.residual import ResidualAction, ResidualSpec
@@ -51,7 +52,7 @@ class EpisodeMetrics(gym.Wrapper):
     never cheap, and one such episode must not end a run of hours.
     """
 
-    def step(self, action):
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
         try:
             observation, reward, terminated, truncated, info = self.env.step(action)
         except SimulationDivergedError:
@@ -68,7 +69,7 @@ class EpisodeMetrics(gym.Wrapper):
             )
         return observation, reward, terminated, truncated, info
 
-    def _diverged(self):
+    def _diverged(self) -> tuple[np.ndarray, float, bool, bool, dict]:
         env = self.env.unwrapped
         task = env.task
         holes_left = len(task.holes) - task.holes_drilled
@@ -146,10 +147,8 @@ def make_vec_env(
     monitor_dir: Path | None,
     prefix: str,
     monitor_append: bool = False,
-):
+) -> DummyVecEnv | SubprocVecEnv:
     """``n_envs`` wrapped envs in a ``SubprocVecEnv`` (``subprocess``) or a ``DummyVecEnv``."""
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
-
     factories = [
         EnvFactory(
             env_kwargs=factory_kwargs,

@@ -126,13 +126,13 @@ class ResidualAction(gym.Wrapper):
         self.residual = ResidualSchedule(spec)
         self._observation: np.ndarray | None = None
 
-    def reset(self, **kwargs):
+    def reset(self, **kwargs) -> tuple[np.ndarray, dict]:
         observation, info = self.env.reset(**kwargs)
         self.residual.reset()
         self._observation = observation
         return observation, info
 
-    def step(self, action):
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
         env_action = self.residual.env_action(self._observation, action)
         observation, reward, terminated, truncated, info = self.env.step(env_action)
         self._observation = observation
@@ -148,7 +148,13 @@ class ResidualPolicy:
         self.policy = policy
         self.spec = spec
 
-    def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: list[ResidualSchedule] | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, list[ResidualSchedule]]:
         observation = np.asarray(observation, dtype=np.float32)
         batch = observation.reshape(-1, observation.shape[-1])
         if not isinstance(state, list) or len(state) != batch.shape[0]:

@@ -8,21 +8,26 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import yaml
 
 from agents.config import UsageError, load_hyperparams, normalize_kwargs, parse_env_kwargs
+from agents.residual import ResidualSpec
 
-RECORD_KEYWORDS = ("policy_hz", "control_mass", "guidance")
-"""Env keywords a saved model records for ``load_policy``: what they change is what its actions or
-observations mean (``guidance`` the condition it was trained in)."""
+if TYPE_CHECKING:
+    from stable_baselines3.common.logger import Logger
+    from stable_baselines3.common.vec_env import VecEnv
+
+RECORD_KEYWORDS = ("policy_hz", "control_mass")
+"""Env keywords a saved model records for ``load_policy``: what they change is what its actions
+mean (the action's shape, the step a ramp is counted in)."""
 
 
 def resolve(args: argparse.Namespace) -> dict:
     """Everything a run is built from, checked: hyperparameters, steps, envs, env keywords,
     residual spec. Bad input raises :class:`UsageError` before anything heavy is made."""
     from agents.envs import check_training_operator
-    from agents.residual import ResidualSpec
 
     hyperparams = load_hyperparams(args.algo, args.hyperparams)
     env_kwargs = parse_env_kwargs(args.env_kwargs)
@@ -52,7 +57,7 @@ def resolve(args: argparse.Namespace) -> dict:
     }
 
 
-def check_env_kwargs(env_kwargs: dict, residual) -> None:
+def check_env_kwargs(env_kwargs: dict, residual: ResidualSpec | None) -> None:
     """Make one env (and its residual wrapper) here, so that a bad value is one line, not a
     worker process's traceback; it also compiles the simulation's kernels once for the workers."""
     from agents.envs import EnvFactory, training_env_kwargs
@@ -64,7 +69,7 @@ def check_env_kwargs(env_kwargs: dict, residual) -> None:
     env.close()
 
 
-def record(env_kwargs: dict, residual) -> dict:
+def record(env_kwargs: dict, residual: ResidualSpec | None) -> dict:
     """What a saved model carries for ``load_policy`` (see ``agents/__init__.py``)."""
     kept = {key: env_kwargs[key] for key in RECORD_KEYWORDS if key in env_kwargs}
     return {"env_kwargs": kept, "residual": None if residual is None else residual.to_dict()}
@@ -88,7 +93,7 @@ def write_config(out: Path, args: argparse.Namespace, run: dict) -> None:
     (out / "config.yml").write_text(yaml.safe_dump(config, sort_keys=False))
 
 
-def build_envs(run: dict, out: Path, seed: int, append_monitor: bool):
+def build_envs(run: dict, out: Path, seed: int, append_monitor: bool) -> tuple[VecEnv, VecEnv]:
     """The training vector env (with ``VecNormalize`` unless off) and the validation one."""
     from stable_baselines3.common.vec_env import VecNormalize
 
@@ -161,7 +166,7 @@ def validation_reference(run: dict, out: Path, n_episodes: int) -> dict:
     return reference
 
 
-def make_logger(out: Path, verbose: int, csv_name: str):
+def make_logger(out: Path, verbose: int, csv_name: str) -> Logger:
     """SB3's logger: stdout (verbose), ``progress*.csv`` and TensorBoard in ``tensorboard/``."""
     from stable_baselines3.common.logger import (
         CSVOutputFormat,

@@ -44,11 +44,19 @@ import signal
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import yaml
 
 from agents.config import ALGORITHM_NAMES, UsageError, algorithm_kwargs, algorithms, read_yaml_mapping
 from agents.runs import build_envs, make_logger, record, resolve, validation_reference, write_config
+
+if TYPE_CHECKING:
+    from stable_baselines3.common.base_class import BaseAlgorithm
+    from stable_baselines3.common.callbacks import BaseCallback, CallbackList
+    from stable_baselines3.common.vec_env import VecEnv
+
+    from agents.callbacks import Checkpoints
 
 COMMAND = "agents.train"
 RESUMABLE_FLAGS = (
@@ -229,7 +237,9 @@ def record_run(out: Path, args: argparse.Namespace, argv: list[str], run: dict, 
     write_config(out, args, run)
 
 
-def make_model(args: argparse.Namespace, run: dict, resume_from: tuple[int, Path] | None):
+def make_model(
+    args: argparse.Namespace, run: dict, resume_from: tuple[int, Path] | None
+) -> tuple[BaseAlgorithm, VecEnv, VecEnv]:
     """The model on its training env, new or from the checkpoint, its logger set; and the
     validation env. A resumed run's envs and sampling are seeded with ``seed + steps``: it meets
     new people, reproducibly."""
@@ -257,7 +267,9 @@ def make_model(args: argparse.Namespace, run: dict, resume_from: tuple[int, Path
     return model, train_env, eval_env
 
 
-def make_callbacks(args: argparse.Namespace, run: dict, eval_env, start_steps: int, extra: tuple):
+def make_callbacks(
+    args: argparse.Namespace, run: dict, eval_env: VecEnv, start_steps: int, extra: tuple[BaseCallback, ...]
+) -> tuple[Checkpoints, CallbackList]:
     """The checkpoints (also returned alone: an interrupt saves one), the training metrics, the
     validation with its reference and, resumed, its record so far."""
     from stable_baselines3.common.callbacks import CallbackList
@@ -294,7 +306,7 @@ def plot_curve(args: argparse.Namespace, run: dict) -> None:
     plot_learning_curve(args.out, f"{args.algo.upper()}{residual} on drill_env ({args.out.name})")
 
 
-def save_final(model, out: Path) -> None:
+def save_final(model: BaseAlgorithm, out: Path) -> None:
     """``model.zip`` and ``vecnormalize.pkl`` beside it (what ``load_policy`` reads)."""
     model.save(out / "model.zip")
     normalizer = model.get_vec_normalize_env()
@@ -362,7 +374,9 @@ def newest_checkpoint(out: Path, args: argparse.Namespace, argv: list[str]) -> t
     raise UsageError(f"--resume: {out / 'checkpoints'} holds no complete checkpoint to resume from")
 
 
-def load_checkpoint(algorithm, checkpoint: tuple[int, Path], train_env):
+def load_checkpoint(
+    algorithm: type[BaseAlgorithm], checkpoint: tuple[int, Path], train_env: VecEnv
+) -> BaseAlgorithm:
     """The model of a checkpoint on ``train_env``, its normalisation statistics and (off-policy)
     replay buffer restored, so that learning goes on where it stopped."""
     from stable_baselines3.common.vec_env import VecNormalize
