@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import argparse
 import platform
+import shlex
 import subprocess
 from importlib import metadata
 from pathlib import Path
@@ -47,7 +48,8 @@ def write_run_info(out: Path, command: str, arguments: argparse.Namespace | dict
     ``out``."""
     out.mkdir(parents=True, exist_ok=True)
     values = vars(arguments) if isinstance(arguments, argparse.Namespace) else dict(arguments)
-    (out / "command.txt").write_text(" ".join(["python -m", command, *argv]).strip() + "\n")
+    # Quoted as a shell needs it, so that the line can be pasted back (an argument with a space).
+    (out / "command.txt").write_text(" ".join(["python -m", command, shlex.join(argv)]).strip() + "\n")
     resolved = {key: _plain(value) for key, value in sorted(values.items())}
     (out / "args.yml").write_text(yaml.safe_dump(resolved, sort_keys=True))
     versions = {}

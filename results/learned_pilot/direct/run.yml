@@ -1,0 +1,11 @@
+command: agents.train
+commit: a46efdf6859a769eb18cc25b3e614633e88126b8
+python: 3.11.7
+uncommitted_changes: true
+versions:
+  drill_env: 0.1.0
+  gymnasium: 1.4.0
+  mujoco: 4.0.0
+  numba: 0.68.1
+  numpy: 2.4.6
+  scipy: 1.17.1
