@@ -5,9 +5,12 @@ envs, in one process (``DummyVecEnv``) and in worker processes (``SubprocVecEnv`
 
 Each row is ``model.learn`` over its steps with the default hyperparameters
 (``agents/hyperparams/<algo>.yml``; SAC's learning starts after 256 steps so that its gradient
-steps are in the figure), the envs made and reset before the clock starts. The "env only" rows step
-the same vector envs with random actions: the ceiling the learner's own work comes off. The time
-is wall time, so a busy machine reads slow: run it alone.
+steps are in the figure), in the reference run's env (residual action on the paper's schedule,
+``control_mass=True``: whole episodes, as a learner near the schedule has them; random actions
+would end most episodes in a stop and time resets instead), the envs made and reset before the
+clock starts. The "env only" rows step the same vector envs with the zero residual (the paper's
+schedule): the ceiling the learner's own work comes off. The time is wall time, so a busy machine
+reads slow: run it alone.
 """
 
 from __future__ import annotations
@@ -28,21 +31,23 @@ def make_envs(vec_env: str, n_envs: int, normalize: dict | None) -> VecEnv:
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
     from agents.envs import EnvFactory, training_env_kwargs
+    from agents.residual import ResidualSpec
 
-    factories = [EnvFactory(training_env_kwargs({})) for _ in range(n_envs)]
+    kwargs = training_env_kwargs({"control_mass": True})
+    factories = [EnvFactory(kwargs, ResidualSpec(control_mass=True)) for _ in range(n_envs)]
     envs = SubprocVecEnv(factories) if vec_env == "SubprocVecEnv" else DummyVecEnv(factories)
     envs.seed(0)
     return VecNormalize(envs, **normalize) if normalize is not None else envs
 
 
 def env_only(vec_env: str, n_envs: int, steps: int) -> float:
-    """Steps per second of the vector env alone, random actions."""
+    """Steps per second of the vector env alone, the zero residual (the paper's schedule)."""
     envs = make_envs(vec_env, n_envs, None)
     envs.reset()
-    rng = np.random.default_rng(0)
+    zero = np.zeros((n_envs, *envs.action_space.shape), dtype=np.float32)
     started = time.perf_counter()
     for _ in range(steps // n_envs):
-        envs.step(rng.uniform(-1.0, 1.0, (n_envs, *envs.action_space.shape)).astype(np.float32))
+        envs.step(zero)
     elapsed = time.perf_counter() - started
     envs.close()
     return steps / elapsed
