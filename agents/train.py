@@ -1,0 +1,429 @@
+"""Train a policy that sets the admittance damping, with stable-baselines3.
+
+    python -m agents.train --algo ppo [--timesteps N] [--n-envs 2] [--seed 0] [--hyperparams FILE]
+                           [--env-kwargs key=value ...] [--residual] [--out DIR] [--held-out 20]
+    python -m agents.train --out DIR --resume [--timesteps N]
+    python -m agents.train --algo ppo --optimize --n-trials N [--storage URL] [--study-name NAME]
+
+rl-baselines3-zoo's conventions, written with SB3 directly (the zoo pins gymnasium below 1.3):
+hyperparameters from YAML (``agents/hyperparams/<algo>.yml``, overridden by ``--hyperparams``),
+``VecNormalize`` saved with the model, checkpoints, evaluation on validation people with the best
+model kept, TensorBoard, SB3's progress bar, and an Optuna search (``agents.optimize``).
+
+Training operators are drawn anew at every episode from the training population (seeds below
+900 000); every evaluation meets the same validation people (900 000 to 999 999); the held-out
+people (from 1 000 000) are met only by ``--held-out``, after training, by the best model.
+
+One folder per run (``--out``)::
+
+    model.zip, vecnormalize.pkl      the final model and its normalisation
+    best/                            the best model on the validation people, its normalisation
+    checkpoints/                     every --checkpoint-freq steps (what --resume starts from)
+    evaluations.npz                  every evaluation: returns, lengths, E_tot, holes, stops
+    validation_reference.yml         the paper's schedule on the same validation people
+    learning_curve.png               training episodes and validations against steps
+    tensorboard/, progress*.csv      SB3's logs (tensorboard --logdir DIR/tensorboard)
+    monitor/                         one row per training episode, per worker
+    args.yml, config.yml             the resolved arguments; hyperparameters, env keywords, residual
+    command.txt, run.yml             the command as typed; version, commit
+    held_out.md, held_out.csv        with --held-out: the best model beside the paper's schedule
+
+``--resume`` continues a killed run from its newest checkpoint with its recorded arguments: the
+step count, the normalisation statistics, the evaluation record (and SAC's replay buffer) go on.
+A Ctrl-C or SIGTERM saves a checkpoint before ending.
+
+Malformed YAML, an unknown algorithm, hyperparameter or env keyword, a folder holding another run:
+one line naming it, exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import signal
+import sys
+import time
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import yaml
+
+from agents.config import ALGORITHM_NAMES, UsageError, algorithm_kwargs, algorithms, read_yaml_mapping
+from agents.runs import build_envs, make_logger, record, resolve, validation_reference, write_config
+
+if TYPE_CHECKING:
+    from stable_baselines3.common.base_class import BaseAlgorithm
+    from stable_baselines3.common.callbacks import BaseCallback, CallbackList
+    from stable_baselines3.common.vec_env import VecEnv
+
+    from agents.callbacks import Checkpoints
+
+COMMAND = "agents.train"
+RESUMABLE_FLAGS = (
+    "--resume",
+    "--out",
+    "--timesteps",
+    "--progress-bar",
+    "--no-progress-bar",
+    "--verbose",
+    "--torch-threads",
+    "--held-out",
+    "--compare",
+)
+"""What ``--resume`` may be given besides the run's recorded arguments."""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m agents.train", description=__doc__.split("\n")[0])
+    parser.add_argument("--algo", default="ppo", choices=ALGORITHM_NAMES, help="stable-baselines3 algorithm")
+    parser.add_argument(
+        "--timesteps", type=int, default=None, help="training steps (default: the YAML's n_timesteps)"
+    )
+    parser.add_argument("--n-envs", type=int, default=None, help="parallel envs (default: the YAML's n_envs)")
+    parser.add_argument(
+        "--vec-env",
+        default="auto",
+        choices=("auto", "dummy", "subproc"),
+        help="auto: SubprocVecEnv workers for 2 envs or more, DummyVecEnv for 1",
+    )
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--hyperparams", type=Path, default=None, help="YAML overriding agents/hyperparams/ALGO.yml"
+    )
+    parser.add_argument(
+        "--env-kwargs",
+        nargs="*",
+        default=[],
+        metavar="KEY=VALUE",
+        help="env keywords, values as YAML (guidance=false policy_hz=10 control_mass=true)",
+    )
+    parser.add_argument("--residual", action="store_true", help="the action scales the paper's schedule")
+    parser.add_argument("--residual-factor", type=float, default=2.0, help="bound of the damping factor")
+    parser.add_argument("--residual-mass-factor", type=float, default=5.0, help="bound of the mass factor")
+    parser.add_argument(
+        "--out", type=Path, default=None, help="run folder (default: runs/learned/ALGO-seedSEED)"
+    )
+    parser.add_argument(
+        "--resume", action="store_true", help="continue the run in --out from its last checkpoint"
+    )
+    parser.add_argument(
+        "--eval-freq", type=int, default=50_000, help="training steps between evaluations (0: none)"
+    )
+    parser.add_argument("--eval-episodes", type=int, default=10, help="validation episodes per evaluation")
+    parser.add_argument(
+        "--checkpoint-freq", type=int, default=50_000, help="training steps between checkpoints"
+    )
+    parser.add_argument(
+        "--held-out", type=int, default=0, help="held-out operators for the final comparison (0: none)"
+    )
+    parser.add_argument(
+        "--compare",
+        nargs="*",
+        default=[],
+        metavar="SPEC",
+        help="more policies for the held-out table, as load_policy specs (tuned:PATH, ppo:PATH)",
+    )
+    parser.add_argument("--progress-bar", action=argparse.BooleanOptionalAction, default=True)
+    parser.add_argument("--verbose", type=int, default=1, help="0: quiet, 1: SB3's tables")
+    parser.add_argument(
+        "--torch-threads", type=int, default=1, help="torch's threads (the envs use the cores)"
+    )
+    search = parser.add_argument_group("hyperparameter search (agents.optimize)")
+    search.add_argument("--optimize", action="store_true", help="search the hyperparameters with Optuna")
+    search.add_argument("--n-trials", type=int, default=20, help="trials this process adds")
+    search.add_argument(
+        "--storage", default=None, help="Optuna URL or .journal path (default: journal in --out)"
+    )
+    search.add_argument("--study-name", default=None, help="default: drill-learn-ALGO")
+    search.add_argument("--sampler", default="tpe", choices=("tpe", "random"))
+    search.add_argument("--pruner", default="median", choices=("median", "none"))
+    return parser
+
+
+def check_args(args: argparse.Namespace) -> None:
+    for name, low in (
+        ("eval_freq", 0),
+        ("eval_episodes", 1),
+        ("checkpoint_freq", 1),
+        ("held_out", 0),
+        ("n_trials", 1),
+        ("torch_threads", 1),
+    ):
+        if getattr(args, name) < low:
+            raise UsageError(f"--{name.replace('_', '-')} must be at least {low}, got {getattr(args, name)}")
+    for name in ("timesteps", "n_envs"):
+        value = getattr(args, name)
+        if value is not None and value < 1:
+            raise UsageError(f"--{name.replace('_', '-')} must be at least 1, got {value}")
+    if args.residual_factor < 1.0 or args.residual_mass_factor < 1.0:
+        raise UsageError("--residual-factor and --residual-mass-factor must be at least 1")
+    if args.out is None:
+        args.out = Path("runs/learned") / (
+            f"{args.algo}-search" if args.optimize else f"{args.algo}-seed{args.seed}"
+        )
+    if args.study_name is None:
+        args.study_name = f"drill-learn-{args.algo}"
+
+
+def _raise_on_sigterm(signum, frame) -> None:
+    raise KeyboardInterrupt
+
+
+def train(args: argparse.Namespace, argv: list[str], extra_callbacks: tuple = ()) -> int:
+    """A training run as ``args`` says (new or resumed); the exit code. ``extra_callbacks`` are
+    SB3 callbacks to run beside the project's (tests record actions with one)."""
+    import torch
+
+    torch.set_num_threads(args.torch_threads)
+    out: Path = args.out
+    resume_from = newest_checkpoint(out, args, argv) if args.resume else None
+    if resume_from is None and ((out / "args.yml").exists() or (out / "checkpoints").exists()):
+        raise UsageError(f"{out} holds a run already: continue it with --resume, or choose another --out")
+    run = resolve(args)
+    record_run(out, args, argv, run, resumed=resume_from is not None)
+    start_steps = resume_from[0] if resume_from is not None else 0
+    if start_steps >= run["timesteps"]:
+        print(f"{out}: the run has its {run['timesteps']} steps already (checkpoint at {start_steps})")
+        return 0
+    model, train_env, eval_env = make_model(args, run, resume_from)
+    checkpoints, callbacks = make_callbacks(args, run, eval_env, start_steps, extra_callbacks)
+    previous = signal.signal(signal.SIGTERM, _raise_on_sigterm)
+    started = time.monotonic()
+    try:
+        model.learn(
+            run["timesteps"] - start_steps,
+            callback=callbacks,
+            reset_num_timesteps=resume_from is None,
+            progress_bar=args.progress_bar,
+        )
+    except KeyboardInterrupt:
+        path = checkpoints.save()
+        plot_curve(args, run)
+        print(
+            f"\ninterrupted at {model.num_timesteps} steps; saved {path}; continue with: "
+            f"python -m agents.train --out {out} --resume",
+            file=sys.stderr,
+        )
+        return 130
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    elapsed = time.monotonic() - started
+    model.logger.dump(model.num_timesteps)  # the last update's losses, recorded after the last dump
+    checkpoints.save()
+    save_final(model, out)
+    train_env.close()
+    eval_env.close()
+    report_timing(out, model.num_timesteps - start_steps, start_steps, elapsed)
+    plot_curve(args, run)
+    if args.held_out > 0:
+        final_comparison(args, run, out)
+    return 0
+
+
+def record_run(out: Path, args: argparse.Namespace, argv: list[str], run: dict, resumed: bool) -> None:
+    """The run's record: ``command.txt``, ``args.yml``, ``run.yml`` and ``config.yml`` for a new
+    run; for a resumed one ``config.yml`` and ``args.yml``'s steps again (``--timesteps`` may
+    extend the run)."""
+    from drill_env.runinfo import write_run_info
+
+    if resumed:
+        recorded = read_yaml_mapping(out / "args.yml", "recorded arguments")
+        (out / "args.yml").write_text(
+            yaml.safe_dump({**recorded, "timesteps": args.timesteps}, sort_keys=True)
+        )
+    else:
+        out.mkdir(parents=True, exist_ok=True)
+        write_run_info(out, COMMAND, args, argv)
+    write_config(out, args, run)
+
+
+def make_model(
+    args: argparse.Namespace, run: dict, resume_from: tuple[int, Path] | None
+) -> tuple[BaseAlgorithm, VecEnv, VecEnv]:
+    """The model on its training env, new or from the checkpoint, its logger set; and the
+    validation env. A resumed run's envs and sampling are seeded with ``seed + steps``: it meets
+    new people, reproducibly."""
+    start_steps = resume_from[0] if resume_from is not None else 0
+    seed = args.seed + start_steps
+    train_env, eval_env = build_envs(run, args.out, seed, append_monitor=resume_from is not None)
+    algorithm = algorithms()[args.algo]
+    if resume_from is None:
+        model = algorithm(
+            run["hyperparams"].get("policy", "MlpPolicy"),
+            train_env,
+            seed=args.seed,
+            device="cpu",
+            verbose=args.verbose,
+            **algorithm_kwargs(run["hyperparams"]),
+        )
+        model.drill_env_run = record(run["env_kwargs"], run["residual"])
+        csv_name = "progress.csv"
+    else:
+        model = load_checkpoint(algorithm, resume_from, train_env)
+        model.set_random_seed(seed)
+        csv_name = f"progress_resumed_{start_steps}.csv"
+        print(f"resuming {args.out} from its checkpoint at {start_steps} steps, to {run['timesteps']}")
+    model.set_logger(make_logger(args.out, args.verbose, csv_name))
+    return model, train_env, eval_env
+
+
+def make_callbacks(
+    args: argparse.Namespace, run: dict, eval_env: VecEnv, start_steps: int, extra: tuple[BaseCallback, ...]
+) -> tuple[Checkpoints, CallbackList]:
+    """The checkpoints (also returned alone: an interrupt saves one), the training metrics, the
+    validation with its reference and, resumed, its record so far."""
+    from stable_baselines3.common.callbacks import CallbackList
+
+    from agents.callbacks import Checkpoints, TrainingMetrics, Validation
+    from agents.envs import VALIDATION_RESET_SEED
+
+    out: Path = args.out
+    checkpoints = Checkpoints(out / "checkpoints", args.checkpoint_freq)
+    callbacks = [TrainingMetrics(), checkpoints, *extra]
+    if args.eval_freq > 0:
+        validation_reference(run, out, args.eval_episodes)
+        validation = Validation(
+            eval_env,
+            VALIDATION_RESET_SEED,
+            out / "best",
+            out,
+            n_eval_episodes=args.eval_episodes,
+            every=args.eval_freq,
+            deterministic=True,
+            verbose=args.verbose,
+            warn=False,
+        )
+        if start_steps > 0:
+            validation.restore(out / "evaluations.npz", start_steps)
+        callbacks.append(validation)
+    return checkpoints, CallbackList(callbacks)
+
+
+def plot_curve(args: argparse.Namespace, run: dict) -> None:
+    from agents.curves import plot_learning_curve
+
+    residual = " residual" if run["residual"] else ""
+    plot_learning_curve(args.out, f"{args.algo.upper()}{residual} on drill_env ({args.out.name})")
+
+
+def save_final(model: BaseAlgorithm, out: Path) -> None:
+    """``model.zip`` and ``vecnormalize.pkl`` beside it (what ``load_policy`` reads)."""
+    model.save(out / "model.zip")
+    normalizer = model.get_vec_normalize_env()
+    if normalizer is not None:
+        normalizer.save(str(out / "vecnormalize.pkl"))
+
+
+def report_timing(out: Path, steps: int, start_steps: int, elapsed: float) -> None:
+    """Print and append to ``timing.yml`` this segment's steps per second (one entry per resume)."""
+    timing = {"from_step": start_steps, "steps": steps, "seconds": round(elapsed, 1)}
+    timing["steps_per_second"] = round(steps / elapsed, 1)
+    with open(out / "timing.yml", "a") as handle:
+        handle.write(yaml.safe_dump([timing], sort_keys=False))
+    print(f"trained {steps} steps in {elapsed:.0f} s ({timing['steps_per_second']} steps/s); model in {out}")
+
+
+def final_comparison(args: argparse.Namespace, run: dict, out: Path) -> None:
+    """The best model (or the final one without evaluations) on held-out people, beside the
+    paper's schedule and ``--compare``'s policies: ``held_out.md``."""
+    from agents.held_out import compare_on_held_out
+
+    best = out / "best" / "best_model.zip"
+    model_file = best if best.is_file() else out / "model.zip"
+    specs = {"learned": f"{args.algo}:{model_file}"}
+    for spec in args.compare:
+        specs[spec.split(":", 1)[0]] = spec
+    common = {key: value for key, value in run["env_kwargs"].items() if key not in ("operator", "population")}
+    table = compare_on_held_out(specs, common, args.held_out, out, jobs=min(2, os.cpu_count() or 1))
+    print(table)
+
+
+def newest_checkpoint(out: Path, args: argparse.Namespace, argv: list[str]) -> tuple[int, Path]:
+    """The newest complete checkpoint of the run in ``out`` (a file cut short by a kill is
+    skipped), after taking the run's recorded arguments into ``args`` (but those of
+    ``RESUMABLE_FLAGS`` given now)."""
+    from agents.callbacks import checkpoint_companion, checkpoints_newest_first
+
+    recorded = out / "args.yml"
+    if not recorded.is_file():
+        raise UsageError(f"--resume: {out} holds no run (no args.yml)")
+    given = {token.split("=", 1)[0] for token in argv if token.startswith("--")}
+    for name, value in read_yaml_mapping(recorded, "recorded arguments").items():
+        flag = f"--{name.replace('_', '-')}"
+        if flag in given or f"--no-{name.replace('_', '-')}" in given or name in ("out", "resume"):
+            continue
+        if hasattr(args, name):
+            setattr(args, name, Path(value) if name == "hyperparams" and value is not None else value)
+    normalized = (out / "vecnormalize.pkl").exists() or any(
+        (out / "checkpoints").glob("*_vecnormalize_*.pkl")
+    )
+    for steps, path in checkpoints_newest_first(out / "checkpoints"):
+        statistics = checkpoint_companion(out / "checkpoints", "vecnormalize", steps)
+        if normalized and not statistics.is_file():
+            continue
+        try:
+            import zipfile
+
+            with zipfile.ZipFile(path) as archive:
+                if archive.testzip() is not None:
+                    continue
+        except (OSError, zipfile.BadZipFile):
+            print(f"skipping the unreadable checkpoint {path}", file=sys.stderr)
+            continue
+        return steps, path
+    raise UsageError(f"--resume: {out / 'checkpoints'} holds no complete checkpoint to resume from")
+
+
+def load_checkpoint(
+    algorithm: type[BaseAlgorithm], checkpoint: tuple[int, Path], train_env: VecEnv
+) -> BaseAlgorithm:
+    """The model of a checkpoint on ``train_env``, its normalisation statistics and (off-policy)
+    replay buffer restored, so that learning goes on where it stopped."""
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from agents.callbacks import checkpoint_companion
+
+    steps, path = checkpoint
+    folder = path.parent
+    statistics = checkpoint_companion(folder, "vecnormalize", steps)
+    if isinstance(train_env, VecNormalize) and statistics.is_file():
+        train_env = VecNormalize.load(str(statistics), train_env.venv)
+        train_env.training = True
+    model = algorithm.load(path, env=train_env, device="cpu")
+    buffer = checkpoint_companion(folder, "replay_buffer", steps)
+    if hasattr(model, "load_replay_buffer") and buffer.is_file():
+        model.load_replay_buffer(buffer)
+    return model
+
+
+def check_resume_flags(argv: list[str]) -> None:
+    """``--resume`` takes the run's recorded arguments: other flags would silently differ."""
+    given = {token.split("=", 1)[0] for token in argv if token.startswith("--")}
+    extra = sorted(given.difference(RESUMABLE_FLAGS))
+    if extra:
+        raise UsageError(
+            f"--resume continues a run with its recorded arguments (args.yml); {', '.join(extra)} cannot "
+            f"change them (allowed: {', '.join(RESUMABLE_FLAGS)})"
+        )
+
+
+def main(argv: list[str] | None = None, extra_callbacks: tuple = ()) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        check_args(args)
+        if args.resume:
+            check_resume_flags(argv)
+        if args.optimize:
+            from agents.optimize import search
+
+            return search(args, argv)
+        return train(args, argv, extra_callbacks)
+    except UsageError as error:
+        print(f"{parser.prog}: error: {error}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
