@@ -95,7 +95,14 @@ def policy_files(spec: str) -> list[Path]:
     file = Path(path)
     files = [file]
     if kind in ("ppo", "sac"):
-        files += [f for f in file.parent.glob("*vecnormalize*.pkl") if f.is_file()]
+        # The normalisation statistics load_policy reads: vecnormalize.pkl beside the model, or
+        # a checkpoint's rl_model_vecnormalize_<n>_steps.pkl.
+        checkpoint = re.fullmatch(r"(.+)_(\d+)_steps\.zip", file.name)
+        if checkpoint:
+            files.append(
+                file.with_name(f"{checkpoint.group(1)}_vecnormalize_{checkpoint.group(2)}_steps.pkl")
+            )
+        files.append(file.with_name("vecnormalize.pkl"))
     return [f for f in files if f.is_file()]
 
 
@@ -149,7 +156,7 @@ def resolve_policies(texts: list[str]) -> list[PolicySource]:
     named = []
     for text in texts:
         label, sep, spec = text.partition("=")
-        if not sep:
+        if not sep or ":" in label or "/" in label:  # no label: an '=' in a path is the path's
             label, spec = _default_label(text), text
         named.append((label.strip(), spec.strip()))
     counts: dict[str, int] = {}
@@ -166,14 +173,17 @@ def resolve_policies(texts: list[str]) -> list[PolicySource]:
                 f"policy {spec!r} needs a package that is not installed ({error}); "
                 "pip install -e '.[learn]' for learned policies"
             ) from error
-        files = policy_files(spec)
-        fingerprint = spec + "".join(f" {f.name}:{_file_hash(f)}" for f in sorted(files))
+        env_kwargs = policy_env_kwargs(policy, spec)
+        # What a stored episode must have been made with to be reused: the spec, its files'
+        # contents, and the env keywords the policy brought.
+        hashes = "".join(f" {f.name}:{_file_hash(f)}" for f in policy_files(spec))
+        fingerprint = f"{spec}{hashes} {sorted(env_kwargs.items())}"
         sources.append(
             PolicySource(
                 label=_safe(label),
                 spec=spec,
                 factory=functools.partial(load_policy, spec),
-                env_kwargs=policy_env_kwargs(policy, spec),
+                env_kwargs=env_kwargs,
                 fingerprint=fingerprint,
             )
         )
@@ -245,7 +255,8 @@ def run_evaluation(
     # guidance (longer), then with.
     order = [*videos, *[p for p in plan if p.guidance == "WOH"], *[p for p in plan if p.guidance == "WH"]]
     out.mkdir(parents=True, exist_ok=True)
-    if jobs > 1 and any(not job.done(out) for job in order):
+    to_run = sum(not job.done(out) for job in order)
+    if jobs > 1 and to_run:
         _warm_up()
     started = time.perf_counter()
     failed_jobs = run_jobs(order, out, jobs)
@@ -288,6 +299,8 @@ def run_evaluation(
         "failed_videos": failed_videos,
         "failed_jobs": failed_jobs,
         "seconds": elapsed,
+        "jobs_run": to_run,
+        "jobs_total": len(order),
         "reference": reference,
     }
 
@@ -351,20 +364,23 @@ def main(argv: list[str] | None = None) -> int:
         result = run_evaluation(
             sources,
             args.out,
-            GUIDANCE_CHOICES[args.guidance],
-            args.operators,
-            args.trials,
-            args.first_operator,
-            args.jobs,
-            args.reference,
-            args.video,
-            args.video_seconds,
+            conditions=GUIDANCE_CHOICES[args.guidance],
+            operators=args.operators,
+            trials=args.trials,
+            first_operator=args.first_operator,
+            jobs=args.jobs,
+            reference=args.reference,
+            video=args.video,
+            video_seconds=args.video_seconds,
         )
     except KeyboardInterrupt:
         print("interrupted; the finished episodes are kept and the same command resumes", file=sys.stderr)
         return 130
     print(result["table"])
-    print(f"Episodes run in {result['seconds']:.0f} s. Plots, episodes.csv and summary.md are in {args.out}/")
+    print(
+        f"Ran {result['jobs_run']} of {result['jobs_total']} episodes and videos (the others were done) in "
+        f"{result['seconds']:.0f} s. The plots, episodes.csv and summary.md are in {args.out}/"
+    )
     if result["failed_videos"]:
         print(
             f"warning: no video for {', '.join(result['failed_videos'])} (videos/*.json say why; "
