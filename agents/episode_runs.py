@@ -110,7 +110,7 @@ class PlannedEpisode:
 
     def run(self) -> dict:
         """The episode's document; a failure (any exception) becomes its ``error``."""
-        started = time.perf_counter()
+        started, cpu = time.perf_counter(), time.process_time()
         document: dict = {
             "policy": self.source.label,
             "spec": self.source.spec,
@@ -131,6 +131,7 @@ class PlannedEpisode:
             document["error"] = f"{type(error).__name__}: {error}"
             document["traceback"] = traceback.format_exc()
         document["wall_seconds"] = time.perf_counter() - started
+        document["cpu_seconds"] = time.process_time() - cpu
         return document
 
     @property

@@ -39,6 +39,8 @@ FIGURE8_METRICS = (
     "peak_force",
 )
 """The metrics of the paper's Fig. 8 (the activation proxy for its sEMG), with stability's two."""
+OFF_SCALE_PERCENT = 100.0
+"""Changes beyond this are drawn cut at the axis' end, with their value written."""
 PHASE_COLOURS = {
     "free": "#e8f1fa",
     "near": "#fdf1dc",
@@ -127,7 +129,13 @@ def plot_metrics(summary: Sequence[dict], policies: Sequence[str], reference: st
 def plot_percent_difference(
     summary: Sequence[dict], policies: Sequence[str], reference: str, path: Path
 ) -> None:
-    """The paper's Fig. 8: each policy's change against the reference, per metric."""
+    """The paper's Fig. 8: each policy's change against the reference, per metric.
+
+    A metric whose reference mean is nearly zero (the paper's schedule barely oscillates) can
+    change by a million percent; drawn to scale it would flatten every other bar. So the axis
+    ends at the largest change within ``OFF_SCALE_PERCENT`` and a bar beyond is cut there and
+    labelled with its value.
+    """
     plt = _pyplot()
     conditions = list(dict.fromkeys(e["guidance"] for e in summary))
     others = [p for p in policies if p != reference]
@@ -135,27 +143,43 @@ def plot_percent_difference(
     figure, axes = plt.subplots(1, len(conditions), figsize=(9.0 * len(conditions), 4.4), squeeze=False)
     width = 0.8 / max(len(others), 1)
     for ax, condition in zip(axes.ravel(), conditions, strict=True):
+        bars = []  # (x, value, low error, high error, p, colour, label) per policy and metric
         for i, policy in enumerate(others):
-            xs, values, lows, highs = [], [], [], []
             for k, metric in enumerate(FIGURE8_METRICS):
                 e = _entry(summary, condition, metric, policy)
-                value = e["change_percent"]
-                xs.append(k + (i - (len(others) - 1) / 2) * width)
-                values.append(value if math.isfinite(value) else 0.0)
+                value = e["change_percent"] if math.isfinite(e["change_percent"]) else 0.0
                 low, high = _errors(value, e["change_percent_ci_low"], e["change_percent_ci_high"])
-                lows.append(low)
-                highs.append(high)
-                p = e["p_wilcoxon"]
-                if math.isfinite(p) and p < 0.05 and math.isfinite(value):
-                    top = value + high if value >= 0 else value - low
-                    ax.text(xs[-1], top, "*", ha="center", va="bottom" if value >= 0 else "top", fontsize=11)
-            ax.bar(xs, values, width, yerr=[lows, highs], capsize=3, color=colours[policy], label=policy)
+                x = k + (i - (len(others) - 1) / 2) * width
+                bars.append(
+                    (x, value, low, high, e["p_wilcoxon"], colours[policy], policy if k == 0 else None)
+                )
+        reach = [abs(v) for _, value, low, high, *_ in bars for v in (value - low, value + high)]
+        within = [r for r in reach if r <= OFF_SCALE_PERCENT]
+        limit = 1.15 * max([*within, 5.0])
+        for x, value, low, high, p, colour, label in bars:
+            ax.bar(x, value, width, yerr=[[low], [high]], capsize=3, color=colour, label=label)
+            if abs(value) > limit:
+                ax.text(
+                    x,
+                    math.copysign(0.95 * limit, value),
+                    f"{value:+.3g}%",
+                    ha="center",
+                    va="top" if value > 0 else "bottom",
+                    rotation=90,
+                    fontsize=7,
+                    bbox={"facecolor": "white", "edgecolor": "none", "pad": 1.0},
+                )
+            elif math.isfinite(p) and p < 0.05:
+                top = min(value + high, limit) if value >= 0 else max(value - low, -limit)
+                ax.text(x, top, "*", ha="center", va="bottom" if value >= 0 else "top", fontsize=11)
+        ax.set_ylim(-limit, limit)
         ax.axhline(0.0, color="k", lw=0.8)
         ax.set_xticks(range(len(FIGURE8_METRICS)), [LABELS[m] for m in FIGURE8_METRICS])
         ax.tick_params(axis="x", labelrotation=40, labelsize=8)
         ax.set_ylabel(f"change against {reference} [%]")
         ax.set_title(
-            f"{condition}: 100 (ratio of means - 1), 95% CI of the paired difference / {reference}'s mean",
+            f"{condition}: 100 (ratio of means - 1), 95% CI of the paired difference / {reference}'s mean; "
+            "* Wilcoxon p < 0.05",
             fontsize=9,
         )
         ax.legend(fontsize=8)
@@ -263,7 +287,7 @@ def plot_effort_by_phase(documents: Sequence[dict], policies: Sequence[str], pat
     phases = [name for name in PHASE_NAMES if name != "done"]
     conditions = list(dict.fromkeys(d["guidance"] for d in documents))
     figure, axes = plt.subplots(
-        1, len(conditions), figsize=(1.6 + 1.3 * len(policies) * len(conditions), 4.0), squeeze=False
+        1, len(conditions), figsize=(2.6 + 1.6 * len(policies) * len(conditions), 4.0), squeeze=False
     )
     for ax, condition in zip(axes.ravel(), conditions, strict=True):
         bottom = np.zeros(len(policies))
@@ -282,7 +306,8 @@ def plot_effort_by_phase(documents: Sequence[dict], policies: Sequence[str], pat
         ax.set_ylabel("effort [J], mean over episodes")
         ax.set_title(f"{condition}: effort by phase", fontsize=9)
         ax.tick_params(axis="x", labelrotation=20, labelsize=8)
-        ax.legend(fontsize=7)
+        handles, names = ax.get_legend_handles_labels()  # top of the stack first, as drawn
+        ax.legend(handles[::-1], names[::-1], fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     figure.tight_layout()
     figure.savefig(path, dpi=110)
     plt.close(figure)

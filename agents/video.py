@@ -77,7 +77,7 @@ class HoleVideo:
     def run(self) -> dict:
         import traceback
 
-        started = time.perf_counter()
+        started, cpu = time.perf_counter(), time.process_time()
         document: dict = {
             "policy": self.source.label,
             "fingerprint": self.source.fingerprint,
@@ -98,6 +98,7 @@ class HoleVideo:
             document["error"] = f"{type(error).__name__}: {error}"
             document["traceback"] = traceback.format_exc()
         document["wall_seconds"] = time.perf_counter() - started
+        document["cpu_seconds"] = time.process_time() - cpu
         return document
 
     def store(self, folder: Path, document: dict) -> None:
