@@ -12,6 +12,7 @@ run again on the next run, since it may have been the machine's and not the poli
 from __future__ import annotations
 
 import json
+import multiprocessing
 import time
 import traceback
 from collections.abc import Callable, Sequence
@@ -169,11 +170,12 @@ def write_document(path: Path, document: dict) -> None:
 
 
 def _worker_start() -> None:
-    """Each worker is one core's: a learned policy's torch must not spread over the others."""
-    import sys
+    """Each worker is one core's: a learned policy's torch (imported later, with its policy) must
+    not spread its threads over the others."""
+    import os
 
-    if "torch" in sys.modules:
-        sys.modules["torch"].set_num_threads(1)
+    for name in ("OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(name, "1")
 
 
 def run_jobs(jobs: Sequence[Job], folder: Path, workers: int, progress: str = "episodes") -> list[str]:
@@ -196,7 +198,11 @@ def run_jobs(jobs: Sequence[Job], folder: Path, workers: int, progress: str = "e
                 finish(job, job.run())
                 bar.update()
             return failed
-        pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_start)
+        # Spawned, not forked: a fork of a process that runs threads (torch's, OpenGL's, a
+        # progress bar's) can copy a lock some thread held, and the child waits on it forever.
+        pool = ProcessPoolExecutor(
+            max_workers=workers, initializer=_worker_start, mp_context=multiprocessing.get_context("spawn")
+        )
         try:
             futures = {pool.submit(job.run): job for job in todo}
             for future in as_completed(futures):

@@ -217,8 +217,9 @@ def plan_episodes(
 
 
 def _warm_up() -> None:
-    """Build an env and step it once here, before the workers fork: the compiled kernels (numba)
-    are then shared by every worker instead of compiled by each at once."""
+    """Build an env and step it once here, before the workers start: on a fresh install this
+    compiles the kernels (numba) once into their on-disk cache, which the workers then load,
+    instead of every worker compiling them at the same time."""
     from agents.recorded_episode import make_env
 
     env = make_env({"guidance": True})
