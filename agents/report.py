@@ -35,6 +35,7 @@ LABELS = {
     "instability": "instability [N^2]",
     "peak_oscillation_power": "peak osc. power [N^2]",
     "peak_force": "peak F_int [N]",
+    "peak_tip_speed": "peak tip speed [m/s]",
     "holes_drilled": "holes drilled",
     "stopped": "safety stops (fraction)",
     "eps_phi_avg": "eps_phi [deg]",
@@ -237,7 +238,7 @@ def markdown(
                     cells.append(f"{_number(e['mean'])} {_interval(e['ci_low'], e['ci_high'])}")
                 else:
                     cells.append("-")
-            lines.append(f"| {LABELS[metric]} | " + " | ".join(cells) + " |")
+            lines.append(f"| {LABELS.get(metric, metric)} | " + " | ".join(cells) + " |")
         lines += [
             "",
             "Episodes ended: "
@@ -271,7 +272,8 @@ def markdown(
                     else "-"
                 )
                 lines.append(
-                    f"| {LABELS[metric]} | {_number(e['ratio_of_means'], 3)} | {change} | {change_ci} | "
+                    f"| {LABELS.get(metric, metric)} | {_number(e['ratio_of_means'], 3)} | {change} | "
+                    f"{change_ci} | "
                     f"{_number(e['difference'], 3)} "
                     f"{_interval(e['difference_ci_low'], e['difference_ci_high'])} | "
                     f"{_p(e['p_wilcoxon'])} | {e['n_pairs']} |"
