@@ -17,6 +17,7 @@ import gymnasium
 from drill_env.errors import BadTypeError, BadValueError, DrillEnvError, SimulationDivergedError
 from drill_env.sim.admittance import AdmittanceController
 from drill_env.sim.cell import DrillingCell
+from drill_env.sim.guard import StabilityGuard
 from drill_env.sim.operator_protocol import Operator, ScriptedWrench
 
 ENV_ID = "drill_env/CurvedSurfaceDrilling-v0"
@@ -36,4 +37,5 @@ __all__ = [
     "Operator",
     "ScriptedWrench",
     "SimulationDivergedError",
+    "StabilityGuard",
 ]

@@ -36,6 +36,7 @@ from drill_env.rl.episode_start import (
 )
 from drill_env.rl.observation import OBSERVATION_HIGH, OBSERVATION_LOW, observation_table, observe
 from drill_env.rl.reward import RewardWeights, checked_reward_weights, episode_end_cost, reward_parts
+from drill_env.sim.guard import StabilityGuard, checked_guard
 from drill_env.sim.operator_protocol import Operator
 from drill_env.sim.safety import SafetyLimits
 from drill_env.task import DrillingTask
@@ -120,10 +121,12 @@ class CurvedSurfaceDrillingEnv(gym.Env):
     ``human_wrench`` (the filtered human-sensor wrench about the handle, world axes) and
     ``tool_twist`` (the handle's twist, world axes: the point and frame the effort metric uses,
     so that ``sum(abs(human_wrench * tool_twist)) * dt`` over the ticks is ``E_tot``), ``time``,
-    ``operator_seed``, and ``reward_parts``. At the end: ``termination``, ``metrics``
+    ``operator_seed``, ``guard_damping`` (the damping the stability guard adds now, N s/m; 0 without
+    it) and ``reward_parts``. At the end: ``termination``, ``metrics``
     (``drill_env.metrics``: ``t_tot``, ``E_F``, ``E_tau``, ``E_tot``, ``eps_phi_avg``,
     ``eps_theta_avg``, ``instability``, ``peak_oscillation_power``, ``peak_force``,
-    ``holes_drilled``, ``termination``, ...) and ``holes`` (one record per target).
+    ``holes_drilled``, ``termination``, the guard's ``guard_time``, ``guard_damping_mean``,
+    ``guard_damping_peak`` and ``guard_effort``, ...) and ``holes`` (one record per target).
 
     ## Arguments
 
@@ -140,6 +143,7 @@ class CurvedSurfaceDrillingEnv(gym.Env):
     | `control_mass` | bool | False | the action also sets the virtual mass |
     | `reward_weights` | RewardWeights, dict | defaults | weights of the reward's parts |
     | `safety_limits` | SafetyLimits | defaults | what ends an episode as unsafe (``drill_env.sim.safety``) |
+    | `stability_guard` | bool, StabilityGuard | False | extra damping in the 1 kHz tick when the force starts to oscillate (``drill_env.sim.guard``) |
     | `render_mode` | str | None | "rgb_array" or "human" |
     | `width`, `height` | int | 640, 480 | rendered frame size |
 
@@ -151,6 +155,8 @@ class CurvedSurfaceDrillingEnv(gym.Env):
     * v0, populations: "validation" (seeds 900 000 to 999 999) split from "training", which now
       draws below 900 000, so that a learner's validation people are never trained on; a
       "training" env made with the same reset seed meets other people than before.
+    * v0, stability guard: the keyword ``stability_guard`` (off by default: every run without it
+      is unchanged), ``info["guard_damping"]`` and the ``guard_*`` metrics (0 without the guard).
     """
 
     metadata: ClassVar[dict] = {"render_modes": ["rgb_array", "human"], "render_fps": 30}
@@ -168,6 +174,7 @@ class CurvedSurfaceDrillingEnv(gym.Env):
         control_mass: bool = False,
         reward_weights: RewardWeights | dict | None = None,
         safety_limits: SafetyLimits | None = None,
+        stability_guard: bool | StabilityGuard = False,
         render_mode: str | None = None,
         width: int = 640,
         height: int = 480,
@@ -187,6 +194,7 @@ class CurvedSurfaceDrillingEnv(gym.Env):
         control_mass = check_bool("control_mass", control_mass)
         reward_weights = checked_reward_weights(reward_weights)
         check_instance("safety_limits", safety_limits, SafetyLimits, optional=True)
+        self.stability_guard = checked_guard("stability_guard", stability_guard)
         width = check_integer("width", width, low=1)
         height = check_integer("height", height, low=1)
         self.reward_weights = reward_weights
@@ -210,6 +218,7 @@ class CurvedSurfaceDrillingEnv(gym.Env):
             seed=0,
             time_limit=time_limit,
             safety=self.safety_limits,
+            stability_guard=self.stability_guard,
         )
         self.cell = self.task.cell
         check_frame_size(render_mode, self.cell.model, width, height)
@@ -302,6 +311,7 @@ class CurvedSurfaceDrillingEnv(gym.Env):
             "tool_twist": cell.handle_twist,
             "time": cell.time,
             "operator_seed": self.operator_seed,
+            "guard_damping": cell.guard_damping,
         }
 
 

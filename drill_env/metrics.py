@@ -17,6 +17,9 @@ the per-episode figures:
 | ``oscillation_time`` | time with ``p`` > 0 | s |
 | ``peak_force`` | largest interaction force | N |
 | ``peak_tip_speed`` | largest tip speed | m/s |
+| ``guard_time`` | time the stability guard added damping (``drill_env.sim.guard``; 0 without it) | s |
+| ``guard_damping_mean`` / ``guard_damping_peak`` | its added damping, mean over ``guard_time`` / largest | N s/m |
+| ``guard_effort`` | ``E_tot`` accumulated while the guard was active: what its help cost the hand | J |
 | ``unsafe_events`` | runs of interaction force above ``force_limit`` | count |
 | ``effort_by_phase`` | ``E_tot`` split by guidance phase | J |
 | ``termination`` | how the episode ended: "done", a safety limit's name, "time_limit" (or "running") | - |
@@ -47,6 +50,10 @@ from drill_env.sim.recording import (
     EFFORT_FORCE,
     EFFORT_TORQUE,
     GRIP_TICKS,
+    GUARD_DAMPING,
+    GUARD_DAMPING_PEAK,
+    GUARD_EFFORT,
+    GUARD_TICKS,
     LINEAR_PATH,
     N_PHASES,
     OSCILLATION_ENERGY,
@@ -68,6 +75,10 @@ __all__ = [
     "EFFORT_FORCE",
     "EFFORT_TORQUE",
     "GRIP_TICKS",
+    "GUARD_DAMPING",
+    "GUARD_DAMPING_PEAK",
+    "GUARD_EFFORT",
+    "GUARD_TICKS",
     "LINEAR_PATH",
     "N_PHASES",
     "OSCILLATION_ENERGY",
@@ -141,6 +152,10 @@ def summarize(
         "peak_force": sums[PEAK_INTERACTION_FORCE],
         "peak_human_force": sums[PEAK_HUMAN_FORCE],
         "peak_tip_speed": sums[PEAK_TIP_SPEED],
+        "guard_time": sums[GUARD_TICKS] * dt,
+        "guard_damping_mean": sums[GUARD_DAMPING] / sums[GUARD_TICKS] if sums[GUARD_TICKS] else 0.0,
+        "guard_damping_peak": sums[GUARD_DAMPING_PEAK],
+        "guard_effort": sums[GUARD_EFFORT],
         "unsafe_events": unsafe_events(norm, force_limit),
         "effort_by_phase": {name: float(sums[PHASE_EFFORT + i]) for i, name in enumerate(phase_names)},
         "time_by_phase": {name: float(sums[PHASE_TICKS + i] * dt) for i, name in enumerate(phase_names)},

@@ -21,6 +21,7 @@ from drill_env.sim import tick
 from drill_env.sim.admittance import AdmittanceConfig, AdmittanceController
 from drill_env.sim.contact import ContactConfig
 from drill_env.sim.drilling import HOLE_SPINDLE, DrillConfig, forget_hole
+from drill_env.sim.guard import ADDED, StabilityGuard, checked_guard
 from drill_env.sim.hand import RELEASED, HandCommand
 from drill_env.sim.operator_protocol import Operator, ToolState
 from drill_env.sim.oscillation import OscillationMeasure
@@ -57,6 +58,10 @@ class DrillingCell(CellReadout):
             (the default here, for physics experiments) never stops. The task and the
             environment pass their limits.
         oscillation: the instability measure's parameters (``drill_env.sim.oscillation``).
+        stability_guard: ``True`` or a :class:`~drill_env.sim.guard.StabilityGuard` adds damping
+            in the tick the moment the interaction force starts to oscillate, whatever sets the
+            damping (``drill_env.sim.guard``); ``False`` (default) or ``None``: no guard, the
+            tick unchanged.
     """
 
     def __init__(
@@ -76,6 +81,7 @@ class DrillingCell(CellReadout):
         force_log_seconds: float = 300.0,
         safety: SafetyLimits | None = None,
         oscillation: OscillationMeasure | None = None,
+        stability_guard: bool | StabilityGuard | None = False,
     ) -> None:
         if operator is not None and not isinstance(operator, Operator):
             raise BadValueError(
@@ -96,6 +102,8 @@ class DrillingCell(CellReadout):
             ("oscillation", oscillation, OscillationMeasure),
         ):
             check_instance(name, value, kind, optional=True)
+        self.guard = checked_guard("stability_guard", stability_guard)
+        """The stability guard's parameters, or ``None`` without one."""
         self.operator = operator
         self.operator_period = int(operator_period)
         self.safety = safety
@@ -139,6 +147,7 @@ class DrillingCell(CellReadout):
             operator_period=self.operator_period,
             force_log_seconds=force_log_seconds,
             dt=self.dt,
+            guard=self.guard,
         )
         site_xmat = self.data.site_xmat
         self.tool = ToolState(
@@ -244,6 +253,11 @@ class DrillingCell(CellReadout):
             raise BadValueError(f"the operator's hand wrench became non-finite: {self._command!r}")
         if status == tick.BAD_STATE:
             raise SimulationDivergedError("the reference twist became non-finite: the simulation diverged")
+
+    @property
+    def guard_damping(self) -> float:
+        """The translational damping the stability guard adds now [N s/m] (0 without it)."""
+        return float(self._arrays.guard_state[ADDED])
 
     # -- control inputs --------------------------------------------------------------------------
 

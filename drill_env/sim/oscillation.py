@@ -50,9 +50,10 @@ from drill_env.errors import BadValueError
 ALPHA, FLOOR, RATIO, SUSTAIN_TICKS = range(4)
 # Rows of the packed second-order sections: the band-pass's two, then the slow band's two.
 N_SECTIONS = 4
-# Offsets of the running averages and the window's running sum in ``averages``.
-BAND_AVERAGE, SLOW_AVERAGE, WINDOW_SUM, WINDOW_SLOT, RUN_TICKS = range(5)
-AVERAGES_SIZE = 5
+# Offsets of the running averages and the window's running sum in ``averages``; ``BAND_POWER`` is
+# this tick's band power before averaging, which the stability guard reads (``drill_env.sim.guard``).
+BAND_AVERAGE, SLOW_AVERAGE, WINDOW_SUM, WINDOW_SLOT, RUN_TICKS, BAND_POWER = range(6)
+AVERAGES_SIZE = 6
 
 
 @dataclass(frozen=True)
@@ -145,6 +146,7 @@ def oscillation_tick(
     for axis in range(3):
         band_power += _filtered(sections, filter_state, 0, force[axis], axis) ** 2
         slow_power += _filtered(sections, filter_state, 2, force[axis], axis) ** 2
+    averages[BAND_POWER] = band_power
     alpha = parameters[ALPHA]
     averages[BAND_AVERAGE] += alpha * (band_power - averages[BAND_AVERAGE])
     averages[SLOW_AVERAGE] += alpha * (slow_power - averages[SLOW_AVERAGE])

@@ -21,6 +21,9 @@ human-sensor wrench and ``v`` the handle's twist (world axes):
 | ``PEAK_WINDOW_POWER`` | largest mean of ``p`` over the measure's window | N^2 |
 | ``PEAK_INTERACTION_FORCE`` / ``PEAK_HUMAN_FORCE`` | largest filtered force of each sensor | N |
 | ``PEAK_TIP_SPEED`` | largest tip speed | m/s |
+| ``GUARD_TICKS`` | ticks the stability guard added damping (``drill_env.sim.guard``) | - |
+| ``GUARD_DAMPING`` / ``GUARD_DAMPING_PEAK`` | the guard's added damping summed over them, its largest | N s/m |
+| ``GUARD_EFFORT`` | the effort (as ``EFFORT_*``) of the ticks the guard was active | J |
 """
 
 from __future__ import annotations
@@ -48,7 +51,12 @@ OSCILLATION_TICKS = GRIP_TICKS + 2
 PEAK_WINDOW_POWER = GRIP_TICKS + 3
 PEAK_TIP_SPEED = GRIP_TICKS + 4
 """How close the episode came to the speed limit: an optimiser's margin to it (``tuning``)."""
-SIZE = GRIP_TICKS + 5
+GUARD_TICKS = GRIP_TICKS + 5
+GUARD_DAMPING = GRIP_TICKS + 6
+GUARD_DAMPING_PEAK = GRIP_TICKS + 7
+GUARD_EFFORT = GRIP_TICKS + 8
+"""What the person's hand spent while the guard held the damping up: the cost of its help."""
+SIZE = GRIP_TICKS + 9
 
 
 def new_accumulators() -> np.ndarray:
@@ -70,6 +78,7 @@ def record_tick(
     hand_command: np.ndarray,
     oscillation: float,
     window_power: float,
+    guard_added: float,
 ) -> None:
     """Add one metered tick to ``sums``, attributed to guidance ``phase``, and log the
     interaction force (a ring over ``force_log``'s rows, if it has any).
@@ -77,7 +86,8 @@ def record_tick(
     ``applied`` is the hand's true wrench (not the sensor's) and ``hand_command`` its packed command
     (``drill_env.sim.hand``), whose grip, caps and co-contraction make the activation proxy;
     ``oscillation`` and ``window_power`` the tick's oscillation power and its window's mean
-    (``drill_env.sim.oscillation``)."""
+    (``drill_env.sim.oscillation``); ``guard_added`` the damping the stability guard adds this
+    tick (0 without it)."""
     effort_force = 0.0
     effort_torque = 0.0
     for i in range(3):
@@ -105,6 +115,11 @@ def record_tick(
     if oscillation > 0.0:
         sums[OSCILLATION_TICKS] += 1.0
     sums[PEAK_WINDOW_POWER] = max(sums[PEAK_WINDOW_POWER], window_power)
+    if guard_added > 0.0:
+        sums[GUARD_TICKS] += 1.0
+        sums[GUARD_DAMPING] += guard_added
+        sums[GUARD_DAMPING_PEAK] = max(sums[GUARD_DAMPING_PEAK], guard_added)
+        sums[GUARD_EFFORT] += effort_force + effort_torque
     interaction = np.sqrt(interaction_force[0] ** 2 + interaction_force[1] ** 2 + interaction_force[2] ** 2)
     sums[PEAK_INTERACTION_FORCE] = max(sums[PEAK_INTERACTION_FORCE], interaction)
     sums[PEAK_HUMAN_FORCE] = max(

@@ -24,7 +24,10 @@ Each step is a kernel beside the model it computes; in order, with the data it r
 6. latency and IK: the latency ring (``drill_env.sim.robot``), then the resolved-rate IK with joint
    position and velocity limits and singularities as constraints (saturation in the null space,
    ``drill_env.sim.ik``), which writes the joint references ``ctrl`` of the position servos;
-7. oscillation: the instability measure on the interaction force (``drill_env.sim.oscillation``);
+7. oscillation: the instability measure on the interaction force (``drill_env.sim.oscillation``),
+   then, if it is on, the stability guard on the measure's band power (``drill_env.sim.guard``),
+   whose added damping the admittance of step 5 runs with from the next tick on (a millisecond
+   later: the measure needs this tick's force, which the admittance uses first);
 8. sums: the paper's metric sums and the interaction-force log (``drill_env.sim.recording``);
 9. safety: the limits (``drill_env.sim.safety``); the tick returns which one it passed, and the
    cell stops there.
@@ -50,10 +53,13 @@ import numpy as np
 
 from drill_env.sim.admittance import VELOCITY_ROW, admittance_tick
 from drill_env.sim.drilling import drilling_force
+from drill_env.sim.guard import ADDED as GUARD_ADDED
+from drill_env.sim.guard import ENABLED as GUARD_ENABLED
+from drill_env.sim.guard import ROTATIONAL_SHARE, guard_tick, guarded_admittance_tick
 from drill_env.sim.hand import hand_wrench
 from drill_env.sim.ik import resolved_rate_step
 from drill_env.sim.linalg import N_JOINTS, cross
-from drill_env.sim.oscillation import WINDOW_SUM, oscillation_tick
+from drill_env.sim.oscillation import BAND_POWER, SLOW_AVERAGE, WINDOW_SUM, oscillation_tick
 from drill_env.sim.recording import record_tick
 from drill_env.sim.robot import delay_twist, tool_kinematics
 from drill_env.sim.safety import NO_STOP, STOP_NAMES, first_limit_passed
@@ -81,6 +87,7 @@ KERNEL_SOURCES = (
     "admittance.py",
     "contact.py",
     "drilling.py",
+    "guard.py",
     "hand.py",
     "ik.py",
     "jacobian.py",
@@ -200,6 +207,9 @@ def control_tick(
     oscillation_averages: np.ndarray,
     oscillation_window: np.ndarray,
     oscillation_parameters: np.ndarray,
+    # 7. The stability guard: its packed StabilityGuard (zeros: off) and state.
+    guard_parameters: np.ndarray,
+    guard_state: np.ndarray,
     # 8. Recording: the metric sums, the interaction-force log.
     sums: np.ndarray,
     force_log: np.ndarray,
@@ -292,7 +302,18 @@ def control_tick(
 
     # 5. Admittance on the interaction wrench (damping ramps toward its target), plus any
     #    commanded twist.
-    admittance_tick(admittance, filtered[0:6], modes[ADMITTANCE_ON] != 0, dt)
+    guarded = guard_parameters[GUARD_ENABLED] != 0.0
+    if guarded:
+        guarded_admittance_tick(
+            admittance,
+            filtered[0:6],
+            modes[ADMITTANCE_ON] != 0,
+            dt,
+            guard_state[GUARD_ADDED],
+            guard_parameters[ROTATIONAL_SHARE],
+        )
+    else:
+        admittance_tick(admittance, filtered[0:6], modes[ADMITTANCE_ON] != 0, dt)
     reference = np.empty(6)
     for i in range(6):
         reference[i] = admittance[VELOCITY_ROW, i] + commanded_twist[i]
@@ -318,6 +339,11 @@ def control_tick(
         oscillation_parameters,
     )
     window_power = oscillation_averages[WINDOW_SUM] / oscillation_window.size
+    guard_added = 0.0
+    if guarded:
+        guard_added = guard_tick(
+            guard_parameters, guard_state, oscillation_averages[BAND_POWER], oscillation_averages[SLOW_AVERAGE]
+        )
 
     # 8. The paper's sums and the interaction-force log, while metered.
     if modes[METRICS_ON] != 0:
@@ -334,6 +360,7 @@ def control_tick(
             hand,
             oscillation,
             window_power,
+            guard_added,
         )
 
     # 9. Safety: the first limit this tick passes stops the cell.

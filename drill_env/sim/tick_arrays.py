@@ -16,6 +16,8 @@ import numpy as np
 from drill_env.sim.admittance import AdmittanceController
 from drill_env.sim.contact import ContactConfig
 from drill_env.sim.drilling import HOLE_SIZE, DrillConfig, forget_hole
+from drill_env.sim.guard import STATE_SIZE as GUARD_STATE_SIZE
+from drill_env.sim.guard import StabilityGuard, guard_off
 from drill_env.sim.hand import COMMAND_SIZE, RELEASED
 from drill_env.sim.oscillation import OscillationMeasure, OscillationState
 from drill_env.sim.recording import new_accumulators
@@ -43,6 +45,7 @@ class TickArrays:
         operator_period: ticks an operator's command (and its tremor) is held.
         force_log_seconds: length of the interaction-force log [s].
         safety: the limits the tick checks; ``None`` for none.
+        guard: the stability guard; ``None`` for none.
         dt: the tick [s].
     """
 
@@ -64,6 +67,7 @@ class TickArrays:
         operator_period: int,
         force_log_seconds: float,
         dt: float,
+        guard: StabilityGuard | None = None,
     ) -> None:
         self.data = data
         # The tick's own; ``clock`` is the time the operator reads, kept by the cell.
@@ -102,6 +106,9 @@ class TickArrays:
         self.oscillation_sections = oscillation.sections(dt)
         self.oscillation = OscillationState.new(oscillation.window_ticks(dt))
         self.oscillation_parameters = oscillation.packed(dt)
+        # 7. The stability guard (``guard_off``: the tick skips it).
+        self.guard_parameters = guard_off() if guard is None else guard.packed(dt)
+        self.guard_state = np.zeros(GUARD_STATE_SIZE)
         # 8. Recording.
         self.sums = new_accumulators()
         self.force_log = np.zeros((round(force_log_seconds / dt), 3))
@@ -122,6 +129,7 @@ class TickArrays:
         self.commanded_twist[:] = 0.0
         self.latency_ring[:] = 0.0
         self.oscillation.reset()
+        self.guard_state[:] = 0.0
         self.sums[:] = 0.0
 
     def arguments(self) -> list[np.ndarray]:
@@ -139,6 +147,7 @@ class TickArrays:
             self.latency_ring, self.joint_reference, self.posture, self.joint_limits, self.ik_parameters,
             self.oscillation_sections, oscillation.filter_state, oscillation.averages,
             oscillation.window_ring, self.oscillation_parameters,
+            self.guard_parameters, self.guard_state,
             self.sums, self.force_log,
             self.safety_limits,
         ]  # fmt: skip

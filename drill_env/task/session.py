@@ -82,7 +82,8 @@ class DrillingTask:
         time_limit: the trial stops here if not done [s].
         safety: the limits that stop the trial at the tick that passes one (default
             :class:`~drill_env.sim.safety.SafetyLimits`); ``None`` for none.
-        cell_options: keyword arguments for :class:`~drill_env.sim.cell.DrillingCell`.
+        cell_options: keyword arguments for :class:`~drill_env.sim.cell.DrillingCell` (e.g.
+            ``stability_guard=True``, ``drill_env.sim.guard``).
     """
 
     def __init__(
