@@ -34,10 +34,12 @@ faster detector:
 
     index I = band power averaged over ``index_time``                          [N^2]
     onset   = I > ``threshold`` and I > ``ratio`` (I + slow power), for ``onset`` seconds
-    wanted  = min(``gain`` (sqrt(I) - sqrt(``threshold``)), ``max_added``) at an onset, else 0
-    added   = wanted at once if it is more (fast attack), else it decays toward wanted with
-              time constant ``release_time`` (slow release), and is 0 below 1 N s/m.
+    floor   = min(``gain`` (sqrt(I) - sqrt(``threshold``)), ``max_floor``) at an onset [N s/m]
+    added   = floor - b_policy at once if that is more (fast attack); else the added damping
+              decays with time constant ``release_time`` (slow release), and is 0 below 1 N s/m.
 
+The floor is a damping the index asks for, so that a policy already damped above it (the paper's
+1000 N s/m while it drills) gets nothing: the guard is transparent where the loop is stable.
 ``added`` [N s/m] is put on the translational damping the admittance filters run with (and
 ``rotational_share`` of it on the rotational), *bypassing* the policy's 1 s ramp: the policy's own
 damping keeps ramping as it asked, underneath, and is what the env reports and observes, so the
@@ -71,9 +73,10 @@ from drill_env.sim.admittance import (
 )
 
 # Offsets in the packed parameters.
-ENABLED, INDEX_ALPHA, THRESHOLD, RATIO, ONSET_TICKS, GAIN, MAX_ADDED, RELEASE_DECAY, ROTATIONAL_SHARE = range(9)
+ENABLED, INDEX_ALPHA, THRESHOLD, RATIO, ONSET_TICKS, GAIN, MAX_FLOOR = range(7)
+RELEASE_DECAY, ROTATIONAL_SHARE = range(7, 9)
 PACKED_SIZE = 9
-# Offsets in the guard's state.
+# Offsets in the guard's state: the index, how long it has passed its tests, the damping it adds.
 INDEX, RUN_TICKS, ADDED = range(3)
 STATE_SIZE = 3
 RELAXED = 1.0
@@ -85,37 +88,42 @@ counts as active only while it adds something that matters."""
 class StabilityGuard:
     """The guard's parameters (see the module docstring for the law).
 
-    Calibrated on training operators only (population seeds 0-7, with guidance, the paper's
-    schedule and its drilling damping at 300 and 600 N s/m; ``python -m drill_env.guard_demo
-    --calibrate``), never on the held-out ones its tests judge it on.
+    Calibrated on training operators only, never on the held-out ones its tests judge it on:
+    population seeds 0-7, with guidance, one session each (``DrillingTask``, seed = 100 x the
+    operator), the paper's schedule and the same with its drilling damping at 600 and 300 N s/m.
+    With these values the paper's schedule is never touched on the eight (guard time 0, the same
+    E_tot), and at 600 N s/m five of the eight finish every hole where none did unguarded.
     """
 
     index_time: float = 0.03
     """Time constant of the index's running average [s]: fast enough to see a 4-20 Hz cycle
     within its first period, slow enough to smooth the ripple of the squared band."""
-    threshold: float = 400.0
-    """Index above which the guard may act [N^2] (20 N RMS in 3-20 Hz): above the transients of
-    stable drilling on the training operators (retraction, the start of an alignment)."""
+    threshold: float = 50.0
+    """Index above which the guard may act [N^2] (7 N RMS in 3-20 Hz): 22x the measure's floor
+    (1.5 N RMS), below the 100 N^2 of the oscillation stop."""
     ratio: float = 0.5
     """Least share of the band in band + slow power for an onset (the measure's share test, here
-    stricter: a transient's share falls within tens of milliseconds, a limit cycle's stays)."""
-    onset: float = 0.03
-    """How long the index must pass both tests before the guard acts [s]: a fifth of the
-    measure's ``sustain`` (0.15 s), under a period of the fastest cycle of the band worth catching."""
-    gain: float = 100.0
-    """Added damping per newton RMS of the index above the threshold [N s/m per N]."""
-    max_added: float = 2000.0
-    """Most damping the guard adds [N s/m]: 2.5x the sheet's simulated stability boundary (784
-    N s/m, ``docs/stability.md``), so that even a policy at zero is carried past it."""
-    release_time: float = 1.0
+    stricter: a push or a release puts its power below 3 Hz)."""
+    onset: float = 0.12
+    """How long the index must pass both tests before the guard acts [s]: under the measure's
+    ``sustain`` (0.15 s) and a period of the slowest cycle of the band (4 Hz: 0.25 s), longer than
+    the ringing of a retraction or a breakthrough on the training operators."""
+    gain: float = 400.0
+    """Damping floor per newton RMS of the index above the threshold [N s/m per N]: a 10 N RMS
+    cycle (100 N^2) asks for 1170 N s/m, above the sheet's simulated boundary (784 N s/m)."""
+    max_floor: float = 3000.0
+    """Highest damping the guard raises the damping to [N s/m]: the top of the action's range
+    (``drill_env.rl.actions``), 3.8x the sheet's boundary: an established limit cycle, unlike
+    an onset, is not stopped at 1000 (measured on training operators at 600 N s/m)."""
+    release_time: float = 2.0
     """Time constant of the release back to the policy's damping [s]: slow, so that a cycle just
-    damped does not restart at once (the paper's ramps take 1 s too)."""
+    damped does not restart at once (the paper's ramps take 1 s)."""
     rotational_share: float = 0.02
     """Rotational damping added per translational [N m s/rad per N s/m]: the paper's drilling
     ratio, 20 N m s/rad to 1000 N s/m."""
 
     def __post_init__(self) -> None:
-        for name in ("index_time", "threshold", "gain", "max_added", "release_time"):
+        for name in ("index_time", "threshold", "gain", "max_floor", "release_time"):
             check_number(f"stability_guard {name}", getattr(self, name), positive=True)
         check_number("stability_guard ratio", self.ratio, low=0.0, below=1.0)
         check_number("stability_guard onset", self.onset, low=0.0)
@@ -130,7 +138,7 @@ class StabilityGuard:
         packed[RATIO] = self.ratio
         packed[ONSET_TICKS] = float(round(self.onset / dt))
         packed[GAIN] = self.gain
-        packed[MAX_ADDED] = self.max_added
+        packed[MAX_FLOOR] = self.max_floor
         packed[RELEASE_DECAY] = np.exp(-dt / self.release_time)
         packed[ROTATIONAL_SHARE] = self.rotational_share
         return packed
@@ -151,16 +159,18 @@ def checked_guard(name: str, value: object) -> StabilityGuard | None:
     if isinstance(value, StabilityGuard):
         return value
     keywords = ", ".join(f.name for f in fields(StabilityGuard))
-    raise BadValueError(
-        f"{name} must be True, False or a StabilityGuard({keywords}), got {shown(value)}"
-    )
+    raise BadValueError(f"{name} must be True, False or a StabilityGuard({keywords}), got {shown(value)}")
 
 
 # Inlined where the tick calls it (``drill_env.sim.tick`` says why).
 @numba.njit(cache=True, inline="always")
-def guard_tick(parameters: np.ndarray, state: np.ndarray, band_power: float, slow_power: float) -> float:
+def guard_tick(
+    parameters: np.ndarray, state: np.ndarray, band_power: float, slow_power: float, policy_damping: float
+) -> None:
     """One tick of the guard on this tick's band power and the measure's slow-band average
-    [N^2]; returns (and keeps in ``state``) the damping it adds from the next tick on [N s/m]."""
+    [N^2], for a policy whose translational damping is ``policy_damping`` [N s/m]: the index, its
+    onset, the damping floor it asks for, and in ``state[ADDED]`` what it adds from the next tick
+    on (the floor's excess over the policy's damping, released slowly)."""
     index = state[INDEX] + parameters[INDEX_ALPHA] * (band_power - state[INDEX])
     state[INDEX] = index
     threshold = parameters[THRESHOLD]
@@ -170,16 +180,14 @@ def guard_tick(parameters: np.ndarray, state: np.ndarray, band_power: float, slo
         state[RUN_TICKS] = 0.0
     wanted = 0.0
     if state[RUN_TICKS] > parameters[ONSET_TICKS]:
-        wanted = min(parameters[GAIN] * (np.sqrt(index) - np.sqrt(threshold)), parameters[MAX_ADDED])
-    added = state[ADDED]
-    if wanted >= added:
+        floor = min(parameters[GAIN] * (np.sqrt(index) - np.sqrt(threshold)), parameters[MAX_FLOOR])
+        wanted = floor - policy_damping
+    added = state[ADDED] * parameters[RELEASE_DECAY]
+    if wanted > added:
         added = wanted
-    else:
-        added = wanted + (added - wanted) * parameters[RELEASE_DECAY]
-        if added < RELAXED:
-            added = 0.0
+    elif added < RELAXED:
+        added = 0.0
     state[ADDED] = added
-    return added
 
 
 # Inlined where the tick calls it.
@@ -192,13 +200,13 @@ def guarded_admittance_tick(
     damping = packed[DAMPING_ROW]
     ramp_damping(damping, packed[TARGET_ROW], packed[RATE_ROW], dt)
     velocity = packed[VELOCITY_ROW]
-    if enabled:
-        effective = np.empty(6)
-        for i in range(3):
-            effective[i] = damping[i] + added
-            effective[3 + i] = damping[3 + i] + added * rotational_share
-        admittance_update(
-            packed[MASS_ROW], effective, velocity, packed[AXIS_ROW, :3], packed[AXIS_ROW, 3] != 0.0, wrench, dt
-        )
-    else:
+    if not enabled:
         velocity[:] = 0.0
+        return
+    effective = np.empty(6)
+    for i in range(3):
+        effective[i] = damping[i] + added
+        effective[3 + i] = damping[3 + i] + added * rotational_share
+    admittance_update(
+        packed[MASS_ROW], effective, velocity, packed[AXIS_ROW, :3], packed[AXIS_ROW, 3] != 0.0, wrench, dt
+    )

@@ -22,7 +22,7 @@ human-sensor wrench and ``v`` the handle's twist (world axes):
 | ``PEAK_INTERACTION_FORCE`` / ``PEAK_HUMAN_FORCE`` | largest filtered force of each sensor | N |
 | ``PEAK_TIP_SPEED`` | largest tip speed | m/s |
 | ``GUARD_TICKS`` | ticks the stability guard added damping (``drill_env.sim.guard``) | - |
-| ``GUARD_DAMPING`` / ``GUARD_DAMPING_PEAK`` | the guard's added damping summed over them, its largest | N s/m |
+| ``GUARD_DAMPING`` / ``GUARD_DAMPING_PEAK`` | the guard's added damping summed, its largest | N s/m |
 | ``GUARD_EFFORT`` | the effort (as ``EFFORT_*``) of the ticks the guard was active | J |
 """
 

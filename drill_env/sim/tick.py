@@ -51,7 +51,7 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from drill_env.sim.admittance import VELOCITY_ROW, admittance_tick
+from drill_env.sim.admittance import DAMPING_ROW, VELOCITY_ROW, admittance_tick
 from drill_env.sim.drilling import drilling_force
 from drill_env.sim.guard import ADDED as GUARD_ADDED
 from drill_env.sim.guard import ENABLED as GUARD_ENABLED
@@ -341,8 +341,15 @@ def control_tick(
     window_power = oscillation_averages[WINDOW_SUM] / oscillation_window.size
     guard_added = 0.0
     if guarded:
-        guard_added = guard_tick(
-            guard_parameters, guard_state, oscillation_averages[BAND_POWER], oscillation_averages[SLOW_AVERAGE]
+        # What the admittance ran with this tick is what is recorded; the guard then decides
+        # the next tick's.
+        guard_added = guard_state[GUARD_ADDED] if modes[ADMITTANCE_ON] != 0 else 0.0
+        guard_tick(
+            guard_parameters,
+            guard_state,
+            oscillation_averages[BAND_POWER],
+            oscillation_averages[SLOW_AVERAGE],
+            min(admittance[DAMPING_ROW, 0], admittance[DAMPING_ROW, 1], admittance[DAMPING_ROW, 2]),
         )
 
     # 8. The paper's sums and the interaction-force log, while metered.
