@@ -143,7 +143,7 @@ class CurvedSurfaceDrillingEnv(gym.Env):
     | `control_mass` | bool | False | the action also sets the virtual mass |
     | `reward_weights` | RewardWeights, dict | defaults | weights of the reward's parts |
     | `safety_limits` | SafetyLimits | defaults | what ends an episode as unsafe (``drill_env.sim.safety``) |
-    | `stability_guard` | bool, StabilityGuard | False | damping added at an oscillation's onset (``drill_env.sim.guard``) |
+    | `stability_guard` | bool, StabilityGuard | False | damping added at an oscillation's onset (sim.guard) |
     | `render_mode` | str | None | "rgb_array" or "human" |
     | `width`, `height` | int | 640, 480 | rendered frame size |
 

@@ -18,7 +18,7 @@ the per-episode figures:
 | ``peak_force`` | largest interaction force | N |
 | ``peak_tip_speed`` | largest tip speed | m/s |
 | ``guard_time`` | time the stability guard added damping (``drill_env.sim.guard``; 0 without it) | s |
-| ``guard_damping_mean`` / ``guard_damping_peak`` | added damping, mean over ``guard_time`` / largest | N s/m |
+| ``guard_damping_mean`` / ``guard_damping_peak`` | added damping: mean over ``guard_time``, largest | N s/m |
 | ``guard_effort`` | ``E_tot`` accumulated while the guard was active: what its help cost the hand | J |
 | ``unsafe_events`` | runs of interaction force above ``force_limit`` | count |
 | ``effort_by_phase`` | ``E_tot`` split by guidance phase | J |

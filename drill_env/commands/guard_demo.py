@@ -123,7 +123,8 @@ def main(argv: list[str] | None = None) -> None:
     )
     unguarded = bare.metrics()
     print(
-        f"unguarded: {unguarded['termination']} at {unguarded['t_tot']:.2f} s, {unguarded['holes_drilled']} holes"
+        f"unguarded: {unguarded['termination']} at {unguarded['t_tot']:.2f} s, "
+        f"{unguarded['holes_drilled']} holes"
     )
 
 
