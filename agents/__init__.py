@@ -8,6 +8,7 @@
 | ``"tuned:PATH"`` | a schedule of the family of ``tuning.schedule``, from its JSON file |
 | ``"ppo:PATH"`` | a stable-baselines3 PPO model zip (with ``vecnormalize.pkl`` beside it, if saved) |
 | ``"sac:PATH"`` | a stable-baselines3 SAC model zip (same) |
+| ``"guarded:SPEC"`` | the policy of ``SPEC`` run with the env's stability guard (``stability_guard=True``) |
 
 Every policy has stable-baselines3's ``predict(obs, state, episode_start, deterministic)``. A model
 written by ``python -m agents.train`` carries what it was trained with (``drill_env_run``: the env
@@ -25,7 +26,40 @@ import numpy as np
 
 from drill_env.errors import BadValueError
 
-POLICY_KINDS = ("baseline", "tuned:PATH", "ppo:PATH", "sac:PATH")
+POLICY_KINDS = ("baseline", "tuned:PATH", "ppo:PATH", "sac:PATH", "guarded:SPEC")
+GUARDED_PREFIX = "guarded:"
+"""A spec's prefix that runs its policy with the env's stability guard (``drill_env.sim.guard``)."""
+
+
+def split_guarded(spec: str) -> tuple[bool, str]:
+    """Whether ``spec`` asks for the guard, and the policy's own spec; a bare ``guarded:`` or a
+    doubled prefix is refused (``BadValueError``)."""
+    if not spec.startswith(GUARDED_PREFIX):
+        return False, spec
+    inner = spec[len(GUARDED_PREFIX) :].strip()
+    if not inner or inner.startswith(GUARDED_PREFIX):
+        raise BadValueError(
+            f"policy spec {spec!r}: 'guarded:' must be followed by one policy's spec, e.g. "
+            "guarded:baseline or guarded:ppo:PATH"
+        )
+    return True, inner
+
+
+class GuardedPolicy:
+    """A policy run with the env's stability guard: it acts as ``policy`` does; ``env_kwargs``
+    (what the evaluation builds its env with) adds ``stability_guard=True`` to the policy's own."""
+
+    def __init__(self, policy) -> None:
+        self.policy = policy
+
+    @property
+    def env_kwargs(self) -> dict:
+        return {**(getattr(self.policy, "env_kwargs", None) or {}), "stability_guard": True}
+
+    def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
+        return self.policy.predict(
+            observation, state=state, episode_start=episode_start, deterministic=deterministic
+        )
 
 
 class NormalizedPolicy:
@@ -51,6 +85,9 @@ def load_policy(spec: str, **options):
     from drill_env.checks import check_instance, check_keys
 
     check_instance("spec", spec, str, what=f"a string, one of {', '.join(POLICY_KINDS)}")
+    guarded, inner = split_guarded(spec)
+    if guarded:
+        return GuardedPolicy(load_policy(inner, **options))
     if spec == "baseline":
         import inspect
 

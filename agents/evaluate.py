@@ -4,7 +4,8 @@
         ppo:results/learned/model.zip --operators 20 --trials 2 --guidance on --jobs 2 \\
         --out results/evaluation
 
-Every policy (any ``agents.load_policy`` spec, optionally named ``LABEL=SPEC``) runs on the same
+Every policy (any ``agents.load_policy`` spec, optionally named ``LABEL=SPEC``; ``guarded:SPEC``
+runs that policy with the env's stability guard, so that a policy and its guarded self compare) runs on the same
 held-out operators with the same episode seeds, in ``--jobs`` worker processes, and is compared with
 the reference (the paper's schedule, ``baseline``, when it is listed). Written to ``--out``:
 
@@ -40,8 +41,9 @@ from agents.episode_runs import PlannedEpisode, PolicySource, read_document, run
 from agents.evaluation import held_out_episodes
 
 GUIDANCE_CHOICES = {"on": ("WH",), "off": ("WOH",), "both": ("WH", "WOH")}
-POLICY_ENV_KEYWORDS = ("policy_hz", "control_mass")
-"""The env keywords a policy brings: what its actions mean and how often it acts. Everything else
+POLICY_ENV_KEYWORDS = ("policy_hz", "control_mass", "stability_guard")
+"""The env keywords a policy brings: what its actions mean, how often it acts, and whether the
+stability guard wraps it (a ``guarded:`` spec). Everything else
 about the env (guidance, operators, targets, time limit, reward weights) is the evaluation's, the
 same for every policy."""
 
@@ -57,7 +59,8 @@ def build_parser() -> argparse.ArgumentParser:
         nargs="+",
         default=["baseline"],
         metavar="[LABEL=]SPEC",
-        help="policies: baseline, tuned:PATH, ppo:PATH, sac:PATH, each optionally named LABEL=SPEC",
+        help="policies: baseline, tuned:PATH, ppo:PATH, sac:PATH, each optionally named LABEL=SPEC "
+        "and prefixed guarded: to run it with the env's stability guard (guarded:baseline)",
     )
     parser.add_argument("--operators", type=int, default=20, help="held-out operators")
     parser.add_argument("--trials", type=int, default=2, help="episodes per operator and condition")
@@ -89,7 +92,9 @@ def _file_hash(path: Path) -> str:
 
 def policy_files(spec: str) -> list[Path]:
     """The files a spec's policy is read from (its fingerprint's part besides the spec)."""
-    kind, _, path = spec.partition(":")
+    from agents import split_guarded
+
+    kind, _, path = split_guarded(spec)[1].partition(":")
     if kind not in ("tuned", "ppo", "sac") or not path:
         return []
     file = Path(path)
@@ -130,7 +135,13 @@ def recorded_env_kwargs(model_file: Path) -> dict:
 
 def policy_env_kwargs(policy, spec: str) -> dict:
     """The env keywords ``policy`` needs (``POLICY_ENV_KEYWORDS`` of its ``env_kwargs``, or of
-    its training record for a learned one without them)."""
+    its training record for a learned one without them); a ``guarded:`` spec's are its policy's
+    with ``stability_guard=True``."""
+    from agents import split_guarded
+
+    guarded, inner = split_guarded(spec)
+    if guarded:
+        return {**policy_env_kwargs(policy.policy, inner), "stability_guard": True}
     given = getattr(policy, "env_kwargs", None)
     if given is None:
         kind, _, path = spec.partition(":")
@@ -139,6 +150,10 @@ def policy_env_kwargs(policy, spec: str) -> dict:
 
 
 def _default_label(spec: str) -> str:
+    from agents import GUARDED_PREFIX
+
+    if spec.startswith(GUARDED_PREFIX) and spec[len(GUARDED_PREFIX) :]:
+        return "guarded-" + _default_label(spec[len(GUARDED_PREFIX) :])
     kind, _, path = spec.partition(":")
     return kind if path else spec
 

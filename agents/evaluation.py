@@ -37,6 +37,9 @@ EPISODE_METRICS = (
     "eps_phi_avg",
     "eps_theta_avg",
     "muscle_activation_proxy",
+    "guard_time",
+    "guard_damping_peak",
+    "guard_effort",
     "return",
 )
 """What :func:`run_episode` returns for an episode (besides its identity and termination)."""

@@ -1,0 +1,175 @@
+"""The stability guard (``drill_env.sim.guard``): off changes nothing, on it rescues schedules
+below the stability boundary on held-out operators without touching the paper's, and
+``agents.evaluate`` runs any policy guarded.
+
+The guard's thresholds were calibrated on training operators 0-7 only (``StabilityGuard``'s
+docstring); every judgement here is on held-out operators (``HELD_OUT_SEED_START`` on) or on a
+random policy, independent facts the calibration never saw.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import drill_env
+from agents import GuardedPolicy, load_policy, split_guarded
+from agents import evaluate as evaluate_command
+from agents.baseline import PaperSchedule
+from agents.evaluation import Episode, run_episode
+from drill_env.errors import BadValueError
+from drill_env.human import HELD_OUT_SEED_START, sample_operator
+from drill_env.sim.guard import StabilityGuard
+from drill_env.task import DrillingTask
+
+HELD_OUT = [HELD_OUT_SEED_START + i for i in range(3)]
+"""Three held-out operators, each with its evaluation's episode seed (operator x 100)."""
+
+
+def _episode(policy, operator: int, **env_kwargs) -> dict:
+    return run_episode(policy, Episode(operator, operator * 100), {"guidance": True, **env_kwargs})
+
+
+# -- the keyword ---------------------------------------------------------------------------------
+
+
+def test_a_bad_guard_value_names_the_keyword() -> None:
+    with pytest.raises(BadValueError, match="stability_guard"):
+        gym.make(drill_env.ENV_ID, stability_guard="yes")
+    with pytest.raises(BadValueError, match="stability_guard gain"):
+        StabilityGuard(gain=-1.0)
+    with pytest.raises(BadValueError, match="stability_guard ratio"):
+        StabilityGuard(ratio=1.5)
+    with pytest.raises(BadValueError, match="stability_guard"):
+        DrillingTask(stability_guard=3)
+
+
+def test_the_guard_is_a_frozen_typed_config() -> None:
+    guard = StabilityGuard(threshold=80.0)
+    with pytest.raises(AttributeError):
+        guard.threshold = 10.0  # type: ignore[misc]
+    assert gym.make(drill_env.ENV_ID, stability_guard=guard).unwrapped.stability_guard is guard
+    assert gym.make(drill_env.ENV_ID, stability_guard=True).unwrapped.stability_guard == StabilityGuard()
+    assert gym.make(drill_env.ENV_ID).unwrapped.stability_guard is None
+
+
+# -- off: nothing changes; on: the paper's schedule untouched ------------------------------------
+
+
+def _session(guard) -> dict:
+    operator = HELD_OUT_SEED_START
+    options = {} if guard == "default" else {"stability_guard": guard}
+    task = DrillingTask(operator=sample_operator(operator), guidance=True, seed=None, **options)
+    task.reset(seed=operator * 100)
+    return task.run()["metrics"]
+
+
+def test_guard_off_is_the_cell_without_it() -> None:
+    """Explicitly off, the session's every metric is the one of a cell made without the keyword,
+    bit for bit (the tick takes the unguarded path)."""
+    default, off = _session("default"), _session(False)
+    assert default == off
+    assert default["guard_time"] == 0.0 and default["guard_effort"] == 0.0
+
+
+def test_the_paper_schedule_never_triggers_the_guard() -> None:
+    """On held-out operators the paper's schedule drills stably: guarded, the guard never acts,
+    and the effort is the same."""
+    paper = PaperSchedule()
+    for operator in HELD_OUT:
+        bare = _episode(paper, operator)
+        guarded = _episode(paper, operator, stability_guard=True)
+        assert bare["termination"] == "done"
+        assert guarded["termination"] == "done"
+        assert guarded["guard_time"] == 0.0
+        assert guarded["E_tot"] == pytest.approx(bare["E_tot"], rel=0.01)
+
+
+# -- on: the schedules below the boundary ---------------------------------------------------------
+
+
+@pytest.mark.parametrize("drill_damping", [600.0, 300.0])
+def test_the_guard_rescues_a_schedule_below_the_boundary(drill_damping: float) -> None:
+    """Unguarded, the paper's schedule with its drilling damping below the sheet's boundary
+    (784 N s/m) ends on a safety stop; guarded, it drills every hole without one, no less stable
+    than the paper's schedule on the same operators and seeds."""
+    low, paper = PaperSchedule(drill_damping=drill_damping), PaperSchedule()
+    for operator in HELD_OUT:
+        bare = _episode(low, operator)
+        assert bare["termination"] in ("force", "speed", "oscillation", "collision")
+        guarded = _episode(low, operator, stability_guard=True)
+        assert guarded["termination"] == "done", f"operator {operator}"
+        assert guarded["holes_drilled"] == guarded["holes_total"]
+        assert guarded["guard_time"] > 0.0
+        assert guarded["instability"] <= _episode(paper, operator)["instability"]
+
+
+def test_a_random_policy_guarded_never_ends_on_oscillation_or_force() -> None:
+    """Twenty episodes of seeded random damping (30-3000 N s/m, a new value every 0.1 s), guarded:
+    none ends on the oscillation or the force stop (short episodes keep the wall time down)."""
+    env = gym.make(drill_env.ENV_ID, stability_guard=True, time_limit=30.0, population="held_out")
+    env.action_space.seed(0)
+    endings = []
+    guarded_time = 0.0
+    for episode in range(20):
+        env.reset(seed=episode)
+        while True:
+            _, _, terminated, truncated, info = env.step(env.action_space.sample())
+            if terminated or truncated:
+                break
+        endings.append(info["termination"])
+        guarded_time += info["metrics"]["guard_time"]
+    assert not {"oscillation", "force"} & set(endings), endings
+    assert guarded_time > 0.0  # random damping does go below the boundary, and the guard acts
+    env.close()
+
+
+def test_step_info_reports_the_added_damping() -> None:
+    env = gym.make(drill_env.ENV_ID, stability_guard=True)
+    _, info = env.reset(seed=0)
+    assert info["guard_damping"] == 0.0
+    _, _, _, _, info = env.step(np.zeros(2, dtype=np.float32))
+    assert np.isfinite(info["guard_damping"]) and info["guard_damping"] >= 0.0
+    env.close()
+
+
+# -- agents.evaluate: the guarded: prefix --------------------------------------------------------
+
+
+def test_a_guarded_spec_loads_its_policy_and_asks_for_the_guard() -> None:
+    policy = load_policy("guarded:baseline")
+    assert isinstance(policy, GuardedPolicy) and isinstance(policy.policy, PaperSchedule)
+    assert policy.env_kwargs == {"stability_guard": True}
+    assert split_guarded("baseline") == (False, "baseline")
+    for bad in ("guarded:", "guarded:guarded:baseline", "guarded:nonsense"):
+        with pytest.raises(BadValueError):
+            load_policy(bad)
+
+
+def test_evaluate_rejects_a_malformed_guarded_spec(tmp_path, capsys) -> None:
+    with pytest.raises(SystemExit) as stop:
+        evaluate_command.main(["--policies", "guarded:", "--out", str(tmp_path)])
+    assert stop.value.code == 2
+    assert "guarded:" in capsys.readouterr().err
+
+
+def test_evaluate_runs_a_policy_with_and_without_the_guard(tmp_path) -> None:
+    code = evaluate_command.main(
+        [
+            "--policies", "baseline", "guarded:baseline",
+            "--operators", "1", "--trials", "1", "--jobs", "1", "--no-video", "--out", str(tmp_path),
+        ]
+    )  # fmt: skip
+    assert code == 0
+    rows = (tmp_path / "episodes.csv").read_text().splitlines()
+    header = rows[0].split(",")
+    by_policy = {row.split(",")[header.index("policy")]: row.split(",") for row in rows[1:]}
+    assert set(by_policy) == {"baseline", "guarded-baseline"}
+    stored = (tmp_path / "episodes" / "guarded-baseline" / "WH").glob("*.json")
+    import json
+
+    document = json.loads(next(stored).read_text())
+    assert document["env_kwargs"]["stability_guard"] is True
+    for name in ("E_tot", "guard_time"):
+        assert name in header
