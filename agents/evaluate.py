@@ -5,7 +5,8 @@
         --out results/evaluation
 
 Every policy (any ``agents.load_policy`` spec, optionally named ``LABEL=SPEC``; ``guarded:SPEC``
-runs that policy with the env's stability guard, so that a policy and its guarded self compare) runs on the same
+runs that policy with the env's stability guard, so that a policy and its guarded self compare)
+runs on the same
 held-out operators with the same episode seeds, in ``--jobs`` worker processes, and is compared with
 the reference (the paper's schedule, ``baseline``, when it is listed). Written to ``--out``:
 
