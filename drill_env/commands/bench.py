@@ -6,6 +6,8 @@ Prints, measured in one run (rounds alternate so that machine noise hits all ali
 ticks per second:
 
 * the core loop: a scripted wrench, sensors, admittance, inner loop and physics;
+* the guarded core loop: the same with the stability guard on (``drill_env.sim.guard``), and its
+  rate against the unguarded loop's;
 * the task loop: the simulated operator, the guidance and drilling physics on top (a guided trial);
 * raw ``mj_step`` on the same model, one per tick (the loop makes one ``mj_step1``/``mj_step2``
   pair per tick);
@@ -32,18 +34,24 @@ from drill_env.task import DrillingTask
 def measure(ticks: int, rounds: int) -> dict[str, float]:
     cell = DrillingCell(ScriptedWrench([5.0, 0.0, 0.0, 0.0, 0.0, 0.0]), seed=0)
     cell.step(200)  # compile and warm up
+    guarded = DrillingCell(ScriptedWrench([5.0, 0.0, 0.0, 0.0, 0.0, 0.0]), seed=0, stability_guard=True)
+    guarded.step(200)
     task = DrillingTask(seed=0)
     periods = max(ticks // task.cell.operator_period, 1)
     raw_data = mujoco.MjData(cell.model)
     raw_data.qpos[:] = cell.data.qpos
     raw_data.ctrl[:] = cell.data.ctrl
     mujoco.mj_step(cell.model, raw_data)
-    loop_rates, task_rates, raw_rates = [], [], []
+    loop_rates, guarded_rates, task_rates, raw_rates = [], [], [], []
     for _ in range(rounds):
         cell.reset()
         start = time.perf_counter()
         cell.step(ticks)
         loop_rates.append(ticks / (time.perf_counter() - start))
+        guarded.reset()
+        start = time.perf_counter()
+        guarded.step(ticks)
+        guarded_rates.append(ticks / (time.perf_counter() - start))
         task.reset(seed=0)
         start = time.perf_counter()
         task.step(periods)
@@ -53,9 +61,14 @@ def measure(ticks: int, rounds: int) -> dict[str, float]:
         for _ in range(ticks):
             mujoco.mj_step(model, data)
         raw_rates.append(ticks / (time.perf_counter() - start))
-    loop, task_rate, raw = (float(np.median(r)) for r in (loop_rates, task_rates, raw_rates))
+    loop, guarded_loop, task_rate, raw = (
+        float(np.median(r)) for r in (loop_rates, guarded_rates, task_rates, raw_rates)
+    )
     return {
         "loop_ticks_per_s": loop,
+        "guarded_ticks_per_s": guarded_loop,
+        "guarded_ratio": guarded_loop / loop,
+        "guarded_raw_ratio": guarded_loop / raw,
         "task_ticks_per_s": task_rate,
         "raw_steps_per_s": raw,
         "ratio": loop / raw,
@@ -125,9 +138,12 @@ def main(argv: list[str] | None = None) -> None:
     if cores:
         os.sched_setaffinity(0, cores)  # the two-process figure may use them all
     print(f"core 1 kHz loop  : {figures['loop_ticks_per_s']:10.0f} ticks/s  (scripted wrench)")
+    print(f"guarded core loop: {figures['guarded_ticks_per_s']:10.0f} ticks/s  (the same, guard on)")
     print(f"task 1 kHz loop  : {figures['task_ticks_per_s']:10.0f} ticks/s  (operator, guidance, drilling)")
     print(f"raw mj_step      : {figures['raw_steps_per_s']:10.0f} steps/s (same compiled scene, 1 per tick)")
     print(f"ratio core/raw   : {figures['ratio']:10.2f}   (target >= 0.25)")
+    print(f"ratio guarded/raw: {figures['guarded_raw_ratio']:10.2f}   (target >= 0.45)")
+    print(f"ratio guarded/unguarded core: {figures['guarded_ratio']:.3f}")
     print(f"ratio task/raw   : {figures['task_ratio']:10.2f}   (target >= 0.25)")
     print(
         f"real-time factor : {figures['real_time_factor']:10.1f}x core, "
