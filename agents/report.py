@@ -41,7 +41,6 @@ LABELS = {
     "eps_phi_avg": "eps_phi [deg]",
     "eps_theta_avg": "eps_theta [deg]",
     "muscle_activation_proxy": "activation proxy",
-    "peak_tip_speed": "peak tip speed [m/s]",
     "guard_time": "guard time [s]",
     "guard_damping_peak": "guard's peak added damping [N s/m]",
     "guard_effort": "effort while guarded [J]",
