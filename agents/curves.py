@@ -115,6 +115,7 @@ def plot_learning_curve(run: Path, title: str) -> Path | None:
                 label="paper's schedule, validation people",
             )
         axis.set_xlabel("training steps")
+        axis.xaxis.set_major_formatter(_thousands)
         axis.set_ylabel(label)
         axis.grid(alpha=0.3)
     axes[0].legend(fontsize=8, loc="lower right")
@@ -165,6 +166,7 @@ def plot_runs(runs: list[Path], out: Path) -> Path:
                     label=f"{run.name}: validation",
                 )
             axis.set_xlabel("training steps")
+            axis.xaxis.set_major_formatter(_thousands)
             axis.set_ylabel(label)
             axis.grid(alpha=0.3)
     axes[0].legend(fontsize=8)
@@ -172,6 +174,11 @@ def plot_runs(runs: list[Path], out: Path) -> Path:
     figure.savefig(out, dpi=110)
     plt.close(figure)
     return out
+
+
+def _thousands(steps: float, _position: int) -> str:
+    """Tick labels in thousands of steps: full numbers of six digits run into each other."""
+    return f"{steps / 1000:.0f}k" if steps else "0"
 
 
 def main(argv: list[str] | None = None) -> int:

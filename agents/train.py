@@ -323,6 +323,12 @@ def report_timing(out: Path, steps: int, start_steps: int, elapsed: float) -> No
     print(f"trained {steps} steps in {elapsed:.0f} s ({timing['steps_per_second']} steps/s); model in {out}")
 
 
+TRAINING_ONLY_ENV_KWARGS = ("operator", "population", "safety_limits")
+"""Env keywords of a run that its held-out comparison leaves out: who the learner meets, and the
+stricter limits it may train under (``safety_limits``, a margin below the real ones); held out,
+every policy is judged under the same, real limits."""
+
+
 def final_comparison(args: argparse.Namespace, run: dict, out: Path) -> None:
     """The best model (or the final one without evaluations) on held-out people, beside the
     paper's schedule and ``--compare``'s policies: ``held_out.md``."""
@@ -333,7 +339,7 @@ def final_comparison(args: argparse.Namespace, run: dict, out: Path) -> None:
     specs = {"learned": f"{args.algo}:{model_file}"}
     for spec in args.compare:
         specs[spec.split(":", 1)[0]] = spec
-    common = {key: value for key, value in run["env_kwargs"].items() if key not in ("operator", "population")}
+    common = {key: value for key, value in run["env_kwargs"].items() if key not in TRAINING_ONLY_ENV_KWARGS}
     table = compare_on_held_out(specs, common, args.held_out, out, jobs=min(2, os.cpu_count() or 1))
     print(table)
 

@@ -19,7 +19,6 @@ from drill_env.checks import (
     check_angles,
     check_bool,
     check_choice,
-    check_instance,
     check_integer,
     check_number,
 )
@@ -38,7 +37,7 @@ from drill_env.rl.observation import OBSERVATION_HIGH, OBSERVATION_LOW, observat
 from drill_env.rl.reward import RewardWeights, checked_reward_weights, episode_end_cost, reward_parts
 from drill_env.sim.guard import StabilityGuard, checked_guard
 from drill_env.sim.operator_protocol import Operator
-from drill_env.sim.safety import SafetyLimits
+from drill_env.sim.safety import SafetyLimits, checked_safety_limits
 from drill_env.task import DrillingTask
 from drill_env.task.guidance import GuidanceConfig
 from drill_env.task.targets import PAPER_ANGLES
@@ -142,7 +141,7 @@ class CurvedSurfaceDrillingEnv(gym.Env):
     | `time_limit` | float | 240 | seconds before truncation |
     | `control_mass` | bool | False | the action also sets the virtual mass |
     | `reward_weights` | RewardWeights, dict | defaults | weights of the reward's parts |
-    | `safety_limits` | SafetyLimits | defaults | what ends an episode as unsafe (``drill_env.sim.safety``) |
+    | `safety_limits` | SafetyLimits, dict | defaults | what ends an episode as unsafe (sim.safety) |
     | `stability_guard` | bool, StabilityGuard | False | damping added at an oscillation's onset (sim.guard) |
     | `render_mode` | str | None | "rgb_array" or "human" |
     | `width`, `height` | int | 640, 480 | rendered frame size |
@@ -173,7 +172,7 @@ class CurvedSurfaceDrillingEnv(gym.Env):
         time_limit: float = 240.0,
         control_mass: bool = False,
         reward_weights: RewardWeights | dict | None = None,
-        safety_limits: SafetyLimits | None = None,
+        safety_limits: SafetyLimits | dict | None = None,
         stability_guard: bool | StabilityGuard = False,
         render_mode: str | None = None,
         width: int = 640,
@@ -193,12 +192,12 @@ class CurvedSurfaceDrillingEnv(gym.Env):
         time_limit = check_number("time_limit (s)", time_limit, positive=True)
         control_mass = check_bool("control_mass", control_mass)
         reward_weights = checked_reward_weights(reward_weights)
-        check_instance("safety_limits", safety_limits, SafetyLimits, optional=True)
+        safety_limits = checked_safety_limits(safety_limits)
         self.stability_guard = checked_guard("stability_guard", stability_guard)
         width = check_integer("width", width, low=1)
         height = check_integer("height", height, low=1)
         self.reward_weights = reward_weights
-        self.safety_limits = safety_limits or SafetyLimits()
+        self.safety_limits = safety_limits
         self.guidance_enabled = bool(guidance)
         self.population = population
         self.angles = tuple((float(phi), float(theta)) for phi, theta in targets)

@@ -16,6 +16,7 @@ from scipy import signal
 
 from agents.baseline import PaperSchedule
 from drill_env.env import CurvedSurfaceDrillingEnv
+from drill_env.errors import BadValueError
 from drill_env.human import HELD_OUT_SEED_START
 from drill_env.rl.reward import RewardWeights
 from drill_env.sim.cell import DrillingCell
@@ -218,3 +219,19 @@ def test_random_actions_raise_no_mujoco_warning_and_write_no_log(tmp_path, monke
                 break
         assert all(warning.number == 0 for warning in env.unwrapped.data.warning), episode
     assert not os.path.exists(tmp_path / "MUJOCO_LOG.TXT")
+
+
+def test_safety_limits_may_be_a_dict_of_some_of_their_names() -> None:
+    """A command line sets limits as a dict (``--env-kwargs 'safety_limits={max_speed: 0.4}'``,
+    how a learner trains with a margin below the real limits); an unknown name is refused."""
+    env = CurvedSurfaceDrillingEnv(operator=3, safety_limits={"max_speed": 0.05})
+    assert env.safety_limits == SafetyLimits(max_speed=0.05)
+    policy, (observation, _), info = PaperSchedule(), env.reset(seed=0), {}
+    for _ in range(600):
+        observation, _, terminated, truncated, info = env.step(policy.predict(observation)[0])
+        if terminated or truncated:
+            break
+    # The paper's schedule guides free motion at 100 N s/m: a person's reach passes 0.05 m/s.
+    assert terminated and info["termination"] == "speed"
+    with pytest.raises(BadValueError, match="max_sped"):
+        CurvedSurfaceDrillingEnv(safety_limits={"max_sped": 0.4})

@@ -9,12 +9,12 @@ packed limits.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numba
 import numpy as np
 
-from drill_env.checks import check_bool, check_number
+from drill_env.checks import check_bool, check_instance, check_keys, check_number
 
 STOP_NAMES = ("force", "speed", "oscillation", "collision")
 """What a safety stop reports, in the order the tick checks them."""
@@ -52,6 +52,18 @@ class SafetyLimits:
         return np.array(
             [self.max_force, self.max_speed, self.oscillation_power, float(self.collisions), 1.0]
         )
+
+
+def checked_safety_limits(limits: SafetyLimits | dict | None) -> SafetyLimits:
+    """The ``safety_limits`` argument: limits, a dict of some of their names (the rest at their
+    defaults, so that a command line can set them: ``safety_limits={max_speed: 0.4}``), or
+    ``None`` for the defaults."""
+    what = "a SafetyLimits or a dict"
+    check_instance("safety_limits", limits, (SafetyLimits, dict), optional=True, what=what)
+    if isinstance(limits, dict):
+        check_keys("safety_limits", limits, tuple(f.name for f in fields(SafetyLimits)))
+        limits = SafetyLimits(**limits)
+    return limits or SafetyLimits()
 
 
 def no_limits() -> np.ndarray:
