@@ -96,7 +96,7 @@ def held_out_table(records: dict[str, list[dict]], n_operators: int) -> str:
         "(each operator's mean), against the paper's schedule on the same people and episode seeds.",
         "",
         "| policy | E_tot [J] | t_tot [s] | instability [N^2] | holes drilled | safety stops | "
-        "E_tot vs paper (95 % CI) | t_tot vs paper | instability vs paper |",
+        "E_tot vs paper (95 % CI) | t_tot vs paper | instability minus paper [N^2] |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     paper = records["paper"]
@@ -116,9 +116,9 @@ def held_out_table(records: dict[str, list[dict]], n_operators: int) -> str:
                         f"{d['percent']:+.1f} % ({d['ci_low']:+.2f} to {d['ci_high']:+.2f} J, "
                         f"p = {d['p_wilcoxon']:.3g})"
                     )
-                elif np.isfinite(d["percent"]):
+                elif metric != "instability" and np.isfinite(d["percent"]):
                     versus.append(f"{d['percent']:+.1f} % ({d['ci_low']:+.3g} to {d['ci_high']:+.3g})")
-                else:  # the paper's mean is zero: the difference itself
+                else:  # the difference itself: a percent of a mean near zero says nothing
                     versus.append(f"{d['difference']:+.3g} ({d['ci_low']:+.3g} to {d['ci_high']:+.3g})")
         lines.append(
             f"| {name} | {means[0]:.2f} | {means[1]:.1f} | {means[2]:.3g} | {holes:.0f}/{total:.0f} "
