@@ -35,7 +35,6 @@ FIGURE8_METRICS = (
     "muscle_activation_proxy",
     "eps_phi_avg",
     "eps_theta_avg",
-    "instability",
     "peak_force",
 )
 """The metrics of the paper's Fig. 8 (the activation proxy for its sEMG), with stability's two."""

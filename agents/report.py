@@ -46,6 +46,19 @@ LABELS = {
     "guard_effort": "effort while guarded [J]",
     "return": "return",
 }
+DIFFERENCE_ONLY = (
+    "instability",
+    "peak_oscillation_power",
+    "stopped",
+    "guard_time",
+    "guard_damping_mean",
+    "guard_damping_peak",
+    "guard_effort",
+)
+"""Metrics compared by their difference alone: their reference's mean is zero or near it (a stable
+schedule's oscillation power, its stops, an unguarded policy's guard), where a ratio or a percent
+of it says nothing (a change of 0.004 N^2 from 0.0005 N^2 would read +700 %)."""
+GUARD_METRICS = ("guard_time", "guard_damping_mean", "guard_damping_peak", "guard_effort")
 CSV_IDENTITY = ("policy", "spec", "guidance", "operator", "trial", "seed", "termination", "error")
 
 
@@ -163,10 +176,11 @@ def _compare(treatment: Sequence[dict], control: Sequence[dict], metric: str) ->
         return empty
     paired = paired_difference([a[o] for o in operators], [b[o] for o in operators])
     control_mean = paired["control"]
-    ratio = paired["treatment"] / control_mean if control_mean != 0.0 else math.nan
+    relative = control_mean != 0.0 and metric not in DIFFERENCE_ONLY
+    ratio = paired["treatment"] / control_mean if relative else math.nan
 
     def percent(value: float) -> float:
-        return 100.0 * value / control_mean if control_mean != 0.0 and math.isfinite(value) else math.nan
+        return 100.0 * value / control_mean if relative and math.isfinite(value) else math.nan
 
     bounds = (percent(paired["ci_low"]), percent(paired["ci_high"]))
     return {
@@ -220,6 +234,9 @@ def markdown(
 ) -> str:
     """``summary.md``: per condition, the means table, then each policy against the reference."""
     lines = [header, ""]
+    # The guard's rows only where a policy ran guarded: for the others they are zeros by design.
+    guarded = any(str(row.get("spec", "")).startswith("guarded:") for row in rows)
+    metrics = [m for m in SUMMARY_METRICS if guarded or m not in GUARD_METRICS]
     conditions = list(dict.fromkeys(entry["guidance"] for entry in summary))
     ended = terminations(rows, policies)
     for condition in conditions:
@@ -233,7 +250,7 @@ def markdown(
         ]
         lines.append("| metric | " + " | ".join(policies) + " |")
         lines.append("|---|" + "---|" * len(policies))
-        for metric in SUMMARY_METRICS:
+        for metric in metrics:
             cells = []
             for policy in policies:
                 e = next(x for x in entries if x["metric"] == metric and x["policy"] == policy)
@@ -266,7 +283,7 @@ def markdown(
                 "| operators |",
                 "|---|---|---|---|---|---|---|",
             ]
-            for metric in SUMMARY_METRICS:
+            for metric in metrics:
                 e = next(x for x in entries if x["metric"] == metric and x["policy"] == policy)
                 change = f"{e['change_percent']:+.1f}%" if math.isfinite(e["change_percent"]) else "-"
                 change_ci = (
