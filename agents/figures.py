@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from agents.recorded_episode import SPECTRUM_FREQUENCIES
-from agents.report import LABELS, SUMMARY_METRICS
+from agents.report import GUARD_METRICS, LABELS, SUMMARY_METRICS
 
 OSCILLATION_BAND = (3.0, 20.0)
 """The band the oscillation measure watches [Hz] (``drill_env.sim.oscillation``)."""
@@ -81,11 +81,14 @@ def plot_metrics(summary: Sequence[dict], policies: Sequence[str], reference: st
     plt = _pyplot()
     conditions = list(dict.fromkeys(e["guidance"] for e in summary))
     colours = _colours(policies)
+    # The guard's panels only where a policy ran guarded (its label says so).
+    guarded = any(policy.startswith("guarded") for policy in policies)
+    metrics = [m for m in SUMMARY_METRICS if guarded or m not in GUARD_METRICS]
     columns = 5
-    rows = -(-len(SUMMARY_METRICS) // columns)
+    rows = -(-len(metrics) // columns)
     figure, axes = plt.subplots(rows, columns, figsize=(2.7 * columns, 2.5 * rows), squeeze=False)
     width = 0.8 / len(policies)
-    for ax, metric in zip(axes.ravel(), SUMMARY_METRICS, strict=False):
+    for ax, metric in zip(axes.ravel(), metrics, strict=False):
         for i, policy in enumerate(policies):
             for j, condition in enumerate(conditions):
                 e = _entry(summary, condition, metric, policy)
@@ -111,7 +114,7 @@ def plot_metrics(summary: Sequence[dict], policies: Sequence[str], reference: st
             ax.set_xticks(range(len(conditions)), conditions)
         ax.set_title(LABELS[metric], fontsize=9)
         ax.tick_params(labelsize=8)
-    for ax in axes.ravel()[len(SUMMARY_METRICS) :]:
+    for ax in axes.ravel()[len(metrics) :]:
         ax.set_visible(False)
     if len(conditions) > 1:
         axes.ravel()[0].legend(fontsize=7)
