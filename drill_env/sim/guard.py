@@ -73,12 +73,13 @@ from drill_env.sim.admittance import (
 )
 
 # Offsets in the packed parameters.
-ENABLED, INDEX_ALPHA, THRESHOLD, RATIO, ONSET_TICKS, GAIN, MAX_FLOOR = range(7)
-RELEASE_DECAY, ROTATIONAL_SHARE = range(7, 9)
-PACKED_SIZE = 9
-# Offsets in the guard's state: the index, how long it has passed its tests, the damping it adds.
-INDEX, RUN_TICKS, ADDED = range(3)
-STATE_SIZE = 3
+ENABLED, INDEX_ALPHA, THRESHOLD, ONSET_TICKS, FREE_ONSET_TICKS, STEP, MAX_FLOOR = range(7)
+RELEASE_DECAY, ROTATIONAL_SHARE, CONTACT_DISTANCE, CONTACT_SPEED, CONTACT_FLOOR, BRAKING_TIME = range(7, 13)
+PACKED_SIZE = 13
+# Offsets in the guard's state: the index, ticks since the last onset, the damping it adds, the
+# floor an onset raised (held at the sheet), the impact floor, and the tip's distance to the sheet.
+INDEX, SINCE_ONSET, ADDED, HELD_FLOOR, IMPACT_FLOOR, DISTANCE = range(6)
+STATE_SIZE = 6
 RELAXED = 1.0
 """Added damping below this is let go entirely [N s/m]: the release is exponential, and the guard
 counts as active only while it adds something that matters."""
@@ -89,45 +90,80 @@ class StabilityGuard:
     """The guard's parameters (see the module docstring for the law).
 
     Calibrated on training operators only, never on the held-out ones its tests judge it on:
-    population seeds 0-7, with guidance, one session each (``DrillingTask``, seed = 100 x the
-    operator), the paper's schedule and the same with its drilling damping at 600 and 300 N s/m.
-    With these values the paper's schedule is never touched on the eight (guard time 0, the same
-    E_tot), and at 600 N s/m five of the eight finish every hole where none did unguarded.
+    population seeds 0-7, with guidance, through the env (``drill_env/CurvedSurfaceDrilling-v0``,
+    policy_hz 10, episode seed 100 x the operator, ``agents.evaluation.run_episode``) with
+    ``agents.baseline.PaperSchedule`` and the same with its drilling damping at 600 and 300 N s/m,
+    unguarded, logged every tick. Measured there:
+
+    - the paper's schedule: the translational damping within 10 mm of the sheet is never below
+      1000 N s/m (it ramps to its drilling 1000 before the tip gets there); the oscillation
+      measure's condition (``drill_env.sim.oscillation``: band share and RMS) runs at most 0.070 s
+      while drilling, 0.099 s while retracting from a finished hole and 0.095 s in free motion, so
+      it never counts (its ``sustain`` is 0.15 s); the tip approaches the sheet at most at
+      0.025 m/s within 15 mm of it;
+    - at 600 N s/m every operator's run ends on the oscillation stop, its cycle starting at the
+      sheet (the tip 1 mm above to 0.7 mm into it) in the first second of the first hole; at
+      300 N s/m five of eight end on the force stop at the first contact, reached at 0.115-0.172
+      m/s (at 600: 0.027-0.094 m/s), the other three on the oscillation stop;
+    - the band power flow F_band . v_band at the interaction sensor during those cycles is
+      *positive* (+0.006 to +0.017 W: the robot absorbs; the hand, +0.008 to +0.017 W, supplies),
+      and negative in free motion under guidance: its sign does not tell a cycle from a jolt here
+      (``docs/guard.md``), so the law does not use it.
     """
 
     index_time: float = 0.03
-    """Time constant of the index's running average [s]: fast enough to see a 4-20 Hz cycle
-    within its first period, slow enough to smooth the ripple of the squared band."""
-    threshold: float = 50.0
-    """Index above which the guard may act [N^2] (7 N RMS in 3-20 Hz): 22x the measure's floor
-    (1.5 N RMS), below the 100 N^2 of the oscillation stop."""
-    ratio: float = 0.5
-    """Least share of the band in band + slow power for an onset (the measure's share test, here
-    stricter: a push or a release puts its power below 3 Hz)."""
-    onset: float = 0.12
-    """How long the index must pass both tests before the guard acts [s]: under the measure's
-    ``sustain`` (0.15 s) and a period of the slowest cycle of the band (4 Hz: 0.25 s), longer than
-    the ringing of a retraction or a breakthrough on the training operators."""
-    gain: float = 400.0
-    """Damping floor per newton RMS of the index above the threshold [N s/m per N]: a 10 N RMS
-    cycle (100 N^2) asks for 1170 N s/m, above the sheet's simulated boundary (784 N s/m)."""
+    """Time constant of the guard's fast index, the band power's running average [s]: it tells a
+    cycle still alive (index above ``threshold``) from the measure's slower average lingering
+    after one has been stopped."""
+    threshold: float = 10.0
+    """Fast index above which a cycle counts as alive for a repeated onset [N^2] (3.2 N RMS in
+    3-20 Hz, 4.4x the measure's floor)."""
+    onset: float = 0.10
+    """How long the measure's condition must have held, at the sheet's face, for an onset [s]:
+    above its longest run while the paper's schedule drills (0.070 s), under its ``sustain``."""
+    free_onset: float = 0.15
+    """The same away from the face (free motion, a finished hole) [s]: the measure's ``sustain``,
+    above the 0.099 s of the paper's retractions and its 0.095 s in free motion."""
+    step: float = 1.5
+    """Each onset raises the held floor to this times the larger of the floor, the damping the
+    admittance runs with and ``contact_floor``."""
     max_floor: float = 3000.0
     """Highest damping the guard raises the damping to [N s/m]: the top of the action's range
-    (``drill_env.rl.actions``), 3.8x the sheet's boundary: an established limit cycle, unlike
-    an onset, is not stopped at 1000 (measured on training operators at 600 N s/m)."""
-    release_time: float = 2.0
-    """Time constant of the release back to the policy's damping [s]: slow, so that a cycle just
-    damped does not restart at once (the paper's ramps take 1 s)."""
+    (``drill_env.rl.actions``), 3.8x the sheet's boundary."""
+    release_time: float = 1.0
+    """Time constant of the release of a floor once the tip is away from the sheet [s] (the
+    paper's ramps take 1 s)."""
     rotational_share: float = 0.02
     """Rotational damping added per translational [N m s/rad per N s/m]: the paper's drilling
     ratio, 20 N m s/rad to 1000 N s/m."""
+    contact_distance: float = 0.01
+    """Distance to the sheet's surface within which the tip counts as at the sheet [m]: the
+    impact limit, the contact floor and the hold act there (inside a hole the distance is negative)."""
+    contact_speed: float = 0.05
+    """Highest speed toward the sheet within ``contact_distance`` [m/s]: 2x the paper's schedule's
+    0.025 m/s, below the 0.115-0.172 m/s that end the 300 N s/m runs on a force stop."""
+    contact_floor: float = 1000.0
+    """Damping floor at the sheet [N s/m]: the paper's drilling damping (Table I), 1.28x the
+    simulated stiff-contact boundary (784 N s/m, ``docs/stability.md``); 0 leaves the face to the
+    onset detector alone."""
+
+    braking_time: float = 0.06
+    """The impact limit acts from ``contact_distance`` plus this times the speed toward the sheet
+    [s]: the time the admittance needs to slow to the contact speed once its damping is raised
+    (m / b = 50 kg / 1200 N s/m = 42 ms, plus the 5 ms latency and the servo's lag); measured on
+    the training operators at 300 N s/m, from 10 mm alone the tip still met the sheet at 0.07
+    m/s and its ringing ended the run on the oscillation stop."""
 
     def __post_init__(self) -> None:
-        for name in ("index_time", "threshold", "gain", "max_floor", "release_time"):
+        check_number("stability_guard braking_time", self.braking_time, low=0.0)
+        names = ("index_time", "threshold", "max_floor", "release_time", "contact_distance", "contact_speed")
+        for name in names:
             check_number(f"stability_guard {name}", getattr(self, name), positive=True)
-        check_number("stability_guard ratio", self.ratio, low=0.0, below=1.0)
         check_number("stability_guard onset", self.onset, low=0.0)
+        check_number("stability_guard free_onset", self.free_onset, low=0.0)
+        check_number("stability_guard step", self.step, low=1.0)
         check_number("stability_guard rotational_share", self.rotational_share, low=0.0)
+        check_number("stability_guard contact_floor", self.contact_floor, low=0.0)
 
     def packed(self, dt: float) -> np.ndarray:
         """The parameters as the tick reads them, for a tick of ``dt`` seconds."""
@@ -135,13 +171,26 @@ class StabilityGuard:
         packed[ENABLED] = 1.0
         packed[INDEX_ALPHA] = 1.0 - np.exp(-dt / self.index_time)
         packed[THRESHOLD] = self.threshold
-        packed[RATIO] = self.ratio
         packed[ONSET_TICKS] = float(round(self.onset / dt))
-        packed[GAIN] = self.gain
+        packed[FREE_ONSET_TICKS] = float(round(self.free_onset / dt))
+        packed[STEP] = self.step
         packed[MAX_FLOOR] = self.max_floor
         packed[RELEASE_DECAY] = np.exp(-dt / self.release_time)
         packed[ROTATIONAL_SHARE] = self.rotational_share
+        packed[CONTACT_DISTANCE] = self.contact_distance
+        packed[CONTACT_SPEED] = self.contact_speed
+        packed[CONTACT_FLOOR] = self.contact_floor
+        packed[BRAKING_TIME] = self.braking_time
         return packed
+
+
+def new_guard_state() -> np.ndarray:
+    """The guard's state at an episode's start: no onset for ever (so the first may come at
+    once), nothing held, the sheet far."""
+    state = np.zeros(STATE_SIZE)
+    state[SINCE_ONSET] = 1.0e9
+    state[DISTANCE] = np.inf
+    return state
 
 
 def guard_off() -> np.ndarray:
@@ -165,29 +214,57 @@ def checked_guard(name: str, value: object) -> StabilityGuard | None:
 # Inlined where the tick calls it (``drill_env.sim.tick`` says why).
 @numba.njit(cache=True, inline="always")
 def guard_tick(
-    parameters: np.ndarray, state: np.ndarray, band_power: float, slow_power: float, policy_damping: float
+    parameters: np.ndarray,
+    state: np.ndarray,
+    band_power: float,
+    measure_run: float,
+    admittance_damping: float,
+    policy_damping: float,
+    distance: float,
+    approach_speed: float,
+    normal_force: float,
+    hole_complete: bool,
 ) -> None:
-    """One tick of the guard on this tick's band power and the measure's slow-band average
-    [N^2], for a policy whose translational damping is ``policy_damping`` [N s/m]: the index, its
-    onset, the damping floor it asks for, and in ``state[ADDED]`` what it adds from the next tick
-    on (the floor's excess over the policy's damping, released slowly)."""
+    """One tick of the guard; in ``state[ADDED]`` what it adds from the next tick on.
+
+    ``band_power``: this tick's 3-20 Hz band power of the interaction force [N^2];
+    ``measure_run``: ticks the oscillation measure's condition has held in a row;
+    ``admittance_damping``: the translational damping the admittance ran with (the policy's plus
+    the guard's) and ``policy_damping`` the policy's [N s/m]; ``distance``: the tip's signed
+    distance to the sheet's surface [m]; ``approach_speed``: the tip's speed toward it [m/s];
+    ``normal_force``: the interaction force along the normal, magnitude [N]; ``hole_complete``:
+    the bit is in a finished hole.
+    """
     index = state[INDEX] + parameters[INDEX_ALPHA] * (band_power - state[INDEX])
     state[INDEX] = index
-    threshold = parameters[THRESHOLD]
-    if index > threshold and index > parameters[RATIO] * (index + slow_power):
-        state[RUN_TICKS] += 1.0
-    else:
-        state[RUN_TICKS] = 0.0
-    wanted = 0.0
-    if state[RUN_TICKS] > parameters[ONSET_TICKS]:
-        floor = min(parameters[GAIN] * (np.sqrt(index) - np.sqrt(threshold)), parameters[MAX_FLOOR])
-        wanted = floor - policy_damping
-    added = state[ADDED] * parameters[RELEASE_DECAY]
-    if wanted > added:
-        added = wanted
-    elif added < RELAXED:
-        added = 0.0
-    state[ADDED] = added
+    state[DISTANCE] = distance
+    near = distance < parameters[CONTACT_DISTANCE]
+    at_face = near and not hole_complete
+    # Onset: the measure's own condition, for a little less than it needs to count (at the
+    # face) or as long (elsewhere), with the fast index saying the cycle is alive; at most one
+    # per ``onset``, so that a floor that has not stopped it is raised again.
+    needed = parameters[ONSET_TICKS] if at_face else parameters[FREE_ONSET_TICKS]
+    held = state[HELD_FLOOR]
+    state[SINCE_ONSET] += 1.0
+    if measure_run >= needed and index > parameters[THRESHOLD] and state[SINCE_ONSET] >= needed:
+        base = max(held, admittance_damping, parameters[CONTACT_FLOOR])
+        held = min(parameters[STEP] * base, parameters[MAX_FLOOR])
+        state[SINCE_ONSET] = 0.0
+    elif not near:
+        held *= parameters[RELEASE_DECAY]  # away from the sheet: let go, slowly
+    state[HELD_FLOOR] = held
+    # The impact limit: above the sheet and near it, no faster toward it than the contact speed
+    # (at once); not inside a hole, where the bit plunges at a breakthrough.
+    impact = state[IMPACT_FLOOR] * parameters[RELEASE_DECAY]
+    reach = parameters[CONTACT_DISTANCE] + parameters[BRAKING_TIME] * approach_speed
+    if 0.0 <= distance < reach and approach_speed > parameters[CONTACT_SPEED]:
+        impact = max(impact, normal_force / parameters[CONTACT_SPEED])
+    state[IMPACT_FLOOR] = impact
+    floor = max(held, impact)
+    if near:
+        floor = max(floor, parameters[CONTACT_FLOOR])
+    added = min(floor, parameters[MAX_FLOOR]) - policy_damping
+    state[ADDED] = added if added >= RELAXED else 0.0
 
 
 # Inlined where the tick calls it.

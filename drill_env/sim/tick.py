@@ -52,14 +52,16 @@ import numba
 import numpy as np
 
 from drill_env.sim.admittance import DAMPING_ROW, VELOCITY_ROW, admittance_tick
-from drill_env.sim.drilling import drilling_force
+from drill_env.sim.contact import surface_distance
+from drill_env.sim.drilling import HOLE_COMPLETE, drilling_force
 from drill_env.sim.guard import ADDED as GUARD_ADDED
 from drill_env.sim.guard import ENABLED as GUARD_ENABLED
 from drill_env.sim.guard import ROTATIONAL_SHARE, guard_tick, guarded_admittance_tick
 from drill_env.sim.hand import hand_wrench
 from drill_env.sim.ik import resolved_rate_step
 from drill_env.sim.linalg import N_JOINTS, cross
-from drill_env.sim.oscillation import BAND_POWER, SLOW_AVERAGE, WINDOW_SUM, oscillation_tick
+from drill_env.sim.oscillation import BAND_POWER, WINDOW_SUM, oscillation_tick
+from drill_env.sim.oscillation import RUN_TICKS as MEASURE_RUN
 from drill_env.sim.recording import record_tick
 from drill_env.sim.robot import delay_twist, tool_kinematics
 from drill_env.sim.safety import NO_STOP, STOP_NAMES, first_limit_passed
@@ -344,12 +346,26 @@ def control_tick(
         # What the admittance ran with this tick is what is recorded; the guard then decides
         # the next tick's.
         guard_added = guard_state[GUARD_ADDED] if modes[ADMITTANCE_ON] != 0 else 0.0
+        normal = np.empty(3)
+        distance = surface_distance(surface, tip, normal)
+        approach = 0.0
+        pressing = 0.0
+        if np.isfinite(distance):
+            for i in range(3):
+                approach -= normal[i] * tip_twist[i]
+                pressing += normal[i] * filtered[i]
+        policy_damping = min(admittance[DAMPING_ROW, 0], admittance[DAMPING_ROW, 1], admittance[DAMPING_ROW, 2])
         guard_tick(
             guard_parameters,
             guard_state,
             oscillation_averages[BAND_POWER],
-            oscillation_averages[SLOW_AVERAGE],
-            min(admittance[DAMPING_ROW, 0], admittance[DAMPING_ROW, 1], admittance[DAMPING_ROW, 2]),
+            oscillation_averages[MEASURE_RUN],
+            policy_damping + guard_state[GUARD_ADDED],
+            policy_damping,
+            distance,
+            approach,
+            abs(pressing),
+            hole[HOLE_COMPLETE] != 0.0,
         )
 
     # 8. The paper's sums and the interaction-force log, while metered.

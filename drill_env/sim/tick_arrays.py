@@ -16,8 +16,7 @@ import numpy as np
 from drill_env.sim.admittance import AdmittanceController
 from drill_env.sim.contact import ContactConfig
 from drill_env.sim.drilling import HOLE_SIZE, DrillConfig, forget_hole
-from drill_env.sim.guard import STATE_SIZE as GUARD_STATE_SIZE
-from drill_env.sim.guard import StabilityGuard, guard_off
+from drill_env.sim.guard import StabilityGuard, guard_off, new_guard_state
 from drill_env.sim.hand import COMMAND_SIZE, RELEASED
 from drill_env.sim.oscillation import OscillationMeasure, OscillationState
 from drill_env.sim.recording import new_accumulators
@@ -108,7 +107,7 @@ class TickArrays:
         self.oscillation_parameters = oscillation.packed(dt)
         # 7. The stability guard (``guard_off``: the tick skips it).
         self.guard_parameters = guard_off() if guard is None else guard.packed(dt)
-        self.guard_state = np.zeros(GUARD_STATE_SIZE)
+        self.guard_state = new_guard_state()
         # 8. Recording.
         self.sums = new_accumulators()
         self.force_log = np.zeros((round(force_log_seconds / dt), 3))
@@ -129,7 +128,7 @@ class TickArrays:
         self.commanded_twist[:] = 0.0
         self.latency_ring[:] = 0.0
         self.oscillation.reset()
-        self.guard_state[:] = 0.0
+        self.guard_state[:] = new_guard_state()
         self.sums[:] = 0.0
 
     def arguments(self) -> list[np.ndarray]:
