@@ -354,7 +354,9 @@ def control_tick(
             for i in range(3):
                 approach -= normal[i] * tip_twist[i]
                 pressing += normal[i] * filtered[i]
-        policy_damping = min(admittance[DAMPING_ROW, 0], admittance[DAMPING_ROW, 1], admittance[DAMPING_ROW, 2])
+        policy_damping = min(
+            admittance[DAMPING_ROW, 0], admittance[DAMPING_ROW, 1], admittance[DAMPING_ROW, 2]
+        )
         guard_tick(
             guard_parameters,
             guard_state,
