@@ -1,52 +1,51 @@
-"""A stability guard around any damping policy: extra admittance damping the moment the
-interaction force starts to oscillate, relaxed back to the policy's damping afterwards.
+"""A stability guard around any damping policy: a damping floor at the sheet, an impact speed
+limit near it, and a raised floor at an oscillation's onset, held while the tip is at the sheet.
 
 A damping schedule made by hand (the paper's) or tuned is trusted to stay on the stable side of
 the stiff-contact boundary (``docs/stability.md``: 784 N s/m on the default sheet); a learned
 policy gives no such promise. The guard runs inside the cell's 1 kHz tick (``drill_env.sim.tick``,
-after the oscillation measure), so it acts within milliseconds of an onset whatever the policy's
-rate, and it wraps every policy alike, at training and at evaluation.
+after the oscillation measure), so it acts within milliseconds whatever the policy's rate, and it
+wraps every policy alike, at training and at evaluation.
 
-**Why this law.** Of the three on-line schemes of the literature (PARAMETERS.md 5.2, 5.3):
+**The law (v2)**, with d the tip's signed distance to the sheet's surface (the cell's closed-form
+sheet, ``drill_env.sim.contact.surface_distance``; a real cell has it from its plane fit; negative
+inside a hole), v_n its speed toward it, F_n the interaction force along the normal:
 
-- a passivity observer/controller (Hannaford and Ryu 2002) watches the energy at one port; here
-  the loop that goes unstable closes through the sheet's stiffness *and* the hand, with a 5 ms
-  delay and a compliant servo between the admittance and the tip, so no single port's energy sums
-  the loop, and the hand's own work (E_tot) would be mistaken for the robot's activity;
-- an energy tank (Ferraguti et al. 2015) keeps a time-varying admittance passive, which varying
-  only the damping already is (PARAMETERS.md 5.1: b >= 0 is passive); the instability here comes
-  from the delay and the servo, which a tank on the admittance does not see;
-- a frequency-domain instability index of the interaction force (Dimeas and Aspragathos 2016,
-  "Online stability in human-robot cooperation with admittance control", IEEE Trans. Haptics)
-  measures the symptom itself, whatever causes it, and their remedy is the one this cell needs:
-  raise the damping while the index is high.
+    near     = d < contact_distance;  at the face = near and the bit not in a finished hole
+    onset    = the oscillation measure's own condition (band share and RMS, on its 0.25 s
+               averages) has held ``onset`` s at the face (``free_onset`` s elsewhere), the fast
+               index (band power over ``index_time``) is above ``threshold``, and the last onset
+               was at least as long ago
+    held     = at an onset, min(step x max(held, damping run with, contact_floor), max_floor);
+               kept while near, released with ``release_time`` once away      (Dimeas and
+               Aspragathos 2016: raise the damping while the loop oscillates)
+    impact   = |F_n| / contact_speed at once while 0 <= d < contact_distance + braking_time v_n
+               and v_n > contact_speed, else released with ``release_time``    (ISO/TS 15066)
+    floor    = max(held, impact, contact_floor if near), at most max_floor
+    added    = floor - policy damping if that is at least 1 N s/m, else 0
 
-The guard follows Dimeas and Aspragathos, with the project's one measure of instability as its
-index: the 3-20 Hz band power of the filtered interaction force, from the band-pass of
-``drill_env.sim.oscillation`` (the same filter; no second one runs). Their index is a ratio of the
-high-frequency share of a 128-sample FFT times an RMS, smoothed with lambda = 0.99 (PARAMETERS.md
-5.2); here the band power is smoothed over ``index_time`` (30 ms: a few periods of a 20-100 Hz
-ripple, a fraction of a 4-20 Hz cycle), and the share test is the measure's own (the band must hold
-more than ``ratio`` of band + slow power, so that a push or a release, whose power lies below 3 Hz,
-does not count). The measure itself waits ``sustain`` (0.15 s) before it counts a tick as
-oscillating, and its stop judges a 1 s mean; the guard must act before either, so it has its own,
-faster detector:
+**The impact limit is a speed limit, not a stability law.** At 300 N s/m the bit reaches the sheet
+at F/b ~ 0.15-0.2 m/s and the force rises 200 N in ~16 ms, before any oscillation: no damping
+raised after contact can act in time (5 ms latency, 12 Hz servo, 50 kg virtual mass), so the
+guard limits the speed toward the sheet before it, as ISO/TS 15066 limits a cobot's speed toward
+a body it may meet: the floor F/v_c makes the admittance's steady speed F/b the contact speed.
 
-    index I = band power averaged over ``index_time``                          [N^2]
-    onset   = I > ``threshold`` and I > ``ratio`` (I + slow power), for ``onset`` seconds
-    floor   = min(``gain`` (sqrt(I) - sqrt(``threshold``)), ``max_floor``) at an onset [N s/m]
-    added   = floor - b_policy at once if that is more (fast attack); else the added damping
-              decays with time constant ``release_time`` (slow release), and is 0 below 1 N s/m.
+**Why not the energy flow.** The design asked to tell a limit cycle from a jolt by the sign of the
+band power flow at the robot's port (Hannaford and Ryu 2002, passivity observer): F_band . v at the
+interaction sensor, negative when the robot generates. Measured on training operator 0
+(``StabilityGuard``'s docstring): with the raw tip velocity its sign follows the plunge, not the
+cycle (the breakthroughs' ringing scores -0.3 to -0.6 W, like the 600 N s/m cycle's -0.1 to -0.4);
+with the velocity band-passed too, the breakthroughs score +0.02 to +0.1 W, but so does the cycle
+(+0.006 to +0.017 W: the robot and the sheet absorb, the simulated hand supplies), while free motion
+under guidance scores -0.07 to -0.4 W. The sign convention checks (the full-band F . v averages
++0.5 W: a damper's), so at this port the sign does not tell them apart, and the law does not use
+it. It tells them apart by *where* (at the face, not in a finished hole; the paper's longest jolts
+are retractions and free motion) and by *how long* the measure's own condition holds.
 
-The floor is a damping the index asks for, so that a policy already damped above it (the paper's
-1000 N s/m while it drills) gets nothing: the guard is transparent where the loop is stable.
-``added`` [N s/m] is put on the translational damping the admittance filters run with (and
-``rotational_share`` of it on the rotational), *bypassing* the policy's 1 s ramp: the policy's own
-damping keeps ramping as it asked, underneath, and is what the env reports and observes, so the
-policy sees its own action, and when the guard has let go nothing of it is left. Adding damping
-keeps the env's passivity rule for a varying virtual mass (``dm/dt <= 2 b``, PARAMETERS.md 5.1,
-``drill_env.rl.actions.passive_mass``): it only raises ``b``; the mass rule is still checked on the
-policy's damping, the lower of the two, so it holds with the guard a fortiori.
+Adding damping keeps the env's passivity rule for a varying virtual mass (``dm/dt <= 2 b``,
+PARAMETERS.md 5.1): it only raises ``b``. ``added`` [N s/m] goes on the translational damping the
+admittance filters run with (``rotational_share`` of it on the rotational), bypassing the policy's
+ramp: the policy's own damping keeps ramping underneath and is what the env reports and observes.
 
 Switched off (the default), the tick takes the path it took before, untouched: the runs are bit
 for bit those of a cell without the guard.
