@@ -74,11 +74,12 @@ from drill_env.sim.admittance import (
 # Offsets in the packed parameters.
 ENABLED, INDEX_ALPHA, THRESHOLD, ONSET_TICKS, FREE_ONSET_TICKS, STEP, MAX_FLOOR = range(7)
 RELEASE_DECAY, ROTATIONAL_SHARE, CONTACT_DISTANCE, CONTACT_SPEED, CONTACT_FLOOR, BRAKING_TIME = range(7, 13)
-PACKED_SIZE = 13
+ONSET_POWER = 13
+PACKED_SIZE = 14
 # Offsets in the guard's state: the index, ticks since the last onset, the damping it adds, the
 # floor an onset raised (held at the sheet), the impact floor, and the tip's distance to the sheet.
-INDEX, SINCE_ONSET, ADDED, HELD_FLOOR, IMPACT_FLOOR, DISTANCE = range(6)
-STATE_SIZE = 6
+INDEX, SINCE_ONSET, ADDED, HELD_FLOOR, IMPACT_FLOOR, DISTANCE, ONSET_BAND = range(7)
+STATE_SIZE = 7
 RELAXED = 1.0
 """Added damping below this is let go entirely [N s/m]: the release is exponential, and the guard
 counts as active only while it adds something that matters."""
@@ -146,6 +147,10 @@ class StabilityGuard:
     simulated stiff-contact boundary (784 N s/m, ``docs/stability.md``); 0 leaves the face to the
     onset detector alone."""
 
+    onset_power: float = 20.0
+    """Band power the measure's 0.25 s band average must have reached for a first onset [N^2]
+    (4.5 N RMS, a fifth of the oscillation stop's 100 N^2)."""
+
     braking_time: float = 0.06
     """The impact limit acts from ``contact_distance`` plus this times the speed toward the sheet
     [s]: the time the admittance needs to slow to the contact speed once its damping is raised
@@ -163,6 +168,7 @@ class StabilityGuard:
         check_number("stability_guard step", self.step, low=1.0)
         check_number("stability_guard rotational_share", self.rotational_share, low=0.0)
         check_number("stability_guard contact_floor", self.contact_floor, low=0.0)
+        check_number("stability_guard onset_power", self.onset_power, low=0.0)
 
     def packed(self, dt: float) -> np.ndarray:
         """The parameters as the tick reads them, for a tick of ``dt`` seconds."""
@@ -180,6 +186,7 @@ class StabilityGuard:
         packed[CONTACT_SPEED] = self.contact_speed
         packed[CONTACT_FLOOR] = self.contact_floor
         packed[BRAKING_TIME] = self.braking_time
+        packed[ONSET_POWER] = self.onset_power
         return packed
 
 
@@ -216,6 +223,7 @@ def guard_tick(
     parameters: np.ndarray,
     state: np.ndarray,
     band_power: float,
+    band_average: float,
     measure_run: float,
     admittance_damping: float,
     policy_damping: float,
@@ -245,10 +253,15 @@ def guard_tick(
     needed = parameters[ONSET_TICKS] if at_face else parameters[FREE_ONSET_TICKS]
     held = state[HELD_FLOOR]
     state[SINCE_ONSET] += 1.0
-    if measure_run >= needed and index > parameters[THRESHOLD] and state[SINCE_ONSET] >= needed:
+    # A first onset needs the band at ``onset_power``; a repeated one (the measure's condition
+    # has held since the last), a cycle not dying since.
+    repeated = measure_run > state[SINCE_ONSET]
+    strong = band_average >= (state[ONSET_BAND] if repeated else parameters[ONSET_POWER])
+    if measure_run >= needed and index > parameters[THRESHOLD] and state[SINCE_ONSET] >= needed and strong:
         base = max(held, admittance_damping, parameters[CONTACT_FLOOR])
         held = min(parameters[STEP] * base, parameters[MAX_FLOOR])
         state[SINCE_ONSET] = 0.0
+        state[ONSET_BAND] = band_average
     elif not near:
         held *= parameters[RELEASE_DECAY]  # away from the sheet: let go, slowly
     state[HELD_FLOOR] = held

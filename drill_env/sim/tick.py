@@ -60,7 +60,7 @@ from drill_env.sim.guard import ROTATIONAL_SHARE, guard_tick, guarded_admittance
 from drill_env.sim.hand import hand_wrench
 from drill_env.sim.ik import resolved_rate_step
 from drill_env.sim.linalg import N_JOINTS, cross
-from drill_env.sim.oscillation import BAND_POWER, WINDOW_SUM, oscillation_tick
+from drill_env.sim.oscillation import BAND_AVERAGE, BAND_POWER, WINDOW_SUM, oscillation_tick
 from drill_env.sim.oscillation import RUN_TICKS as MEASURE_RUN
 from drill_env.sim.recording import record_tick
 from drill_env.sim.robot import delay_twist, tool_kinematics
@@ -361,6 +361,7 @@ def control_tick(
             guard_parameters,
             guard_state,
             oscillation_averages[BAND_POWER],
+            oscillation_averages[BAND_AVERAGE],
             oscillation_averages[MEASURE_RUN],
             policy_damping + guard_state[GUARD_ADDED],
             policy_damping,
