@@ -77,9 +77,11 @@ RELEASE_DECAY, ROTATIONAL_SHARE, CONTACT_DISTANCE, CONTACT_SPEED, CONTACT_FLOOR,
 ONSET_POWER = 13
 PACKED_SIZE = 14
 # Offsets in the guard's state: the index, ticks since the last onset, the damping it adds, the
-# floor an onset raised (held at the sheet), the impact floor, and the tip's distance to the sheet.
-INDEX, SINCE_ONSET, ADDED, HELD_FLOOR, IMPACT_FLOOR, DISTANCE, ONSET_BAND = range(7)
-STATE_SIZE = 7
+# floor an onset raised (held at the sheet), the impact floor, the tip's distance to the sheet, the
+# band average at the last onset, the rotational floor, and the highest damping while touching.
+INDEX, SINCE_ONSET, ADDED, HELD_FLOOR, IMPACT_FLOOR, DISTANCE = range(6)
+ONSET_BAND, ROTATIONAL_FLOOR, TOUCH_FLOOR = range(6, 9)
+STATE_SIZE = 9
 RELAXED = 1.0
 """Added damping below this is let go entirely [N s/m]: the release is exponential, and the guard
 counts as active only while it adds something that matters."""
@@ -269,23 +271,43 @@ def guard_tick(
     # (at once); not inside a hole, where the bit plunges at a breakthrough.
     impact = state[IMPACT_FLOOR] * parameters[RELEASE_DECAY]
     reach = parameters[CONTACT_DISTANCE] + parameters[BRAKING_TIME] * approach_speed
-    if 0.0 <= distance < reach and approach_speed > parameters[CONTACT_SPEED]:
+    steady = normal_force / max(admittance_damping, RELAXED)  # the admittance's speed under F_n
+    fast = max(approach_speed, steady) > parameters[CONTACT_SPEED]
+    if 0.0 <= distance < reach and approach_speed > 0.0 and fast:
         impact = max(impact, normal_force / parameters[CONTACT_SPEED])
     state[IMPACT_FLOOR] = impact
     floor = max(held, impact)
     if near:
         floor = max(floor, parameters[CONTACT_FLOOR])
-    added = min(floor, parameters[MAX_FLOOR]) - policy_damping
+    # In contact with the sheet (outside a finished hole) the damping does not fall: a policy
+    # switching its damping at its own rate would drive the stiff contact at that rate.
+    if distance < 0.0 and not hole_complete:
+        state[TOUCH_FLOOR] = max(state[TOUCH_FLOOR], admittance_damping)
+        floor = max(floor, state[TOUCH_FLOOR])
+    else:
+        state[TOUCH_FLOOR] = 0.0
+    floor = min(floor, parameters[MAX_FLOOR])
+    added = floor - policy_damping
     state[ADDED] = added if added >= RELAXED else 0.0
+    # The rotational damping goes with the floor too (the paper's drilling ratio): a policy's
+    # own rotational damping may be far below it (down to 1 N m s/rad), letting the tool tilt.
+    state[ROTATIONAL_FLOOR] = parameters[ROTATIONAL_SHARE] * floor if floor >= RELAXED else 0.0
 
 
 # Inlined where the tick calls it.
 @numba.njit(cache=True, inline="always")
 def guarded_admittance_tick(
-    packed: np.ndarray, wrench: np.ndarray, enabled: bool, dt: float, added: float, rotational_share: float
+    packed: np.ndarray,
+    wrench: np.ndarray,
+    enabled: bool,
+    dt: float,
+    added: float,
+    rotational_share: float,
+    rotational_floor: float,
 ) -> None:
     """``admittance_tick`` with ``added`` on the translational damping (``rotational_share`` of it
-    on the rotational) for this tick: the policy's damping ramps underneath, untouched."""
+    on the rotational, and that at least ``rotational_floor``) for this tick: the policy's damping
+    ramps underneath, untouched."""
     damping = packed[DAMPING_ROW]
     ramp_damping(damping, packed[TARGET_ROW], packed[RATE_ROW], dt)
     velocity = packed[VELOCITY_ROW]
@@ -295,7 +317,7 @@ def guarded_admittance_tick(
     effective = np.empty(6)
     for i in range(3):
         effective[i] = damping[i] + added
-        effective[3 + i] = damping[3 + i] + added * rotational_share
+        effective[3 + i] = max(damping[3 + i] + added * rotational_share, rotational_floor)
     admittance_update(
         packed[MASS_ROW], effective, velocity, packed[AXIS_ROW, :3], packed[AXIS_ROW, 3] != 0.0, wrench, dt
     )
