@@ -233,6 +233,7 @@ def guard_tick(
     approach_speed: float,
     normal_force: float,
     hole_complete: bool,
+    mass: float,
 ) -> None:
     """One tick of the guard; in ``state[ADDED]`` what it adds from the next tick on.
 
@@ -242,7 +243,7 @@ def guard_tick(
     the guard's) and ``policy_damping`` the policy's [N s/m]; ``distance``: the tip's signed
     distance to the sheet's surface [m]; ``approach_speed``: the tip's speed toward it [m/s];
     ``normal_force``: the interaction force along the normal, magnitude [N]; ``hole_complete``:
-    the bit is in a finished hole.
+    the bit is in a finished hole; ``mass``: the admittance's translational virtual mass [kg].
     """
     index = state[INDEX] + parameters[INDEX_ALPHA] * (band_power - state[INDEX])
     state[INDEX] = index
@@ -275,6 +276,10 @@ def guard_tick(
     fast = max(approach_speed, steady) > parameters[CONTACT_SPEED]
     if 0.0 <= distance < reach and approach_speed > 0.0 and fast:
         impact = max(impact, normal_force / parameters[CONTACT_SPEED])
+        if approach_speed > parameters[CONTACT_SPEED] and parameters[BRAKING_TIME] > 0.0:
+            # Brake the virtual mass's momentum too, down to the contact speed in ``braking_time``.
+            excess = mass * (approach_speed - parameters[CONTACT_SPEED]) / parameters[BRAKING_TIME]
+            impact = max(impact, (normal_force + excess) / approach_speed)
     state[IMPACT_FLOOR] = impact
     floor = max(held, impact)
     if near:

@@ -51,7 +51,7 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from drill_env.sim.admittance import DAMPING_ROW, VELOCITY_ROW, admittance_tick
+from drill_env.sim.admittance import DAMPING_ROW, MASS_ROW, VELOCITY_ROW, admittance_tick
 from drill_env.sim.contact import surface_distance
 from drill_env.sim.drilling import HOLE_COMPLETE, drilling_force
 from drill_env.sim.guard import ADDED as GUARD_ADDED
@@ -371,6 +371,7 @@ def control_tick(
             approach,
             abs(pressing),
             hole[HOLE_COMPLETE] != 0.0,
+            min(admittance[MASS_ROW, 0], admittance[MASS_ROW, 1], admittance[MASS_ROW, 2]),
         )
 
     # 8. The paper's sums and the interaction-force log, while metered.
