@@ -5,10 +5,12 @@
 A training operator (population seed 0, guidance on) drills with the paper's schedule but at
 600 N s/m while drilling, below the sheet's stability boundary (784 N s/m, ``docs/stability.md``),
 with the guard on (``drill_env.sim.guard``). The cell is stepped one tick at a time and the
-interaction force, the damping the admittance runs with (the policy's plus the guard's) and the
-guard's index are kept; the figure shows the seconds around the guard's first onset. Printed: when
-the guard first acted, how the session ended, and its guard metrics; and the same session without
-the guard, for comparison.
+interaction force, the damping the admittance runs with (the policy's plus the guard's), the
+guard's index and each part's floor are kept; the figure shows the seconds around the moment the
+guard first acts, with, in its last panel, which part of the law (contact floor, impact limit,
+onset, touch hold) set the added damping. Printed: when the guard first acted, how long each part
+set it over the traced seconds, how the session ended, and its guard metrics; and the same session
+without the guard, for comparison.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from drill_env.human import sample_operator
-from drill_env.sim.guard import INDEX, StabilityGuard
+from drill_env.sim.guard import DISTANCE, HELD_FLOOR, IMPACT_FLOOR, INDEX, TOUCH_FLOOR, StabilityGuard
 from drill_env.task import DrillingTask
 from drill_env.task.guidance import DampingSchedule, GuidanceConfig
 
@@ -40,19 +42,30 @@ def session(drill_damping: float, guard: StabilityGuard | None) -> DrillingTask:
     return task
 
 
-def trace(task: DrillingTask, seconds: float) -> dict[str, np.ndarray]:
-    """Run ``task`` a tick at a time for at most ``seconds``: time, force norm, damping, index."""
+PARTS = ("contact floor", "impact limit", "onset (held)", "touch hold")
+"""The parts of the law whose floor can bind (``drill_env.sim.guard``), in the order of ``floors``."""
+
+
+def trace(task: DrillingTask, seconds: float, guard: StabilityGuard) -> dict[str, np.ndarray]:
+    """Run ``task`` a tick at a time for at most ``seconds``: time, force norm, damping, index,
+    and each part's floor (``PARTS``)."""
     cell = task.cell
+    state = cell._arrays.guard_state
     rows = []
     while not task.finished and cell.time < seconds:
         task.advance(1)
+        near = state[DISTANCE] < guard.contact_distance
         rows.append(
             (
                 cell.time,
                 float(np.linalg.norm(cell.interaction_wrench[:3])),
                 float(cell.admittance.damping[0]),
                 cell.guard_damping,
-                float(cell._arrays.guard_state[INDEX]),
+                float(state[INDEX]),
+                guard.contact_floor if near else 0.0,
+                float(state[IMPACT_FLOOR]),
+                float(state[HELD_FLOOR]),
+                float(state[TOUCH_FLOOR]),
             )
         )
     columns = np.array(rows)
@@ -62,10 +75,17 @@ def trace(task: DrillingTask, seconds: float) -> dict[str, np.ndarray]:
         "policy_damping": columns[:, 2],
         "added_damping": columns[:, 3],
         "index": columns[:, 4],
+        "floors": columns[:, 5:9],
     }
 
 
-def plot(data: dict[str, np.ndarray], guard: StabilityGuard, out: Path) -> float:
+def binding_part(data: dict[str, np.ndarray]) -> np.ndarray:
+    """Per tick, the index in ``PARTS`` of the floor that set the added damping, -1 where none."""
+    part = np.argmax(data["floors"], axis=1)
+    return np.where(data["added_damping"] > 0.0, part, -1)
+
+
+def plot(data: dict[str, np.ndarray], guard: StabilityGuard, out: Path, damping: float) -> float:
     """The figure around the first onset; returns the onset's time [s]."""
     import matplotlib
 
@@ -76,7 +96,8 @@ def plot(data: dict[str, np.ndarray], guard: StabilityGuard, out: Path) -> float
     onset = float(data["time"][acting[0]]) if acting.size else float(data["time"][-1])
     shown = (data["time"] > onset - 1.0) & (data["time"] < onset + 2.5)
     t = data["time"][shown]
-    figure, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    heights = {"height_ratios": [3, 3, 3, 1]}
+    figure, axes = plt.subplots(4, 1, figsize=(8, 8.5), sharex=True, gridspec_kw=heights)
     axes[0].plot(t, data["force"][shown], lw=0.8)
     axes[0].set_ylabel("interaction force [N]")
     axes[1].plot(t, data["policy_damping"][shown], label="policy's", lw=1.2)
@@ -88,11 +109,22 @@ def plot(data: dict[str, np.ndarray], guard: StabilityGuard, out: Path) -> float
     axes[2].semilogy(t, np.maximum(data["index"][shown], 1e-3), lw=0.8, label="index I")
     axes[2].axhline(guard.threshold, color="k", ls="--", lw=0.8, label="threshold")
     axes[2].set_ylabel("index [N$^2$]")
-    axes[2].set_xlabel("time [s]")
     axes[2].legend(loc="upper right")
+    part = binding_part(data)[shown]
+    for k, name in enumerate(PARTS):
+        acting = part == k
+        axes[3].scatter(t[acting], np.full(acting.sum(), k), s=2, marker="s", label=name)
+    axes[3].set_yticks(range(len(PARTS)), PARTS, fontsize=7)
+    axes[3].set_ylim(-0.5, len(PARTS) - 0.5)
+    axes[3].set_xlabel("time [s]")
+    axes[2].set_xlabel("")
     for axis in axes:
         axis.axvline(onset, color="r", lw=0.6)
-    figure.suptitle(f"Guard catching a limit cycle: training operator {OPERATOR}, 600 N s/m while drilling")
+    figure.suptitle(
+        f"Stability guard (law v2): training operator {OPERATOR}, {damping:.0f} N s/m while drilling; "
+        "red: it first acts",
+        fontsize=10,
+    )
     figure.tight_layout()
     out.parent.mkdir(parents=True, exist_ok=True)
     figure.savefig(out, dpi=110)
@@ -108,14 +140,18 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     guard = StabilityGuard()
     guarded = session(args.damping, guard)
-    data = trace(guarded, args.seconds)
-    onset = plot(data, guard, args.out)
+    data = trace(guarded, args.seconds, guard)
+    onset = plot(data, guard, args.out, args.damping)
+    part = binding_part(data)
+    tick = float(data["time"][1] - data["time"][0])
+    acted = ", ".join(f"{name} {np.count_nonzero(part == k) * tick:.2f} s" for k, name in enumerate(PARTS))
     while not guarded.finished:
         guarded.step(10)
     bare = session(args.damping, None)
     bare.run()
     result = guarded.metrics()
     print(f"guard first acted at {onset:.3f} s; figure: {args.out}")
+    print(f"in the first {data['time'][-1]:.1f} s the floor that set the added damping: {acted}")
     print(
         f"guarded  : {result['termination']}, {result['holes_drilled']} holes, guard_time "
         f"{result['guard_time']:.2f} s, guard_damping_peak {result['guard_damping_peak']:.0f} N s/m, "
