@@ -7,22 +7,33 @@ policy gives no such promise. The guard runs inside the cell's 1 kHz tick (``dri
 after the oscillation measure), so it acts within milliseconds whatever the policy's rate, and it
 wraps every policy alike, at training and at evaluation.
 
-**The law (v2)**, with d the tip's signed distance to the sheet's surface (the cell's closed-form
-sheet, ``drill_env.sim.contact.surface_distance``; a real cell has it from its plane fit; negative
-inside a hole), v_n its speed toward it, F_n the interaction force along the normal:
+**The law (v3: v2 of 4f4aa73 with a stronger onset rule, a braking impact limit, a touch hold
+and a rotational floor)**, with d the tip's signed distance to the sheet's surface (the cell's
+closed-form sheet, ``drill_env.sim.contact.surface_distance``; a real cell has it from its plane
+fit; negative inside a hole), v_n its speed toward it, F_n the interaction force along the normal,
+b the translational damping the admittance runs with and m its virtual mass:
 
     near     = d < contact_distance;  at the face = near and the bit not in a finished hole
     onset    = the oscillation measure's own condition (band share and RMS, on its 0.25 s
                averages) has held ``onset`` s at the face (``free_onset`` s elsewhere), the fast
-               index (band power over ``index_time``) is above ``threshold``, and the last onset
-               was at least as long ago
-    held     = at an onset, min(step x max(held, damping run with, contact_floor), max_floor);
+               index (band power over ``index_time``) is above ``threshold``, the last onset was at
+               least as long ago, and the measure's band average is at least ``onset_power`` (a
+               first onset) or at least what it was at the last onset (a repeated one: the
+               condition has held since, and the cycle is not dying)
+    held     = at an onset, min(step x max(held, b, contact_floor), max_floor);
                kept while near, released with ``release_time`` once away      (Dimeas and
                Aspragathos 2016: raise the damping while the loop oscillates)
-    impact   = |F_n| / contact_speed at once while 0 <= d < contact_distance + braking_time v_n
-               and v_n > contact_speed, else released with ``release_time``    (ISO/TS 15066)
-    floor    = max(held, impact, contact_floor if near), at most max_floor
+    impact   = while 0 <= d < contact_distance + braking_time v_n, v_n > 0 and
+               max(v_n, |F_n| / b) > contact_speed: at once at least |F_n| / contact_speed, and if
+               v_n > contact_speed at least (|F_n| + m (v_n - contact_speed) / braking_time) / v_n
+               (the momentum braked to the contact speed in braking_time); else released with
+               ``release_time``                                                  (ISO/TS 15066)
+    touch    = while d < 0 outside a finished hole, the highest b since the tip touched: in
+               contact the damping does not fall (a policy switching it at its own rate drives the
+               stiff contact at that rate); 0 once the tip is off the sheet
+    floor    = max(held, impact, touch, contact_floor if near), at most max_floor
     added    = floor - policy damping if that is at least 1 N s/m, else 0
+    rotation = the rotational damping is at least rotational_share x floor as well
 
 **The impact limit is a speed limit, not a stability law.** At 300 N s/m the bit reaches the sheet
 at F/b ~ 0.15-0.2 m/s and the force rises 200 N in ~16 ms, before any oscillation: no damping
@@ -111,6 +122,42 @@ class StabilityGuard:
       *positive* (+0.006 to +0.017 W: the robot absorbs; the hand, +0.008 to +0.017 W, supplies),
       and negative in free motion under guidance: its sign does not tell a cycle from a jolt here
       (``docs/guard.md``), so the law does not use it.
+
+    Law v3 was checked, and ``onset_power`` set, on more training operators, still never on
+    held-out ones (logged every tick, which part of the law set the floor and where):
+
+    - population seeds 8-39 with guidance, the paper's schedule guarded: the guard never acts on
+      28 of 32; on 9 the paper's schedule itself ends on the oscillation stop unguarded (it meets
+      the sheet at its near damping, 600 N s/m) and the guard rescues it (done, instability
+      0.39 N^2); on 8 and 16 the impact limit acts (29 ms and 84 ms, the tip 14-16 mm above the
+      sheet at 0.07-0.10 m/s while the schedule still ramps toward 1000) and on 11 the contact
+      floor (0.67 s, the tip hovering 1.3-10 mm above the sheet at 600 N s/m): E_tot there
+      within 0.1 % (8), 1.1 % (16) and 0.5 % (11). The contact floor acting only in contact
+      (d < 0) would leave 11 alone, but it loses the rescue (300 N s/m, operator 6: the
+      oscillation stop at the first contact; 600 N s/m, operators 0 and 1: instability 1.2 and
+      3.3 N^2): the damping must
+      already be up when the tip meets the sheet, and no causal signal tells, 1-10 mm above it, a
+      schedule that will ramp (the paper's) from one that will not;
+    - seeds 8-23 without guidance, the same: law v2 acted on 9 of 16 operators (0.1-29.7 s, its
+      onsets at 1000 N s/m on the measure's long low-power runs at the face, band average
+      4.7-15.9 N^2, and then raising itself again at each of its own steps), and made the
+      instability worse on three (0.16 -> 0.59, 0.12 -> 0.38, 0.08 -> 0.24 N^2). ``onset_power``
+      (20 N^2) lies above those runs and below the 600 N s/m cycle's 48 N^2 on training operator
+      1; with it, and a repeated onset only for a cycle not dying, law v3 acts on 5 of those 9
+      (8: 8.3 s, 9: rescued from the oscillation stop, 10: 0.1 s, 11: 9.6 s, 12: 0.3 s; on 8
+      and 11 breakthrough cycles of 21-39 N^2 at 1000 N s/m), E_tot within 0.1 % on 10, 12 and
+      the four it leaves alone, -2.3 % and -4.0 % on 8 and 11;
+    - seeds 0-7 with guidance at 600 and 300 N s/m, guarded: every hole drilled, no stop,
+      instability at most 0.0091 N^2 (law v2: 0.0085);
+    - a seeded random policy (20 episodes, ``population="training"``, ``time_limit=30``, as the
+      test does on held-out operators): unguarded 14 end on the oscillation stop and 6 on the
+      force stop; law v2, 3 on the oscillation stop; law v3, 2. Every one of these starts *at the
+      sheet* (0.1-1.4 mm into it, within 0.1 s of the first contact, the hand pushing 20-60 N),
+      at the contact floor's 1000 N s/m or above, not in free motion; the guard raises the damping
+      to 3000 N s/m within 0.2 s and the cycle goes on (or, once, dies but leaves the measure's
+      0.25 s average above its condition long enough for the 1 s mean to reach 100 N^2). A faster
+      onset for a strong cycle (half the time at a band of 100 N^2) changed none of them: damping
+      is not the lever these cycles yield to.
     """
 
     index_time: float = 0.03
@@ -125,7 +172,9 @@ class StabilityGuard:
     above its longest run while the paper's schedule drills (0.070 s), under its ``sustain``."""
     free_onset: float = 0.15
     """The same away from the face (free motion, a finished hole) [s]: the measure's ``sustain``,
-    above the 0.099 s of the paper's retractions and its 0.095 s in free motion."""
+    above the 0.099 s of the paper's retractions and its 0.095 s in free motion with guidance, and
+    the 0.103-0.106 s of its retractions without (training seeds 11 and 12). Left there: the
+    random policy's stops on training operators are all at the face, none in free motion."""
     step: float = 1.5
     """Each onset raises the held floor to this times the larger of the floor, the damping the
     admittance runs with and ``contact_floor``."""
@@ -143,15 +192,21 @@ class StabilityGuard:
     impact limit, the contact floor and the hold act there (inside a hole the distance is negative)."""
     contact_speed: float = 0.05
     """Highest speed toward the sheet within ``contact_distance`` [m/s]: 2x the paper's schedule's
-    0.025 m/s, below the 0.115-0.172 m/s that end the 300 N s/m runs on a force stop."""
+    0.025 m/s on training operators 0-7 (on 8-39 it reaches 0.028 m/s within 2 mm of the sheet,
+    0.10 m/s 5-20 mm above it while still ramping), below the 0.115-0.172 m/s that end the
+    300 N s/m runs on a force stop."""
     contact_floor: float = 1000.0
     """Damping floor at the sheet [N s/m]: the paper's drilling damping (Table I), 1.28x the
     simulated stiff-contact boundary (784 N s/m, ``docs/stability.md``); 0 leaves the face to the
-    onset detector alone."""
+    onset detector alone. The paper's schedule runs below it within ``contact_distance`` on
+    training operators 8, 9, 11 and 16 of 8-39 (with guidance), but touches the sheet below it only
+    on 9, where it is unstable."""
 
     onset_power: float = 20.0
     """Band power the measure's 0.25 s band average must have reached for a first onset [N^2]
-    (4.5 N RMS, a fifth of the oscillation stop's 100 N^2)."""
+    (4.5 N RMS, a fifth of the oscillation stop's 100 N^2): above the 4.7-15.9 N^2 of the paper's
+    long low-power runs at the face without guidance (training seeds 8-23), below the 48 N^2 of
+    the 600 N s/m cycle's onset (training operator 1)."""
 
     braking_time: float = 0.06
     """The impact limit acts from ``contact_distance`` plus this times the speed toward the sheet
