@@ -80,8 +80,10 @@ def test_guard_off_is_the_cell_without_it() -> None:
 
 @pytest.mark.xfail(
     strict=True,
-    reason="not met yet (law v2): on a held-out operator the env's PaperSchedule, guarded, gets damping "
-    "added for 5.5 s (the same E_tot is not checked past it); on training operators 0-7 it is never touched",
+    reason="not met yet (law v3): on training seeds 8-39 (guidance) the guard still acts where the "
+    "paper's schedule is stable on 3 of 32 (impact limit 29 and 84 ms at 0.07-0.10 m/s 14-16 mm above "
+    "the sheet while it ramps; contact floor 0.67 s hovering 1.3-10 mm above it at 600 N s/m); "
+    "held-out (final run 2026-12-14) still fails",
 )
 def test_the_paper_schedule_never_triggers_the_guard() -> None:
     """On held-out operators the paper's schedule drills stably: guarded, the guard never acts,
@@ -117,8 +119,10 @@ def test_the_guard_rescues_a_schedule_below_the_boundary(drill_damping: float) -
 
 @pytest.mark.xfail(
     strict=True,
-    reason="not met yet (law v2): of 20 guarded random episodes none ends on force, but some still end on "
-    "an oscillation stop (away from the sheet the onset waits for the measure's sustain)",
+    reason="not met yet (law v3): on 20 training episodes (unguarded 14 oscillation and 6 force "
+    "stops) none ends on force and 2 on the oscillation stop, cycles at the sheet (0.1-1.4 mm into it, "
+    "at 1000 N s/m or above) that damping raised to 3000 N s/m does not stop in time; held-out (final "
+    "run 2026-12-14) still fails",
 )
 def test_a_random_policy_guarded_never_ends_on_oscillation_or_force() -> None:
     """Twenty episodes of seeded random damping (30-3000 N s/m, a new value every 0.1 s), guarded:
