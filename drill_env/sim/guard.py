@@ -89,10 +89,10 @@ ONSET_POWER = 13
 PACKED_SIZE = 14
 # Offsets in the guard's state: the index, ticks since the last onset, the damping it adds, the
 # floor an onset raised (held at the sheet), the impact floor, the tip's distance to the sheet, the
-# band average at the last onset, the rotational floor, and the highest damping while touching.
+# band average at the last onset, and the highest damping while touching.
 INDEX, SINCE_ONSET, ADDED, HELD_FLOOR, IMPACT_FLOOR, DISTANCE = range(6)
-ONSET_BAND, ROTATIONAL_FLOOR, TOUCH_FLOOR = range(6, 9)
-STATE_SIZE = 9
+ONSET_BAND, TOUCH_FLOOR = range(6, 8)
+STATE_SIZE = 8
 RELAXED = 1.0
 """Added damping below this is let go entirely [N s/m]: the release is exponential, and the guard
 counts as active only while it adds something that matters."""
@@ -349,9 +349,6 @@ def guard_tick(
     floor = min(floor, parameters[MAX_FLOOR])
     added = floor - policy_damping
     state[ADDED] = added if added >= RELAXED else 0.0
-    # The rotational damping goes with the floor too (the paper's drilling ratio): a policy's
-    # own rotational damping may be far below it (down to 1 N m s/rad), letting the tool tilt.
-    state[ROTATIONAL_FLOOR] = parameters[ROTATIONAL_SHARE] * floor if floor >= RELAXED else 0.0
 
 
 # Inlined where the tick calls it.
@@ -363,11 +360,9 @@ def guarded_admittance_tick(
     dt: float,
     added: float,
     rotational_share: float,
-    rotational_floor: float,
 ) -> None:
     """``admittance_tick`` with ``added`` on the translational damping (``rotational_share`` of it
-    on the rotational, and that at least ``rotational_floor``) for this tick: the policy's damping
-    ramps underneath, untouched."""
+    on the rotational) for this tick: the policy's damping ramps underneath, untouched."""
     damping = packed[DAMPING_ROW]
     ramp_damping(damping, packed[TARGET_ROW], packed[RATE_ROW], dt)
     velocity = packed[VELOCITY_ROW]
@@ -377,7 +372,7 @@ def guarded_admittance_tick(
     effective = np.empty(6)
     for i in range(3):
         effective[i] = damping[i] + added
-        effective[3 + i] = max(damping[3 + i] + added * rotational_share, rotational_floor)
+        effective[3 + i] = damping[3 + i] + added * rotational_share
     admittance_update(
         packed[MASS_ROW], effective, velocity, packed[AXIS_ROW, :3], packed[AXIS_ROW, 3] != 0.0, wrench, dt
     )

@@ -56,7 +56,6 @@ from drill_env.sim.contact import surface_distance
 from drill_env.sim.drilling import HOLE_COMPLETE, drilling_force
 from drill_env.sim.guard import ADDED as GUARD_ADDED
 from drill_env.sim.guard import ENABLED as GUARD_ENABLED
-from drill_env.sim.guard import ROTATIONAL_FLOOR as GUARD_ROTATIONAL_FLOOR
 from drill_env.sim.guard import ROTATIONAL_SHARE, guard_tick, guarded_admittance_tick
 from drill_env.sim.hand import hand_wrench
 from drill_env.sim.ik import resolved_rate_step
@@ -314,7 +313,6 @@ def control_tick(
             dt,
             guard_state[GUARD_ADDED],
             guard_parameters[ROTATIONAL_SHARE],
-            guard_state[GUARD_ROTATIONAL_FLOOR],
         )
     else:
         admittance_tick(admittance, filtered[0:6], modes[ADMITTANCE_ON] != 0, dt)
