@@ -7,8 +7,8 @@ policy gives no such promise. The guard runs inside the cell's 1 kHz tick (``dri
 after the oscillation measure), so it acts within milliseconds whatever the policy's rate, and it
 wraps every policy alike, at training and at evaluation.
 
-**The law (v3: v2 of 4f4aa73 with a stronger onset rule, a braking impact limit, a touch hold
-and a rotational floor)**, with d the tip's signed distance to the sheet's surface (the cell's
+**The law (v3: v2 of 4f4aa73 with a stronger onset rule, a braking impact limit and a touch
+hold)**, with d the tip's signed distance to the sheet's surface (the cell's
 closed-form sheet, ``drill_env.sim.contact.surface_distance``; a real cell has it from its plane
 fit; negative inside a hole), v_n its speed toward it, F_n the interaction force along the normal,
 b the translational damping the admittance runs with and m its virtual mass:
@@ -33,7 +33,6 @@ b the translational damping the admittance runs with and m its virtual mass:
                stiff contact at that rate); 0 once the tip is off the sheet
     floor    = max(held, impact, touch, contact_floor if near), at most max_floor
     added    = floor - policy damping if that is at least 1 N s/m, else 0
-    rotation = the rotational damping is at least rotational_share x floor as well
 
 **The impact limit is a speed limit, not a stability law.** At 300 N s/m the bit reaches the sheet
 at F/b ~ 0.15-0.2 m/s and the force rises 200 N in ~16 ms, before any oscillation: no damping
@@ -156,8 +155,10 @@ class StabilityGuard:
       at the contact floor's 1000 N s/m or above, not in free motion; the guard raises the damping
       to 3000 N s/m within 0.2 s and the cycle goes on (or, once, dies but leaves the measure's
       0.25 s average above its condition long enough for the 1 s mean to reach 100 N^2). A faster
-      onset for a strong cycle (half the time at a band of 100 N^2) changed none of them: damping
-      is not the lever these cycles yield to.
+      onset for a strong cycle (half the time at a band of 100 N^2) changed none of them, nor did a
+      rotational floor (rotational_share x the floor, tried and dropped: it raised the paper's own
+      rotational damping on every operator without counting as acting): damping is not the lever
+      these cycles yield to.
     """
 
     index_time: float = 0.03
