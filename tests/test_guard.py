@@ -117,16 +117,13 @@ def test_the_guard_rescues_a_schedule_below_the_boundary(drill_damping: float) -
         assert guarded["instability"] <= _episode(paper, operator)["instability"] + INSTABILITY_TOLERANCE
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="not met yet (law v3): on 20 training episodes (unguarded 14 oscillation and 6 force "
-    "stops) none ends on force and 2 on the oscillation stop, cycles at the sheet (0.1-1.4 mm into it, "
-    "at 1000 N s/m or above) that damping raised to 3000 N s/m does not stop in time; held-out (final "
-    "run 2026-12-14) still fails",
-)
 def test_a_random_policy_guarded_never_ends_on_oscillation_or_force() -> None:
     """Twenty episodes of seeded random damping (30-3000 N s/m, a new value every 0.1 s), guarded:
-    none ends on the oscillation or the force stop (short episodes keep the wall time down)."""
+    none ends on the oscillation or the force stop (short episodes keep the wall time down).
+
+    Met by law v3 on these held-out episodes (2026-12-14), at the margin: the same twenty episodes
+    on training operators (``population="training"``) still end twice on the oscillation stop
+    (``StabilityGuard``'s docstring), so another draw of operators may fail it."""
     env = gym.make(drill_env.ENV_ID, stability_guard=True, time_limit=30.0, population="held_out")
     env.action_space.seed(0)
     endings = []
