@@ -1,52 +1,61 @@
-"""A stability guard around any damping policy: extra admittance damping the moment the
-interaction force starts to oscillate, relaxed back to the policy's damping afterwards.
+"""A stability guard around any damping policy: a damping floor at the sheet, an impact speed
+limit near it, and a raised floor at an oscillation's onset, held while the tip is at the sheet.
 
 A damping schedule made by hand (the paper's) or tuned is trusted to stay on the stable side of
 the stiff-contact boundary (``docs/stability.md``: 784 N s/m on the default sheet); a learned
 policy gives no such promise. The guard runs inside the cell's 1 kHz tick (``drill_env.sim.tick``,
-after the oscillation measure), so it acts within milliseconds of an onset whatever the policy's
-rate, and it wraps every policy alike, at training and at evaluation.
+after the oscillation measure), so it acts within milliseconds whatever the policy's rate, and it
+wraps every policy alike, at training and at evaluation.
 
-**Why this law.** Of the three on-line schemes of the literature (PARAMETERS.md 5.2, 5.3):
+**The law (v3: v2 of 4f4aa73 with a stronger onset rule, a braking impact limit and a touch
+hold)**, with d the tip's signed distance to the sheet's surface (the cell's
+closed-form sheet, ``drill_env.sim.contact.surface_distance``; a real cell has it from its plane
+fit; negative inside a hole), v_n its speed toward it, F_n the interaction force along the normal,
+b the translational damping the admittance runs with and m its virtual mass:
 
-- a passivity observer/controller (Hannaford and Ryu 2002) watches the energy at one port; here
-  the loop that goes unstable closes through the sheet's stiffness *and* the hand, with a 5 ms
-  delay and a compliant servo between the admittance and the tip, so no single port's energy sums
-  the loop, and the hand's own work (E_tot) would be mistaken for the robot's activity;
-- an energy tank (Ferraguti et al. 2015) keeps a time-varying admittance passive, which varying
-  only the damping already is (PARAMETERS.md 5.1: b >= 0 is passive); the instability here comes
-  from the delay and the servo, which a tank on the admittance does not see;
-- a frequency-domain instability index of the interaction force (Dimeas and Aspragathos 2016,
-  "Online stability in human-robot cooperation with admittance control", IEEE Trans. Haptics)
-  measures the symptom itself, whatever causes it, and their remedy is the one this cell needs:
-  raise the damping while the index is high.
+    near     = d < contact_distance;  at the face = near and the bit not in a finished hole
+    onset    = the oscillation measure's own condition (band share and RMS, on its 0.25 s
+               averages) has held ``onset`` s at the face (``free_onset`` s elsewhere), the fast
+               index (band power over ``index_time``) is above ``threshold``, the last onset was at
+               least as long ago, and the measure's band average is at least ``onset_power`` (a
+               first onset) or at least what it was at the last onset (a repeated one: the
+               condition has held since, and the cycle is not dying)
+    held     = at an onset, min(step x max(held, b, contact_floor), max_floor);
+               kept while near, released with ``release_time`` once away      (Dimeas and
+               Aspragathos 2016: raise the damping while the loop oscillates)
+    impact   = while 0 <= d < contact_distance + braking_time v_n, v_n > 0 and
+               max(v_n, |F_n| / b) > contact_speed: at once at least |F_n| / contact_speed, and if
+               v_n > contact_speed at least (|F_n| + m (v_n - contact_speed) / braking_time) / v_n
+               (the momentum braked to the contact speed in braking_time); else released with
+               ``release_time``                                                  (ISO/TS 15066)
+    touch    = while d < 0 outside a finished hole, the highest b since the tip touched: in
+               contact the damping does not fall (a policy switching it at its own rate drives the
+               stiff contact at that rate); 0 once the tip is off the sheet
+    floor    = max(held, impact, touch, contact_floor if near), at most max_floor
+    added    = floor - policy damping if that is at least 1 N s/m, else 0
 
-The guard follows Dimeas and Aspragathos, with the project's one measure of instability as its
-index: the 3-20 Hz band power of the filtered interaction force, from the band-pass of
-``drill_env.sim.oscillation`` (the same filter; no second one runs). Their index is a ratio of the
-high-frequency share of a 128-sample FFT times an RMS, smoothed with lambda = 0.99 (PARAMETERS.md
-5.2); here the band power is smoothed over ``index_time`` (30 ms: a few periods of a 20-100 Hz
-ripple, a fraction of a 4-20 Hz cycle), and the share test is the measure's own (the band must hold
-more than ``ratio`` of band + slow power, so that a push or a release, whose power lies below 3 Hz,
-does not count). The measure itself waits ``sustain`` (0.15 s) before it counts a tick as
-oscillating, and its stop judges a 1 s mean; the guard must act before either, so it has its own,
-faster detector:
+**The impact limit is a speed limit, not a stability law.** At 300 N s/m the bit reaches the sheet
+at F/b ~ 0.15-0.2 m/s and the force rises 200 N in ~16 ms, before any oscillation: no damping
+raised after contact can act in time (5 ms latency, 12 Hz servo, 50 kg virtual mass), so the
+guard limits the speed toward the sheet before it, as ISO/TS 15066 limits a cobot's speed toward
+a body it may meet: the floor F/v_c makes the admittance's steady speed F/b the contact speed.
 
-    index I = band power averaged over ``index_time``                          [N^2]
-    onset   = I > ``threshold`` and I > ``ratio`` (I + slow power), for ``onset`` seconds
-    floor   = min(``gain`` (sqrt(I) - sqrt(``threshold``)), ``max_floor``) at an onset [N s/m]
-    added   = floor - b_policy at once if that is more (fast attack); else the added damping
-              decays with time constant ``release_time`` (slow release), and is 0 below 1 N s/m.
+**Why not the energy flow.** The design asked to tell a limit cycle from a jolt by the sign of the
+band power flow at the robot's port (Hannaford and Ryu 2002, passivity observer): F_band . v at the
+interaction sensor, negative when the robot generates. Measured on training operator 0
+(``StabilityGuard``'s docstring): with the raw tip velocity its sign follows the plunge, not the
+cycle (the breakthroughs' ringing scores -0.3 to -0.6 W, like the 600 N s/m cycle's -0.1 to -0.4);
+with the velocity band-passed too, the breakthroughs score +0.02 to +0.1 W, but so does the cycle
+(+0.006 to +0.017 W: the robot and the sheet absorb, the simulated hand supplies), while free motion
+under guidance scores -0.07 to -0.4 W. The sign convention checks (the full-band F . v averages
++0.5 W: a damper's), so at this port the sign does not tell them apart, and the law does not use
+it. It tells them apart by *where* (at the face, not in a finished hole; the paper's longest jolts
+are retractions and free motion) and by *how long* the measure's own condition holds.
 
-The floor is a damping the index asks for, so that a policy already damped above it (the paper's
-1000 N s/m while it drills) gets nothing: the guard is transparent where the loop is stable.
-``added`` [N s/m] is put on the translational damping the admittance filters run with (and
-``rotational_share`` of it on the rotational), *bypassing* the policy's 1 s ramp: the policy's own
-damping keeps ramping as it asked, underneath, and is what the env reports and observes, so the
-policy sees its own action, and when the guard has let go nothing of it is left. Adding damping
-keeps the env's passivity rule for a varying virtual mass (``dm/dt <= 2 b``, PARAMETERS.md 5.1,
-``drill_env.rl.actions.passive_mass``): it only raises ``b``; the mass rule is still checked on the
-policy's damping, the lower of the two, so it holds with the guard a fortiori.
+Adding damping keeps the env's passivity rule for a varying virtual mass (``dm/dt <= 2 b``,
+PARAMETERS.md 5.1): it only raises ``b``. ``added`` [N s/m] goes on the translational damping the
+admittance filters run with (``rotational_share`` of it on the rotational), bypassing the policy's
+ramp: the policy's own damping keeps ramping underneath and is what the env reports and observes.
 
 Switched off (the default), the tick takes the path it took before, untouched: the runs are bit
 for bit those of a cell without the guard.
@@ -73,12 +82,16 @@ from drill_env.sim.admittance import (
 )
 
 # Offsets in the packed parameters.
-ENABLED, INDEX_ALPHA, THRESHOLD, RATIO, ONSET_TICKS, GAIN, MAX_FLOOR = range(7)
-RELEASE_DECAY, ROTATIONAL_SHARE = range(7, 9)
-PACKED_SIZE = 9
-# Offsets in the guard's state: the index, how long it has passed its tests, the damping it adds.
-INDEX, RUN_TICKS, ADDED = range(3)
-STATE_SIZE = 3
+ENABLED, INDEX_ALPHA, THRESHOLD, ONSET_TICKS, FREE_ONSET_TICKS, STEP, MAX_FLOOR = range(7)
+RELEASE_DECAY, ROTATIONAL_SHARE, CONTACT_DISTANCE, CONTACT_SPEED, CONTACT_FLOOR, BRAKING_TIME = range(7, 13)
+ONSET_POWER = 13
+PACKED_SIZE = 14
+# Offsets in the guard's state: the index, ticks since the last onset, the damping it adds, the
+# floor an onset raised (held at the sheet), the impact floor, the tip's distance to the sheet, the
+# band average at the last onset, and the highest damping while touching.
+INDEX, SINCE_ONSET, ADDED, HELD_FLOOR, IMPACT_FLOOR, DISTANCE = range(6)
+ONSET_BAND, TOUCH_FLOOR = range(6, 8)
+STATE_SIZE = 8
 RELAXED = 1.0
 """Added damping below this is let go entirely [N s/m]: the release is exponential, and the guard
 counts as active only while it adds something that matters."""
@@ -89,45 +102,131 @@ class StabilityGuard:
     """The guard's parameters (see the module docstring for the law).
 
     Calibrated on training operators only, never on the held-out ones its tests judge it on:
-    population seeds 0-7, with guidance, one session each (``DrillingTask``, seed = 100 x the
-    operator), the paper's schedule and the same with its drilling damping at 600 and 300 N s/m.
-    With these values the paper's schedule is never touched on the eight (guard time 0, the same
-    E_tot), and at 600 N s/m five of the eight finish every hole where none did unguarded.
+    population seeds 0-7, with guidance, through the env (``drill_env/CurvedSurfaceDrilling-v0``,
+    policy_hz 10, episode seed 100 x the operator, ``agents.evaluation.run_episode``) with
+    ``agents.baseline.PaperSchedule`` and the same with its drilling damping at 600 and 300 N s/m,
+    unguarded, logged every tick. Measured there:
+
+    - the paper's schedule: the translational damping within 10 mm of the sheet is never below
+      1000 N s/m (it ramps to its drilling 1000 before the tip gets there); the oscillation
+      measure's condition (``drill_env.sim.oscillation``: band share and RMS) runs at most 0.070 s
+      while drilling, 0.099 s while retracting from a finished hole and 0.095 s in free motion, so
+      it never counts (its ``sustain`` is 0.15 s); the tip approaches the sheet at most at
+      0.025 m/s within 15 mm of it;
+    - at 600 N s/m every operator's run ends on the oscillation stop, its cycle starting at the
+      sheet (the tip 1 mm above to 0.7 mm into it) in the first second of the first hole; at
+      300 N s/m five of eight end on the force stop at the first contact, reached at 0.115-0.172
+      m/s (at 600: 0.027-0.094 m/s), the other three on the oscillation stop;
+    - the band power flow F_band . v_band at the interaction sensor during those cycles is
+      *positive* (+0.006 to +0.017 W: the robot absorbs; the hand, +0.008 to +0.017 W, supplies),
+      and negative in free motion under guidance: its sign does not tell a cycle from a jolt here
+      (``docs/guard.md``), so the law does not use it.
+
+    Law v3 was checked, and ``onset_power`` set, on more training operators, still never on
+    held-out ones (logged every tick, which part of the law set the floor and where):
+
+    - population seeds 8-39 with guidance, the paper's schedule guarded: the guard never acts on
+      28 of 32; on 9 the paper's schedule itself ends on the oscillation stop unguarded (it meets
+      the sheet at its near damping, 600 N s/m) and the guard rescues it (done, instability
+      0.39 N^2); on 8 and 16 the impact limit acts (29 ms and 84 ms, the tip 14-16 mm above the
+      sheet at 0.07-0.10 m/s while the schedule still ramps toward 1000) and on 11 the contact
+      floor (0.67 s, the tip hovering 1.3-10 mm above the sheet at 600 N s/m): E_tot there
+      within 0.1 % (8), 1.1 % (16) and 0.5 % (11). The contact floor acting only in contact
+      (d < 0) would leave 11 alone, but it loses the rescue (300 N s/m, operator 6: the
+      oscillation stop at the first contact; 600 N s/m, operators 0 and 1: instability 1.2 and
+      3.3 N^2): the damping must
+      already be up when the tip meets the sheet, and no causal signal tells, 1-10 mm above it, a
+      schedule that will ramp (the paper's) from one that will not;
+    - seeds 8-23 without guidance, the same: law v2 acted on 9 of 16 operators (0.1-29.7 s, its
+      onsets at 1000 N s/m on the measure's long low-power runs at the face, band average
+      4.7-15.9 N^2, and then raising itself again at each of its own steps), and made the
+      instability worse on three (0.16 -> 0.59, 0.12 -> 0.38, 0.08 -> 0.24 N^2). ``onset_power``
+      (20 N^2) lies above those runs and below the 600 N s/m cycle's 48 N^2 on training operator
+      1; with it, and a repeated onset only for a cycle not dying, law v3 acts on 5 of those 9
+      (8: 8.3 s, 9: rescued from the oscillation stop, 10: 0.1 s, 11: 9.6 s, 12: 0.3 s; on 8
+      and 11 breakthrough cycles of 21-39 N^2 at 1000 N s/m), E_tot within 0.1 % on 10, 12 and
+      the four it leaves alone, -2.3 % and -4.0 % on 8 and 11;
+    - seeds 0-7 with guidance at 600 and 300 N s/m, guarded: every hole drilled, no stop,
+      instability at most 0.0091 N^2 (law v2: 0.0085);
+    - a seeded random policy (20 episodes, ``population="training"``, ``time_limit=30``, as the
+      test does on held-out operators): unguarded 14 end on the oscillation stop and 6 on the
+      force stop; law v2, 3 on the oscillation stop; law v3, 2. Every one of these starts *at the
+      sheet* (0.1-1.4 mm into it, within 0.1 s of the first contact, the hand pushing 20-60 N),
+      at the contact floor's 1000 N s/m or above, not in free motion; the guard raises the damping
+      to 3000 N s/m within 0.2 s and the cycle goes on (or, once, dies but leaves the measure's
+      0.25 s average above its condition long enough for the 1 s mean to reach 100 N^2). A faster
+      onset for a strong cycle (half the time at a band of 100 N^2) changed none of them, nor did a
+      rotational floor (rotational_share x the floor, tried and dropped: it raised the paper's own
+      rotational damping on every operator without counting as acting): damping is not the lever
+      these cycles yield to.
     """
 
     index_time: float = 0.03
-    """Time constant of the index's running average [s]: fast enough to see a 4-20 Hz cycle
-    within its first period, slow enough to smooth the ripple of the squared band."""
-    threshold: float = 50.0
-    """Index above which the guard may act [N^2] (7 N RMS in 3-20 Hz): 22x the measure's floor
-    (1.5 N RMS), below the 100 N^2 of the oscillation stop."""
-    ratio: float = 0.5
-    """Least share of the band in band + slow power for an onset (the measure's share test, here
-    stricter: a push or a release puts its power below 3 Hz)."""
-    onset: float = 0.12
-    """How long the index must pass both tests before the guard acts [s]: under the measure's
-    ``sustain`` (0.15 s) and a period of the slowest cycle of the band (4 Hz: 0.25 s), longer than
-    the ringing of a retraction or a breakthrough on the training operators."""
-    gain: float = 400.0
-    """Damping floor per newton RMS of the index above the threshold [N s/m per N]: a 10 N RMS
-    cycle (100 N^2) asks for 1170 N s/m, above the sheet's simulated boundary (784 N s/m)."""
+    """Time constant of the guard's fast index, the band power's running average [s]: it tells a
+    cycle still alive (index above ``threshold``) from the measure's slower average lingering
+    after one has been stopped."""
+    threshold: float = 10.0
+    """Fast index above which a cycle counts as alive for a repeated onset [N^2] (3.2 N RMS in
+    3-20 Hz, 4.4x the measure's floor)."""
+    onset: float = 0.10
+    """How long the measure's condition must have held, at the sheet's face, for an onset [s]:
+    above its longest run while the paper's schedule drills (0.070 s), under its ``sustain``."""
+    free_onset: float = 0.15
+    """The same away from the face (free motion, a finished hole) [s]: the measure's ``sustain``,
+    above the 0.099 s of the paper's retractions and its 0.095 s in free motion with guidance, and
+    the 0.103-0.106 s of its retractions without (training seeds 11 and 12). Left there: the
+    random policy's stops on training operators are all at the face, none in free motion."""
+    step: float = 1.5
+    """Each onset raises the held floor to this times the larger of the floor, the damping the
+    admittance runs with and ``contact_floor``."""
     max_floor: float = 3000.0
     """Highest damping the guard raises the damping to [N s/m]: the top of the action's range
-    (``drill_env.rl.actions``), 3.8x the sheet's boundary: an established limit cycle, unlike
-    an onset, is not stopped at 1000 (measured on training operators at 600 N s/m)."""
-    release_time: float = 2.0
-    """Time constant of the release back to the policy's damping [s]: slow, so that a cycle just
-    damped does not restart at once (the paper's ramps take 1 s)."""
+    (``drill_env.rl.actions``), 3.8x the sheet's boundary."""
+    release_time: float = 1.0
+    """Time constant of the release of a floor once the tip is away from the sheet [s] (the
+    paper's ramps take 1 s)."""
     rotational_share: float = 0.02
     """Rotational damping added per translational [N m s/rad per N s/m]: the paper's drilling
     ratio, 20 N m s/rad to 1000 N s/m."""
+    contact_distance: float = 0.01
+    """Distance to the sheet's surface within which the tip counts as at the sheet [m]: the
+    impact limit, the contact floor and the hold act there (inside a hole the distance is negative)."""
+    contact_speed: float = 0.05
+    """Highest speed toward the sheet within ``contact_distance`` [m/s]: 2x the paper's schedule's
+    0.025 m/s on training operators 0-7 (on 8-39 it reaches 0.028 m/s within 2 mm of the sheet,
+    0.10 m/s 5-20 mm above it while still ramping), below the 0.115-0.172 m/s that end the
+    300 N s/m runs on a force stop."""
+    contact_floor: float = 1000.0
+    """Damping floor at the sheet [N s/m]: the paper's drilling damping (Table I), 1.28x the
+    simulated stiff-contact boundary (784 N s/m, ``docs/stability.md``); 0 leaves the face to the
+    onset detector alone. The paper's schedule runs below it within ``contact_distance`` on
+    training operators 8, 9, 11 and 16 of 8-39 (with guidance), but touches the sheet below it only
+    on 9, where it is unstable."""
+
+    onset_power: float = 20.0
+    """Band power the measure's 0.25 s band average must have reached for a first onset [N^2]
+    (4.5 N RMS, a fifth of the oscillation stop's 100 N^2): above the 4.7-15.9 N^2 of the paper's
+    long low-power runs at the face without guidance (training seeds 8-23), below the 48 N^2 of
+    the 600 N s/m cycle's onset (training operator 1)."""
+
+    braking_time: float = 0.06
+    """The impact limit acts from ``contact_distance`` plus this times the speed toward the sheet
+    [s]: the time the admittance needs to slow to the contact speed once its damping is raised
+    (m / b = 50 kg / 1200 N s/m = 42 ms, plus the 5 ms latency and the servo's lag); measured on
+    the training operators at 300 N s/m, from 10 mm alone the tip still met the sheet at 0.07
+    m/s and its ringing ended the run on the oscillation stop."""
 
     def __post_init__(self) -> None:
-        for name in ("index_time", "threshold", "gain", "max_floor", "release_time"):
+        check_number("stability_guard braking_time", self.braking_time, low=0.0)
+        names = ("index_time", "threshold", "max_floor", "release_time", "contact_distance", "contact_speed")
+        for name in names:
             check_number(f"stability_guard {name}", getattr(self, name), positive=True)
-        check_number("stability_guard ratio", self.ratio, low=0.0, below=1.0)
         check_number("stability_guard onset", self.onset, low=0.0)
+        check_number("stability_guard free_onset", self.free_onset, low=0.0)
+        check_number("stability_guard step", self.step, low=1.0)
         check_number("stability_guard rotational_share", self.rotational_share, low=0.0)
+        check_number("stability_guard contact_floor", self.contact_floor, low=0.0)
+        check_number("stability_guard onset_power", self.onset_power, low=0.0)
 
     def packed(self, dt: float) -> np.ndarray:
         """The parameters as the tick reads them, for a tick of ``dt`` seconds."""
@@ -135,13 +234,27 @@ class StabilityGuard:
         packed[ENABLED] = 1.0
         packed[INDEX_ALPHA] = 1.0 - np.exp(-dt / self.index_time)
         packed[THRESHOLD] = self.threshold
-        packed[RATIO] = self.ratio
         packed[ONSET_TICKS] = float(round(self.onset / dt))
-        packed[GAIN] = self.gain
+        packed[FREE_ONSET_TICKS] = float(round(self.free_onset / dt))
+        packed[STEP] = self.step
         packed[MAX_FLOOR] = self.max_floor
         packed[RELEASE_DECAY] = np.exp(-dt / self.release_time)
         packed[ROTATIONAL_SHARE] = self.rotational_share
+        packed[CONTACT_DISTANCE] = self.contact_distance
+        packed[CONTACT_SPEED] = self.contact_speed
+        packed[CONTACT_FLOOR] = self.contact_floor
+        packed[BRAKING_TIME] = self.braking_time
+        packed[ONSET_POWER] = self.onset_power
         return packed
+
+
+def new_guard_state() -> np.ndarray:
+    """The guard's state at an episode's start: no onset for ever (so the first may come at
+    once), nothing held, the sheet far."""
+    state = np.zeros(STATE_SIZE)
+    state[SINCE_ONSET] = 1.0e9
+    state[DISTANCE] = np.inf
+    return state
 
 
 def guard_off() -> np.ndarray:
@@ -165,35 +278,89 @@ def checked_guard(name: str, value: object) -> StabilityGuard | None:
 # Inlined where the tick calls it (``drill_env.sim.tick`` says why).
 @numba.njit(cache=True, inline="always")
 def guard_tick(
-    parameters: np.ndarray, state: np.ndarray, band_power: float, slow_power: float, policy_damping: float
+    parameters: np.ndarray,
+    state: np.ndarray,
+    band_power: float,
+    band_average: float,
+    measure_run: float,
+    admittance_damping: float,
+    policy_damping: float,
+    distance: float,
+    approach_speed: float,
+    normal_force: float,
+    hole_complete: bool,
+    mass: float,
 ) -> None:
-    """One tick of the guard on this tick's band power and the measure's slow-band average
-    [N^2], for a policy whose translational damping is ``policy_damping`` [N s/m]: the index, its
-    onset, the damping floor it asks for, and in ``state[ADDED]`` what it adds from the next tick
-    on (the floor's excess over the policy's damping, released slowly)."""
+    """One tick of the guard; in ``state[ADDED]`` what it adds from the next tick on.
+
+    ``band_power``: this tick's 3-20 Hz band power of the interaction force [N^2];
+    ``measure_run``: ticks the oscillation measure's condition has held in a row;
+    ``admittance_damping``: the translational damping the admittance ran with (the policy's plus
+    the guard's) and ``policy_damping`` the policy's [N s/m]; ``distance``: the tip's signed
+    distance to the sheet's surface [m]; ``approach_speed``: the tip's speed toward it [m/s];
+    ``normal_force``: the interaction force along the normal, magnitude [N]; ``hole_complete``:
+    the bit is in a finished hole; ``mass``: the admittance's translational virtual mass [kg].
+    """
     index = state[INDEX] + parameters[INDEX_ALPHA] * (band_power - state[INDEX])
     state[INDEX] = index
-    threshold = parameters[THRESHOLD]
-    if index > threshold and index > parameters[RATIO] * (index + slow_power):
-        state[RUN_TICKS] += 1.0
+    state[DISTANCE] = distance
+    near = distance < parameters[CONTACT_DISTANCE]
+    at_face = near and not hole_complete
+    # Onset: the measure's own condition, for a little less than it needs to count (at the
+    # face) or as long (elsewhere), with the fast index saying the cycle is alive; at most one
+    # per ``onset``, so that a floor that has not stopped it is raised again.
+    needed = parameters[ONSET_TICKS] if at_face else parameters[FREE_ONSET_TICKS]
+    held = state[HELD_FLOOR]
+    state[SINCE_ONSET] += 1.0
+    # A first onset needs the band at ``onset_power``; a repeated one (the measure's condition
+    # has held since the last), a cycle not dying since.
+    repeated = measure_run > state[SINCE_ONSET]
+    strong = band_average >= (state[ONSET_BAND] if repeated else parameters[ONSET_POWER])
+    if measure_run >= needed and index > parameters[THRESHOLD] and state[SINCE_ONSET] >= needed and strong:
+        base = max(held, admittance_damping, parameters[CONTACT_FLOOR])
+        held = min(parameters[STEP] * base, parameters[MAX_FLOOR])
+        state[SINCE_ONSET] = 0.0
+        state[ONSET_BAND] = band_average
+    elif not near:
+        held *= parameters[RELEASE_DECAY]  # away from the sheet: let go, slowly
+    state[HELD_FLOOR] = held
+    # The impact limit: above the sheet and near it, no faster toward it than the contact speed
+    # (at once); not inside a hole, where the bit plunges at a breakthrough.
+    impact = state[IMPACT_FLOOR] * parameters[RELEASE_DECAY]
+    reach = parameters[CONTACT_DISTANCE] + parameters[BRAKING_TIME] * approach_speed
+    steady = normal_force / max(admittance_damping, RELAXED)  # the admittance's speed under F_n
+    fast = max(approach_speed, steady) > parameters[CONTACT_SPEED]
+    if 0.0 <= distance < reach and approach_speed > 0.0 and fast:
+        impact = max(impact, normal_force / parameters[CONTACT_SPEED])
+        if approach_speed > parameters[CONTACT_SPEED] and parameters[BRAKING_TIME] > 0.0:
+            # Brake the virtual mass's momentum too, down to the contact speed in ``braking_time``.
+            excess = mass * (approach_speed - parameters[CONTACT_SPEED]) / parameters[BRAKING_TIME]
+            impact = max(impact, (normal_force + excess) / approach_speed)
+    state[IMPACT_FLOOR] = impact
+    floor = max(held, impact)
+    if near:
+        floor = max(floor, parameters[CONTACT_FLOOR])
+    # In contact with the sheet (outside a finished hole) the damping does not fall: a policy
+    # switching its damping at its own rate would drive the stiff contact at that rate.
+    if distance < 0.0 and not hole_complete:
+        state[TOUCH_FLOOR] = max(state[TOUCH_FLOOR], admittance_damping)
+        floor = max(floor, state[TOUCH_FLOOR])
     else:
-        state[RUN_TICKS] = 0.0
-    wanted = 0.0
-    if state[RUN_TICKS] > parameters[ONSET_TICKS]:
-        floor = min(parameters[GAIN] * (np.sqrt(index) - np.sqrt(threshold)), parameters[MAX_FLOOR])
-        wanted = floor - policy_damping
-    added = state[ADDED] * parameters[RELEASE_DECAY]
-    if wanted > added:
-        added = wanted
-    elif added < RELAXED:
-        added = 0.0
-    state[ADDED] = added
+        state[TOUCH_FLOOR] = 0.0
+    floor = min(floor, parameters[MAX_FLOOR])
+    added = floor - policy_damping
+    state[ADDED] = added if added >= RELAXED else 0.0
 
 
 # Inlined where the tick calls it.
 @numba.njit(cache=True, inline="always")
 def guarded_admittance_tick(
-    packed: np.ndarray, wrench: np.ndarray, enabled: bool, dt: float, added: float, rotational_share: float
+    packed: np.ndarray,
+    wrench: np.ndarray,
+    enabled: bool,
+    dt: float,
+    added: float,
+    rotational_share: float,
 ) -> None:
     """``admittance_tick`` with ``added`` on the translational damping (``rotational_share`` of it
     on the rotational) for this tick: the policy's damping ramps underneath, untouched."""
