@@ -154,3 +154,33 @@ def test_a_small_tilt_is_a_large_azimuth_error_at_five_degrees() -> None:
         assert np.degrees(target.axis_error(-tilted)) == pytest.approx(tilt, abs=1e-6)
         assert abs(eps_theta) == pytest.approx(azimuth, abs=0.05)
         assert abs(eps_phi) < 0.1  # second order in the tilt
+
+
+def test_the_readme_answer_is_the_reference_evaluations() -> None:
+    """README "The answer so far": every mean, change, hole count and stop count in its table is
+    what the main job's command wrote to ``results/evaluation/summary.csv`` (so that the table
+    cannot drift from the run)."""
+    import csv
+
+    root = Path(__file__).resolve().parents[1]
+    with open(root / "results/evaluation/summary.csv") as handle:
+        summary = {(r["metric"], r["policy"]): r for r in csv.DictReader(handle) if r["guidance"] == "WH"}
+    readme = (root / "README.md").read_text()
+    table = readme[readme.index("## The answer so far") :].split("\n\n")[2]
+    policies = ("baseline", "tuned", "ppo")
+    cells = {}
+    for line in table.splitlines()[2:]:
+        label, *values = (cell.strip() for cell in line.strip("|").split("|"))
+        cells[label] = dict(zip(policies, values, strict=True))
+    for metric, label in (("E_tot", "E_tot [J]"), ("t_tot", "t_tot [s]")):
+        for policy in policies:
+            entry = summary[metric, policy]
+            assert cells[label][policy].startswith(f"{float(entry['mean']):.2f}"), (metric, policy)
+            if policy != "baseline":
+                assert f"{float(entry['change_percent']):+.1f} %" in cells[label][policy], (metric, policy)
+    for policy in policies:
+        episodes = int(summary["holes_drilled", policy]["n_episodes"])
+        holes = round(float(summary["holes_drilled", policy]["mean"]) * episodes)
+        assert cells["holes drilled"][policy] == f"{holes} of {3 * episodes}"
+        stops = round(float(summary["stopped", policy]["mean"]) * episodes)
+        assert cells["safety stops"][policy].startswith(f"{stops} of {episodes}")
