@@ -1,0 +1,15 @@
+first_operator: 0
+guidance: 'on'
+jobs: 1
+operators: 20
+out: results/evaluation_guarded
+policies:
+- baseline
+- tuned:results/tuned/best_schedule.json
+- ppo:results/learned_without_margins/best/best_model.zip
+- guarded:tuned:results/tuned/best_schedule.json
+- guarded:ppo:results/learned_without_margins/best/best_model.zip
+reference: null
+trials: 2
+video: false
+video_seconds: 40.0

@@ -1,0 +1,11 @@
+command: agents.evaluate
+commit: 955cdcaf4fa41fa6fc2e9bee3d038fc162bd34a8
+python: 3.11.7
+uncommitted_changes: false
+versions:
+  drill_env: 0.1.0
+  gymnasium: 1.4.0
+  mujoco: 4.0.0
+  numba: 0.68.1
+  numpy: 2.4.6
+  scipy: 1.17.1
