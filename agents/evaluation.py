@@ -17,10 +17,14 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from drill_env.human import HELD_OUT_SEED_START, VALIDATION_SEED_START
+
+if TYPE_CHECKING:
+    from drill_env.env import CurvedSurfaceDrillingEnv
 
 EPISODE_METRICS = (
     "E_tot",
@@ -123,6 +127,15 @@ def run_episode(policy, episode: Episode, env_kwargs: dict | None = None) -> dic
     except SimulationDivergedError:
         metrics = env.task.metrics()
         termination = "diverged"
+    return episode_record(env, episode, metrics, termination, total)
+
+
+def episode_record(
+    env: CurvedSurfaceDrillingEnv, episode: Episode, metrics: dict, termination: str, total: float
+) -> dict:
+    """What an episode scored: who, how it ended, its return, every metric of
+    :data:`EPISODE_METRICS` (the holes counted from the task: a diverged episode has no such
+    metrics of its own)."""
     record = {
         "operator": episode.operator,
         "seed": episode.seed,

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from agents.evaluation import EPISODE_METRICS, Episode
+from agents.evaluation import Episode, episode_record
 
 CONTROL_RATE = 1000.0
 """The cell's tick rate, the rate of its interaction-force log [Hz]."""
@@ -101,13 +101,7 @@ def run_recorded_episode(
     except SimulationDivergedError:
         metrics = env.task.metrics()
         termination = "diverged"
-    record: dict = {"operator": episode.operator, "seed": episode.seed, "termination": termination}
-    for name in EPISODE_METRICS:
-        record[name] = float(metrics.get(name, np.nan))
-    record["holes_total"] = float(len(env.task.holes))
-    record["holes_drilled"] = float(sum(hole.complete for hole in env.task.holes))
-    record["stopped"] = float(termination not in ("done", "time_limit"))
-    record["return"] = float(total)
+    record = episode_record(env, episode, metrics, termination, total)
     force_log = env.cell.force_log()
     extra = {
         "effort_by_phase": {k: float(v) for k, v in metrics["effort_by_phase"].items()},
