@@ -156,6 +156,8 @@ class CurvedSurfaceDrillingEnv(gym.Env):
       "training" env made with the same reset seed meets other people than before.
     * v0, stability guard: the keyword ``stability_guard`` (off by default: every run without it
       is unchanged), ``info["guard_damping"]`` and the ``guard_*`` metrics (0 without the guard).
+    * v0, ``safety_limits`` also takes a dict of some of the limits' names (the rest at their
+      defaults), so that a command line can train under a margin below the real limits.
     """
 
     metadata: ClassVar[dict] = {"render_modes": ["rgb_array", "human"], "render_fps": 30}
