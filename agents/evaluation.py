@@ -107,10 +107,21 @@ def run_episode(policy, episode: Episode, env_kwargs: dict | None = None) -> dic
     A simulation that diverges counts as a stop: a schedule that breaks the simulation is unsafe,
     never cheap.
     """
+    env = _env({**dict(env_kwargs or {}), "operator": episode.operator})
+    return play_episode(env, policy, episode)[0]
+
+
+def play_episode(
+    env: CurvedSurfaceDrillingEnv,
+    policy,
+    episode: Episode,
+    on_step: Callable[[dict], None] | None = None,
+) -> tuple[dict, dict]:
+    """``policy`` acting deterministically in ``env`` from ``episode``'s seed to the episode's
+    end, ``on_step`` called with every step's info; the episode's record and the task's metrics.
+    A simulation that diverges ends the episode as a stop ("diverged")."""
     from drill_env.errors import SimulationDivergedError
 
-    env_kwargs = dict(env_kwargs or {})
-    env = _env({**env_kwargs, "operator": episode.operator})
     observation, _ = env.reset(seed=episode.seed)
     state, total, info = None, 0.0, {}
     start = np.ones((1,), dtype=bool)
@@ -120,6 +131,8 @@ def run_episode(policy, episode: Episode, env_kwargs: dict | None = None) -> dic
             start = np.zeros((1,), dtype=bool)
             observation, reward, terminated, truncated, info = env.step(action)
             total += reward
+            if on_step is not None:
+                on_step(info)
             if terminated or truncated:
                 break
         metrics = info["metrics"]
@@ -127,7 +140,7 @@ def run_episode(policy, episode: Episode, env_kwargs: dict | None = None) -> dic
     except SimulationDivergedError:
         metrics = env.task.metrics()
         termination = "diverged"
-    return episode_record(env, episode, metrics, termination, total)
+    return episode_record(env, episode, metrics, termination, total), metrics
 
 
 def episode_record(

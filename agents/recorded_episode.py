@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from agents.evaluation import Episode, episode_record
+from agents.evaluation import Episode, play_episode
 
 CONTROL_RATE = 1000.0
 """The cell's tick rate, the rate of its interaction-force log [Hz]."""
@@ -72,36 +72,20 @@ def run_recorded_episode(
     (translational, rotational), ``phase`` (``drill_env.task.guidance.Phase``), ``human_force`` (norm,
     N); and the interaction force ``force`` (x, y, z, N) at ``force_time``, 200 Hz.
     """
-    from drill_env.errors import SimulationDivergedError
-
     env = make_env({**(env_kwargs or {}), "operator": episode.operator})
-    observation, info = env.reset(seed=episode.seed)
-    state, total = None, 0.0
-    start = np.ones((1,), dtype=bool)
     steps: list[tuple[float, float, float, int, float]] = []
-    try:
-        while True:
-            action, state = policy.predict(observation, state, episode_start=start, deterministic=True)
-            start = np.zeros((1,), dtype=bool)
-            observation, reward, terminated, truncated, info = env.step(action)
-            total += reward
-            if keep_trace:
-                steps.append(
-                    (
-                        info["time"],
-                        *info["damping"],
-                        int(env.task.phase),
-                        float(np.linalg.norm(info["human_wrench"][:3])),
-                    )
-                )
-            if terminated or truncated:
-                break
-        metrics = info["metrics"]
-        termination = str(info["termination"])
-    except SimulationDivergedError:
-        metrics = env.task.metrics()
-        termination = "diverged"
-    record = episode_record(env, episode, metrics, termination, total)
+
+    def keep(info: dict) -> None:
+        steps.append(
+            (
+                info["time"],
+                *info["damping"],
+                int(env.task.phase),
+                float(np.linalg.norm(info["human_wrench"][:3])),
+            )
+        )
+
+    record, metrics = play_episode(env, policy, episode, on_step=keep if keep_trace else None)
     force_log = env.cell.force_log()
     extra = {
         "effort_by_phase": {k: float(v) for k, v in metrics["effort_by_phase"].items()},
