@@ -178,16 +178,35 @@ def run_episodes(
         policy = make_policy()
         iterator = tqdm(episodes, desc=progress, leave=False) if progress else episodes
         return [run_episode(policy, episode, env_kwargs) for episode in iterator]
+    import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
-        futures = [pool.submit(_run_one, make_policy, episode, env_kwargs) for episode in episodes]
+    # Spawned, not forked: the parent may already hold a learned policy's torch, whose thread
+    # pool a forked child inherits locked, and waits on forever. Each worker builds its policy
+    # once, as the single-process path does, with one torch thread (one core per worker).
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(
+        max_workers=jobs, mp_context=context, initializer=_worker_start, initargs=(make_policy,)
+    ) as pool:
+        futures = [pool.submit(_run_one, episode, env_kwargs) for episode in episodes]
         iterator = tqdm(futures, desc=progress, leave=False) if progress else futures
         return [future.result() for future in iterator]
 
 
-def _run_one(make_policy: Callable[[], object], episode: Episode, env_kwargs: dict | None) -> dict:
-    return run_episode(make_policy(), episode, env_kwargs)
+_worker_policy: object | None = None
+
+
+def _worker_start(make_policy: Callable[[], object]) -> None:
+    import os
+
+    for name in ("OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(name, "1")
+    global _worker_policy
+    _worker_policy = make_policy()
+
+
+def _run_one(episode: Episode, env_kwargs: dict | None) -> dict:
+    return run_episode(_worker_policy, episode, env_kwargs)
 
 
 def paired_difference(treatment: Sequence[float], control: Sequence[float]) -> dict[str, float]:

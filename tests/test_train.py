@@ -117,6 +117,20 @@ def test_the_held_out_table_pairs_the_learned_policy_with_the_papers(ppo_run: Pa
     assert "| paper |" in table and "| learned |" in table and "E_tot vs paper" in table
 
 
+def test_the_held_out_table_in_two_workers_matches_one_process(ppo_run: Path, tmp_path: Path) -> None:
+    # The parent holds the learned policy's torch before the workers start: forked workers once
+    # inherited its thread pool locked and never finished. A subprocess, so a hang fails the test.
+    tables = {}
+    for jobs in ("1", "2"):
+        out = tmp_path / f"jobs{jobs}"
+        out.mkdir()
+        command = [sys.executable, "-m", "agents.held_out", "--policy", f"ppo:{ppo_run / 'model.zip'}"]
+        command += ["--operators", "1", "--jobs", jobs, "--env-kwargs", "time_limit=20", "--out", str(out)]
+        subprocess.run(command, check=True, timeout=240, capture_output=True)
+        tables[jobs] = (out / "held_out.csv").read_text()
+    assert tables["1"] == tables["2"]
+
+
 def test_a_sac_run_end_to_end(tmp_path: Path) -> None:
     out = tmp_path / "run"
     assert main(small_run(tmp_path, "sac", out, 2048, *SHORT_EPISODES)) == 0
