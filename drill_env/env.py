@@ -158,6 +158,9 @@ class CurvedSurfaceDrillingEnv(gym.Env):
       is unchanged), ``info["guard_damping"]`` and the ``guard_*`` metrics (0 without the guard).
     * v0, ``safety_limits`` also takes a dict of some of the limits' names (the rest at their
       defaults), so that a command line can train under a margin below the real limits.
+    * v0, stability guard law v4 (``drill_env.sim.guard``): the contact floor arms by the time to
+      contact and the impact limit predicts the speed at contact; guarded runs differ from law
+      v3's, runs without the guard are unchanged.
     """
 
     metadata: ClassVar[dict] = {"render_modes": ["rgb_array", "human"], "render_fps": 30}

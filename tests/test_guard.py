@@ -80,10 +80,10 @@ def test_guard_off_is_the_cell_without_it() -> None:
 
 @pytest.mark.xfail(
     strict=True,
-    reason="not met yet (law v3): on training seeds 8-39 (guidance) the guard still acts where the "
-    "paper's schedule is stable on 3 of 32 (impact limit 29 and 84 ms at 0.07-0.10 m/s 14-16 mm above "
-    "the sheet while it ramps; contact floor 0.67 s hovering 1.3-10 mm above it at 600 N s/m); "
-    "held-out (final run 2026-12-14) still fails",
+    reason="not met (law v4): on training seeds 8-39 (guidance) the guard acts where the paper's "
+    "schedule is stable on 3 of 32 (0.03-0.18 s, E_tot -0.1 to -1.1 %: the tip 2-16 mm above the sheet, "
+    "approaching at 250-600 N s/m while the schedule still ramps toward 1000); held-out operator "
+    "1000000 (run once for v4, 2026-12-14): 5.5 s, E_tot +2.5 %",
 )
 def test_the_paper_schedule_never_triggers_the_guard() -> None:
     """On held-out operators the paper's schedule drills stably: guarded, the guard never acts,
@@ -189,3 +189,42 @@ def test_evaluate_runs_a_policy_with_and_without_the_guard(tmp_path) -> None:
     assert document["env_kwargs"]["stability_guard"] is True
     for name in ("E_tot", "guard_time"):
         assert name in header
+
+
+# -- the impact limit's prediction ---------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("speed", "force", "damping"),
+    [(0.10, 10.0, 1000.0), (0.20, 5.0, 600.0), (0.08, 30.0, 800.0), (0.30, 0.0, 400.0)],
+)
+def test_the_impact_prediction_matches_the_admittance_integrated(
+    speed: float, force: float, damping: float
+) -> None:
+    """``impact_too_fast`` says the tip would meet the sheet above the contact speed exactly when
+    the admittance m dv/dt + b v = F, integrated numerically (scipy), has not slowed to it within
+    the distance: checked a tenth of a millimetre either side of the integrated distance. (The
+    guard gives it the force's magnitude: a pull away from the sheet counts as a push, to be safe.)"""
+    from scipy.integrate import solve_ivp
+
+    from drill_env.sim.guard import impact_too_fast
+
+    mass, contact_speed = 50.0, 0.05
+
+    def slowed(_, y):
+        return y[1] - contact_speed
+
+    slowed.terminal = True
+    solution = solve_ivp(
+        lambda _, y: [y[1], (force - damping * y[1]) / mass],
+        (0.0, 10.0),
+        [0.0, speed],
+        events=slowed,
+        rtol=1e-10,
+        atol=1e-12,
+    )
+    distance = float(solution.y_events[0][0][0])  # travelled until the speed is the contact speed
+    assert impact_too_fast(speed, force, damping, mass, distance + 1e-4, contact_speed) is False
+    assert impact_too_fast(speed, force, damping, mass, distance - 1e-4, contact_speed) is True
+    # Pushed on steadily faster than the contact speed, it is too fast from any distance.
+    assert impact_too_fast(0.01, 1.2 * contact_speed * damping, damping, mass, 1.0, contact_speed) is True

@@ -21,7 +21,15 @@ from pathlib import Path
 import numpy as np
 
 from drill_env.human import sample_operator
-from drill_env.sim.guard import DISTANCE, HELD_FLOOR, IMPACT_FLOOR, INDEX, TOUCH_FLOOR, StabilityGuard
+from drill_env.sim.guard import (
+    ARMED,
+    HELD_FLOOR,
+    IMPACT_FLOOR,
+    INDEX,
+    LAW_VERSION,
+    TOUCH_FLOOR,
+    StabilityGuard,
+)
 from drill_env.task import DrillingTask
 from drill_env.task.guidance import DampingSchedule, GuidanceConfig
 
@@ -54,7 +62,6 @@ def trace(task: DrillingTask, seconds: float, guard: StabilityGuard) -> dict[str
     rows = []
     while not task.finished and cell.time < seconds:
         task.advance(1)
-        near = state[DISTANCE] < guard.contact_distance
         rows.append(
             (
                 cell.time,
@@ -62,7 +69,7 @@ def trace(task: DrillingTask, seconds: float, guard: StabilityGuard) -> dict[str
                 float(cell.admittance.damping[0]),
                 cell.guard_damping,
                 float(state[INDEX]),
-                guard.contact_floor if near else 0.0,
+                guard.contact_floor if state[ARMED] else 0.0,
                 float(state[IMPACT_FLOOR]),
                 float(state[HELD_FLOOR]),
                 float(state[TOUCH_FLOOR]),
@@ -121,8 +128,8 @@ def plot(data: dict[str, np.ndarray], guard: StabilityGuard, out: Path, damping:
     for axis in axes:
         axis.axvline(onset, color="r", lw=0.6)
     figure.suptitle(
-        f"Stability guard (law v2): training operator {OPERATOR}, {damping:.0f} N s/m while drilling; "
-        "red: it first acts",
+        f"Stability guard (law v{LAW_VERSION}): training operator {OPERATOR}, "
+        f"{damping:.0f} N s/m while drilling; red: it first acts",
         fontsize=10,
     )
     figure.tight_layout()

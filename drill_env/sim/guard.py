@@ -7,11 +7,11 @@ policy gives no such promise. The guard runs inside the cell's 1 kHz tick (``dri
 after the oscillation measure), so it acts within milliseconds whatever the policy's rate, and it
 wraps every policy alike, at training and at evaluation.
 
-**The law (v3: v2 of 4f4aa73 with a stronger onset rule, a braking impact limit and a touch
-hold)**, with d the tip's signed distance to the sheet's surface (the cell's
-closed-form sheet, ``drill_env.sim.contact.surface_distance``; a real cell has it from its plane
-fit; negative inside a hole), v_n its speed toward it, F_n the interaction force along the normal,
-b the translational damping the admittance runs with and m its virtual mass:
+**The law (v4: v3 of 99b346d with a contact floor armed by the time to contact, and an impact
+limit that predicts the speed at contact)**, with d the tip's signed distance to the sheet's
+surface (the cell's closed-form sheet, ``drill_env.sim.contact.surface_distance``; a real cell has
+it from its plane fit; negative inside a hole), v_n its speed toward it, F_n the interaction force
+along the normal, b the translational damping the admittance runs with and m its virtual mass:
 
     near     = d < contact_distance;  at the face = near and the bit not in a finished hole
     onset    = the oscillation measure's own condition (band share and RMS, on its 0.25 s
@@ -23,15 +23,19 @@ b the translational damping the admittance runs with and m its virtual mass:
     held     = at an onset, min(step x max(held, b, contact_floor), max_floor);
                kept while near, released with ``release_time`` once away      (Dimeas and
                Aspragathos 2016: raise the damping while the loop oscillates)
-    impact   = while 0 <= d < contact_distance + braking_time v_n, v_n > 0 and
-               max(v_n, |F_n| / b) > contact_speed: at once at least |F_n| / contact_speed, and if
-               v_n > contact_speed at least (|F_n| + m (v_n - contact_speed) / braking_time) / v_n
-               (the momentum braked to the contact speed in braking_time); else released with
-               ``release_time``                                                  (ISO/TS 15066)
+    impact   = while 0 <= d < contact_distance + braking_time v_n, v_n > 0, and the admittance
+               at b under F_n would meet the sheet faster than contact_speed (its steady speed
+               F_n/b is above it, or slowing to it takes more than d: ``impact_too_fast``): at
+               once at least |F_n| / contact_speed, and if v_n > contact_speed at least
+               (|F_n| + m (v_n - contact_speed) / braking_time) / v_n (the momentum braked to
+               the contact speed in braking_time); else released with ``release_time``
+                                                                                 (ISO/TS 15066)
+    armed    = from when the tip, near and outside a finished hole, would reach the sheet within
+               ``arm_time`` at v_n (d < arm_time v_n), or touches it, until it is not near
     touch    = while d < 0 outside a finished hole, the highest b since the tip touched: in
                contact the damping does not fall (a policy switching it at its own rate drives the
                stiff contact at that rate); 0 once the tip is off the sheet
-    floor    = max(held, impact, touch, contact_floor if near), at most max_floor
+    floor    = max(held, impact, touch, contact_floor if armed), at most max_floor
     added    = floor - policy damping if that is at least 1 N s/m, else 0
 
 **The impact limit is a speed limit, not a stability law.** At 300 N s/m the bit reaches the sheet
@@ -84,14 +88,16 @@ from drill_env.sim.admittance import (
 # Offsets in the packed parameters.
 ENABLED, INDEX_ALPHA, THRESHOLD, ONSET_TICKS, FREE_ONSET_TICKS, STEP, MAX_FLOOR = range(7)
 RELEASE_DECAY, ROTATIONAL_SHARE, CONTACT_DISTANCE, CONTACT_SPEED, CONTACT_FLOOR, BRAKING_TIME = range(7, 13)
-ONSET_POWER = 13
-PACKED_SIZE = 14
+ONSET_POWER, ARM_TIME = 13, 14
+PACKED_SIZE = 15
 # Offsets in the guard's state: the index, ticks since the last onset, the damping it adds, the
 # floor an onset raised (held at the sheet), the impact floor, the tip's distance to the sheet, the
 # band average at the last onset, and the highest damping while touching.
 INDEX, SINCE_ONSET, ADDED, HELD_FLOOR, IMPACT_FLOOR, DISTANCE = range(6)
-ONSET_BAND, TOUCH_FLOOR = range(6, 8)
-STATE_SIZE = 8
+ONSET_BAND, TOUCH_FLOOR, ARMED = range(6, 9)
+STATE_SIZE = 9
+LAW_VERSION = 4
+"""The law's version (the module docstring's), shown where the guard's results are."""
 RELAXED = 1.0
 """Added damping below this is let go entirely [N s/m]: the release is exponential, and the guard
 counts as active only while it adds something that matters."""
@@ -159,6 +165,23 @@ class StabilityGuard:
       rotational floor (rotational_share x the floor, tried and dropped: it raised the paper's own
       rotational damping on every operator without counting as acting): damping is not the lever
       these cycles yield to.
+
+    Law v4 (arm_time, the predicted impact) on the same training operators, same episodes:
+
+    - with the contact floor armed only once the tip touches (d < 0) and held while near, the
+      600 N s/m runs of seeds 0 and 1 score 1.28 and 3.70 N^2 (a first contact at 600 rings
+      before any floor raised there can act); armed 1 mm or 3 mm above the sheet, 0.56 and 1.58,
+      0.012 and 0.17 N^2; by the time to contact, ``arm_time`` 0.2 s leaves 0.025 N^2 on seed 6,
+      0.3 s at most 0.0093 N^2 at 600 and 0.0088 at 300 (every hole, no stop): 0.3 s it is, 3.6
+      time constants m/b of the admittance at 600 N s/m;
+    - the paper's schedule, seeds 8-39 with guidance: still acts on 8 (0.033 s), 11 (0.176 s,
+      from 0.67: the tip hovers at 0.019 m/s, armed only 5.7 mm above the sheet), 16 (0.084 s),
+      E_tot -0.08 %, -0.43 %, -1.11 %, and rescues 9: on 8 and 16 the tip is 10-16 mm above the
+      sheet at 0.07-0.10 m/s with the schedule still at 250-400 N s/m, at which the admittance
+      would meet the sheet above the contact speed (nothing the tick sees says it will ramp);
+    - seeds 8-23 without guidance: acts on 3 of 16 (v3: 5): 8 (8.2 s, -2.3 %), 9 (rescued), 11
+      (9.6 s, -4.0 %);
+    - the random policy on training operators: 2 oscillation stops of 20, as v3.
     """
 
     index_time: float = 0.03
@@ -216,8 +239,14 @@ class StabilityGuard:
     the training operators at 300 N s/m, from 10 mm alone the tip still met the sheet at 0.07
     m/s and its ringing ended the run on the oscillation stop."""
 
+    arm_time: float = 0.3
+    """The contact floor arms when the tip, within ``contact_distance``, would reach the sheet in
+    this time at its speed toward it [s], or touches it, and stays armed until the tip is
+    ``contact_distance`` away again."""
+
     def __post_init__(self) -> None:
         check_number("stability_guard braking_time", self.braking_time, low=0.0)
+        check_number("stability_guard arm_time", self.arm_time, low=0.0)
         names = ("index_time", "threshold", "max_floor", "release_time", "contact_distance", "contact_speed")
         for name in names:
             check_number(f"stability_guard {name}", getattr(self, name), positive=True)
@@ -245,6 +274,7 @@ class StabilityGuard:
         packed[CONTACT_FLOOR] = self.contact_floor
         packed[BRAKING_TIME] = self.braking_time
         packed[ONSET_POWER] = self.onset_power
+        packed[ARM_TIME] = self.arm_time
         return packed
 
 
@@ -273,6 +303,27 @@ def checked_guard(name: str, value: object) -> StabilityGuard | None:
         return value
     keywords = ", ".join(f.name for f in fields(StabilityGuard))
     raise BadValueError(f"{name} must be True, False or a StabilityGuard({keywords}), got {shown(value)}")
+
+
+@numba.njit(cache=True, inline="always")
+def impact_too_fast(
+    speed: float, normal_force: float, damping: float, mass: float, distance: float, contact_speed: float
+) -> bool:
+    """Would the tip, ``distance`` above the sheet and approaching it at ``speed``, meet it faster
+    than ``contact_speed`` at the damping the admittance runs with now, under the force it feels
+    now? The admittance m dv/dt + b v = F relaxes to the steady speed F/b with time constant m/b;
+    from u0 = v - F/b to u = v_c - F/b it covers (m/b) (u0 - u + (F/b) ln(u0/u)). Too fast if
+    the steady speed is above the contact speed, or if slowing to it needs more than ``distance``."""
+    damping = max(damping, RELAXED)
+    steady = normal_force / damping
+    if steady > contact_speed:
+        return True
+    if speed <= contact_speed:
+        return False
+    excess_now = speed - steady
+    excess_then = max(contact_speed - steady, 1.0e-9)
+    slowing = (mass / damping) * (excess_now - excess_then + steady * np.log(excess_now / excess_then))
+    return slowing > distance
 
 
 # Inlined where the tick calls it (``drill_env.sim.tick`` says why).
@@ -328,17 +379,24 @@ def guard_tick(
     # (at once); not inside a hole, where the bit plunges at a breakthrough.
     impact = state[IMPACT_FLOOR] * parameters[RELEASE_DECAY]
     reach = parameters[CONTACT_DISTANCE] + parameters[BRAKING_TIME] * approach_speed
-    steady = normal_force / max(admittance_damping, RELAXED)  # the admittance's speed under F_n
-    fast = max(approach_speed, steady) > parameters[CONTACT_SPEED]
-    if 0.0 <= distance < reach and approach_speed > 0.0 and fast:
-        impact = max(impact, normal_force / parameters[CONTACT_SPEED])
-        if approach_speed > parameters[CONTACT_SPEED] and parameters[BRAKING_TIME] > 0.0:
-            # Brake the virtual mass's momentum too, down to the contact speed in ``braking_time``.
-            excess = mass * (approach_speed - parameters[CONTACT_SPEED]) / parameters[BRAKING_TIME]
-            impact = max(impact, (normal_force + excess) / approach_speed)
+    if 0.0 <= distance < reach and approach_speed > 0.0:
+        if impact_too_fast(
+            approach_speed, normal_force, admittance_damping, mass, distance, parameters[CONTACT_SPEED]
+        ):
+            impact = max(impact, normal_force / parameters[CONTACT_SPEED])
+            if approach_speed > parameters[CONTACT_SPEED] and parameters[BRAKING_TIME] > 0.0:
+                # Brake the virtual mass's momentum too, down to the contact speed in ``braking_time``.
+                excess = mass * (approach_speed - parameters[CONTACT_SPEED]) / parameters[BRAKING_TIME]
+                impact = max(impact, (normal_force + excess) / approach_speed)
     state[IMPACT_FLOOR] = impact
     floor = max(held, impact)
-    if near:
+    # The contact floor: armed as the tip meets the sheet (outside a finished hole), held while it
+    # stays within ``contact_distance``, so that a bounce off the sheet does not drop it.
+    if not near:
+        state[ARMED] = 0.0
+    elif distance < parameters[ARM_TIME] * max(approach_speed, 0.0) and not hole_complete:
+        state[ARMED] = 1.0
+    if state[ARMED] != 0.0:
         floor = max(floor, parameters[CONTACT_FLOOR])
     # In contact with the sheet (outside a finished hole) the damping does not fall: a policy
     # switching its damping at its own rate would drive the stiff contact at that rate.

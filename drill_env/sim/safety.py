@@ -49,9 +49,7 @@ class SafetyLimits:
         check_bool("safety collisions", self.collisions)
 
     def packed(self) -> np.ndarray:
-        return np.array(
-            [self.max_force, self.max_speed, self.oscillation_power, float(self.collisions), 1.0]
-        )
+        return np.array([self.max_force, self.max_speed, self.oscillation_power, float(self.collisions), 1.0])
 
 
 def checked_safety_limits(limits: SafetyLimits | dict | None) -> SafetyLimits:

@@ -222,7 +222,7 @@ class DrillingTask:
 
     @property
     def termination(self) -> str:
-        """"done", the safety limit that stopped the trial, "time_limit", or "running"."""
+        """ "done", the safety limit that stopped the trial, "time_limit", or "running"."""
         if self.cell.stop_reason is not None:
             return self.cell.stop_reason
         if self.done:
