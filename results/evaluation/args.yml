@@ -6,7 +6,7 @@ out: results/evaluation
 policies:
 - baseline
 - tuned:results/tuned/best_schedule.json
-- ppo:results/learned_without_margins/best/best_model.zip
+- ppo:results/learned/best/best_model.zip
 reference: null
 trials: 2
 video: true

@@ -1,7 +1,7 @@
 command: agents.evaluate
-commit: 96eae8b09c40583c171411ec94dca589336a8541
+commit: 3629e277022ece2648c551be52effe2a6619a576
 python: 3.11.7
-uncommitted_changes: false
+uncommitted_changes: true
 versions:
   drill_env: 0.1.0
   gymnasium: 1.4.0

@@ -1,14 +1,14 @@
 first_operator: 0
 guidance: 'on'
-jobs: 1
+jobs: 2
 operators: 20
 out: results/evaluation_guarded
 policies:
 - baseline
 - tuned:results/tuned/best_schedule.json
-- ppo:results/learned_without_margins/best/best_model.zip
+- ppo:results/learned/best/best_model.zip
 - guarded:tuned:results/tuned/best_schedule.json
-- guarded:ppo:results/learned_without_margins/best/best_model.zip
+- guarded:ppo:results/learned/best/best_model.zip
 reference: null
 trials: 2
 video: false
