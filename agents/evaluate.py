@@ -1,7 +1,7 @@
 """Compare damping policies on held-out simulated operators, as the paper would show it.
 
     python -m agents.evaluate --policies baseline tuned:results/tuned/best_schedule.json \\
-        ppo:results/learned/model.zip --operators 20 --trials 2 --guidance on --jobs 2 \\
+        ppo:results/learned/best/best_model.zip --operators 20 --trials 2 --guidance on --jobs 2 \\
         --out results/evaluation
 
 Every policy (any ``agents.load_policy`` spec, optionally named ``LABEL=SPEC``; ``guarded:SPEC``
