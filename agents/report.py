@@ -47,6 +47,7 @@ LABELS = {
     "return": "return",
 }
 DIFFERENCE_ONLY = (
+    "return",
     "instability",
     "peak_oscillation_power",
     "stopped",
@@ -57,7 +58,8 @@ DIFFERENCE_ONLY = (
 )
 """Metrics compared by their difference alone: their reference's mean is zero or near it (a stable
 schedule's oscillation power, its stops, an unguarded policy's guard), where a ratio or a percent
-of it says nothing (a change of 0.004 N^2 from 0.0005 N^2 would read +700 %)."""
+of it says nothing (a change of 0.004 N^2 from 0.0005 N^2 would read +700 %), and the return,
+whose mean is negative (a return 8 higher than the paper's -10 would read -80 %)."""
 GUARD_METRICS = ("guard_time", "guard_damping_mean", "guard_damping_peak", "guard_effort")
 CSV_IDENTITY = ("policy", "spec", "guidance", "operator", "trial", "seed", "termination", "error")
 

@@ -197,3 +197,21 @@ def test_the_paired_comparison_says_which_percent_is_which() -> None:
     assert entry["difference_ci_low"] == pytest.approx(differences.mean() - half)
     assert entry["change_percent_ci_high"] == pytest.approx(100.0 * (differences.mean() + half) / 20.0)
     assert entry["n_pairs"] == 3
+
+
+def test_a_negative_mean_return_is_compared_by_its_difference_only() -> None:
+    """A return of -2 against the paper's -10 is better by 8; a percent of the negative mean
+    would read -80 %, a loss: the summary gives the difference and no percent."""
+    rows = []
+    for operator in range(3):
+        for policy, value in (("baseline", -10.0 - operator), ("tuned", -2.0 - operator)):
+            row = {"policy": policy, "guidance": "WH", "operator": operator, "trial": 0, "error": ""}
+            row.update(dict.fromkeys(EPISODE_METRICS, 1.0), **{"return": value})
+            rows.append(row)
+    entry = next(
+        e
+        for e in summarize(rows, ["baseline", "tuned"], "baseline")
+        if e["policy"] == "tuned" and e["metric"] == "return"
+    )
+    assert entry["difference"] == pytest.approx(8.0)
+    assert math.isnan(entry["change_percent"]) and math.isnan(entry["ratio_of_means"])
