@@ -1,7 +1,7 @@
 command: agents.evaluate
-commit: 3629e277022ece2648c551be52effe2a6619a576
+commit: 9f4351d5f8616faae2a31e8144c1b04c2fd8f4d5
 python: 3.11.7
-uncommitted_changes: true
+uncommitted_changes: false
 versions:
   drill_env: 0.1.0
   gymnasium: 1.4.0

@@ -1,5 +1,5 @@
 command: agents.evaluate
-commit: 3629e277022ece2648c551be52effe2a6619a576
+commit: 9f4351d5f8616faae2a31e8144c1b04c2fd8f4d5
 python: 3.11.7
 uncommitted_changes: true
 versions:
