@@ -1,7 +1,7 @@
 command: agents.evaluate
-commit: 9f4351d5f8616faae2a31e8144c1b04c2fd8f4d5
+commit: dec56d61174f1bce1f878c71cd1795d15a1689b7
 python: 3.11.7
-uncommitted_changes: true
+uncommitted_changes: false
 versions:
   drill_env: 0.1.0
   gymnasium: 1.4.0
