@@ -182,6 +182,11 @@ class StabilityGuard:
     - seeds 8-23 without guidance: acts on 3 of 16 (v3: 5): 8 (8.2 s, -2.3 %), 9 (rescued), 11
       (9.6 s, -4.0 %);
     - the random policy on training operators: 2 oscillation stops of 20, as v3.
+    - ``contact_speed`` (kept at 0.05 m/s): with the impact limit off the 300 N s/m runs end on
+      three force and oscillation stops of 8; at 0.08 m/s they all pass (instability at most
+      0.0016 N^2) and the paper's schedule is left alone on seed 8, but the random policy stops 4
+      times on oscillation and once on a collision in its 20 training episodes; 0.10 m/s passes
+      the 300 N s/m runs too. The random policy's record decides: 0.05.
     """
 
     index_time: float = 0.03
