@@ -395,8 +395,9 @@ def guard_tick(
                 impact = max(impact, (normal_force + excess) / approach_speed)
     state[IMPACT_FLOOR] = impact
     floor = max(held, impact)
-    # The contact floor: armed as the tip meets the sheet (outside a finished hole), held while it
-    # stays within ``contact_distance``, so that a bounce off the sheet does not drop it.
+    # The contact floor: armed once the tip would meet the sheet within ``arm_time`` (outside a
+    # finished hole), held while it stays within ``contact_distance``: the damping is up before
+    # the first contact, and a bounce off the sheet does not drop it.
     if not near:
         state[ARMED] = 0.0
     elif distance < parameters[ARM_TIME] * max(approach_speed, 0.0) and not hole_complete:
