@@ -24,7 +24,7 @@ from typing import Protocol
 
 import numpy as np
 
-from agents.evaluation import Episode
+from agents.evaluation import Episode, one_thread_per_worker
 from agents.recorded_episode import run_recorded_episode
 
 CONDITIONS = {"WH": True, "WOH": False}
@@ -169,15 +169,6 @@ def write_document(path: Path, document: dict) -> None:
     temporary.replace(path)
 
 
-def _worker_start() -> None:
-    """Each worker is one core's: a learned policy's torch (imported later, with its policy) must
-    not spread its threads over the others."""
-    import os
-
-    for name in ("OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-        os.environ.setdefault(name, "1")
-
-
 def run_jobs(jobs: Sequence[Job], folder: Path, workers: int, progress: str = "episodes") -> list[str]:
     """Run the jobs not done yet (``workers`` processes; in this one for 1), storing each as it
     finishes; the names of those that failed (their files say why)."""
@@ -201,7 +192,9 @@ def run_jobs(jobs: Sequence[Job], folder: Path, workers: int, progress: str = "e
         # Spawned, not forked: a fork of a process that runs threads (torch's, OpenGL's, a
         # progress bar's) can copy a lock some thread held, and the child waits on it forever.
         pool = ProcessPoolExecutor(
-            max_workers=workers, initializer=_worker_start, mp_context=multiprocessing.get_context("spawn")
+            max_workers=workers,
+            initializer=one_thread_per_worker,
+            mp_context=multiprocessing.get_context("spawn"),
         )
         try:
             futures = {pool.submit(job.run): job for job in todo}

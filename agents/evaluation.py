@@ -196,11 +196,17 @@ def run_episodes(
 _worker_policy: object | None = None
 
 
-def _worker_start(make_policy: Callable[[], object]) -> None:
+def one_thread_per_worker() -> None:
+    """Each worker process is one core's: a learned policy's torch (imported later, with its
+    policy) must not spread its threads over the others."""
     import os
 
     for name in ("OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(name, "1")
+
+
+def _worker_start(make_policy: Callable[[], object]) -> None:
+    one_thread_per_worker()
     global _worker_policy
     _worker_policy = make_policy()
 
