@@ -5,6 +5,7 @@
     python -m agents.guard_calibration 600                # PaperSchedule(drill_damping=600), 0-7
     python -m agents.guard_calibration random             # a seeded random policy, 20 episodes
     python -m agents.guard_calibration 300 --guard '{"contact_speed": 0.08}'
+    python -m agents.guard_calibration paper --operators 40 200   # more training operators
 
 Each case runs the guarded policy (``--guard``: ``StabilityGuard`` keywords as JSON) through the
 env as ``agents.evaluation.run_episode`` does (policy_hz 10, episode seed 100 x the operator) and
@@ -22,14 +23,16 @@ import json
 CASES = ("paper", "paper-without", "600", "300", "random")
 
 
-def guarded_sessions(case: str, guard) -> None:
-    """Print the case's sessions, guarded by ``guard``, one line each, then a count."""
+def guarded_sessions(case: str, guard, operators: range | None = None) -> None:
+    """Print the case's sessions, guarded by ``guard``, one line each, then a count; ``operators``
+    replaces the case's own (population seeds, training ones only)."""
     from agents.baseline import PaperSchedule
     from agents.evaluation import Episode, run_episode
 
     if case in ("paper", "paper-without"):
         guidance = case == "paper"
-        operators = range(8, 40) if guidance else range(8, 24)
+        if operators is None:
+            operators = range(8, 40) if guidance else range(8, 24)
         acted = 0
         for operator in operators:
             episode = Episode(operator, operator * 100)
@@ -45,7 +48,7 @@ def guarded_sessions(case: str, guard) -> None:
         print(f"the guard acted on {acted} of {len(operators)} operators")
     elif case in ("600", "300"):
         policy = PaperSchedule(drill_damping=float(case))
-        for operator in range(8):
+        for operator in range(8) if operators is None else operators:
             result = run_episode(
                 policy, Episode(operator, operator * 100), {"guidance": True, "stability_guard": guard}
             )
@@ -80,8 +83,28 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument(
         "--guard", default="{}", help="StabilityGuard keywords as JSON (default: its defaults)"
     )
+    parser.add_argument(
+        "--operators",
+        nargs=2,
+        type=int,
+        metavar=("START", "STOP"),
+        help="population seeds START..STOP-1 instead of the case's own (training seeds only)",
+    )
     args = parser.parse_args(argv)
+    from drill_env.human import VALIDATION_SEED_START
     from drill_env.sim.guard import StabilityGuard
+
+    operators = None
+    if args.operators is not None:
+        start, stop = args.operators
+        if not 0 <= start < stop <= VALIDATION_SEED_START:
+            parser.error(
+                f"--operators {start} {stop}: must satisfy 0 <= START < STOP <= {VALIDATION_SEED_START} "
+                "(training operators only: the guard is judged on held-out ones)"
+            )
+        if args.case == "random":
+            parser.error("--operators: the random case draws its operators from the training population")
+        operators = range(start, stop)
 
     try:
         keywords = json.loads(args.guard)
@@ -90,7 +113,7 @@ def main(argv: list[str] | None = None) -> None:
         guard = StabilityGuard(**keywords)
     except (ValueError, TypeError) as error:
         parser.error(f"--guard: {error}")
-    guarded_sessions(args.case, guard)
+    guarded_sessions(args.case, guard, operators)
 
 
 if __name__ == "__main__":

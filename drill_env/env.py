@@ -161,6 +161,9 @@ class CurvedSurfaceDrillingEnv(gym.Env):
     * v0, stability guard law v4 (``drill_env.sim.guard``): the contact floor arms by the time to
       contact and the impact limit predicts the speed at contact; guarded runs differ from law
       v3's, runs without the guard are unchanged.
+    * v0, stability guard law v5: with guidance the guard knows the lock sphere and leaves alone
+      an approach the lock will stop before the sheet; guarded runs with guidance differ from law
+      v4's only there, runs without the guard are unchanged.
     """
 
     metadata: ClassVar[dict] = {"render_modes": ["rgb_array", "human"], "render_fps": 30}

@@ -80,10 +80,10 @@ def test_guard_off_is_the_cell_without_it() -> None:
 
 @pytest.mark.xfail(
     strict=True,
-    reason="not met (law v4): on training seeds 8-39 (guidance) the guard acts where the paper's "
-    "schedule is stable on 3 of 32 (0.03-0.18 s, E_tot -0.1 to -1.1 %: the tip 2-16 mm above the sheet, "
-    "approaching at 250-600 N s/m while the schedule still ramps toward 1000); held-out operator "
-    "1000000 (run once for v4, 2026-12-14): 5.5 s, E_tot +2.5 %",
+    reason="not met (law v5): on training seeds 8-39 (guidance) the guard now leaves the paper's stable "
+    "sessions alone, but on seeds 40-119 it acts on some by onsets at the paper's own 1000 N s/m (a first "
+    "contact's bounce ringing at up to 35 N RMS, e.g. seed 50: held 1500 N s/m for the hole, E_tot -2.5 %); "
+    "held-out operator 1000000 (run once for v5, 2026-12-14): 5.47 s",
 )
 def test_the_paper_schedule_never_triggers_the_guard() -> None:
     """On held-out operators the paper's schedule drills stably: guarded, the guard never acts,
@@ -228,3 +228,72 @@ def test_the_impact_prediction_matches_the_admittance_integrated(
     assert impact_too_fast(speed, force, damping, mass, distance - 1e-4, contact_speed) is True
     # Pushed on steadily faster than the contact speed, it is too fast from any distance.
     assert impact_too_fast(0.01, 1.2 * contact_speed * damping, damping, mass, 1.0, contact_speed) is True
+
+
+# -- the guidance's lock -------------------------------------------------------------------------
+
+
+def _marched_lock_first(tip, direction, center, radius) -> bool:
+    """Walk the straight path in 0.01 mm steps over a sheet z = 0: is the sphere entered before
+    the sheet? (Brute force, independent of the closed form under test.)"""
+    unit = direction / np.linalg.norm(direction)
+    for step in range(1, 40_000):
+        point = tip + 1e-5 * step * unit
+        if np.linalg.norm(point - center) < radius:
+            return True
+        if point[2] <= 0.0:
+            return False
+    return bool(unit[2] >= 0.0)  # never met the sheet within 0.4 m: heading away from it
+
+
+def test_the_lock_comes_first_exactly_when_the_path_enters_the_sphere_before_the_sheet() -> None:
+    """``lock_comes_first`` against the path walked step by step, for a sheet z = 0 and the lock
+    sphere of the paper's 50 mm radius around a target on it, from many tips and directions."""
+    from drill_env.sim.guard import LOCK_CENTER, LOCK_RADIUS, lock_comes_first, new_guard_state
+
+    rng = np.random.default_rng(0)
+    normal = np.array([0.0, 0.0, 1.0])
+    center, radius = np.zeros(3), 0.05
+    state = new_guard_state()
+    tip = np.array([0.06, 0.0, 0.02])
+    assert not lock_comes_first(state, tip, np.array([-1.0, 0.0, -0.2]), -normal, normal, 0.02)  # no lock set
+    state[LOCK_CENTER], state[LOCK_RADIUS] = center, radius
+    checked = {True: 0, False: 0}
+    for _ in range(300):
+        tip = np.array([*rng.uniform(-0.12, 0.12, 2), rng.uniform(0.001, 0.03)])
+        if np.linalg.norm(tip - center) < radius:
+            assert lock_comes_first(state, tip, -normal, -normal, normal, tip[2])  # inside: locks at once
+            continue
+        velocity = rng.normal(size=3)
+        expected = _marched_lock_first(tip, velocity, center, radius)
+        # The force along the velocity: the answer is the path's.
+        assert lock_comes_first(state, tip, velocity, velocity, normal, tip[2]) is expected
+        # Pushed straight at the sheet beside the sphere's footprint, the lock does not come first.
+        assert lock_comes_first(state, tip, velocity, -normal, normal, tip[2]) is (
+            expected and _marched_lock_first(tip, -normal, center, radius)
+        )
+        checked[expected] += 1
+    assert min(checked.values()) > 30  # both answers were drawn often
+
+
+def test_the_guidance_tells_the_guard_of_its_lock_until_the_alignment() -> None:
+    """With guidance the guard knows the lock sphere (the target's point, ``lock_radius``) in free
+    motion and near the target, and no longer once the alignment has started; without guidance
+    there is no lock."""
+    from drill_env.sim.guard import LOCK_CENTER, LOCK_RADIUS
+
+    operator = sample_operator(0)
+    task = DrillingTask(operator=operator, guidance=True, stability_guard=True)
+    task.reset(seed=0)
+    state = task.cell._arrays.guard_state
+    assert state[LOCK_RADIUS] == task.guidance.config.lock_radius
+    np.testing.assert_array_equal(state[LOCK_CENTER], task.current_target.point)
+    while task.phase.name in ("FREE", "NEAR") and not task.finished:
+        task.step()
+        if task.phase.name in ("FREE", "NEAR"):
+            assert state[LOCK_RADIUS] == task.guidance.config.lock_radius
+    assert task.phase.name == "ALIGN"
+    assert state[LOCK_RADIUS] == 0.0
+    unguided = DrillingTask(operator=operator, guidance=False, stability_guard=True)
+    unguided.reset(seed=0)
+    assert unguided.cell._arrays.guard_state[LOCK_RADIUS] == 0.0

@@ -21,7 +21,7 @@ from drill_env.sim import tick
 from drill_env.sim.admittance import AdmittanceConfig, AdmittanceController
 from drill_env.sim.contact import ContactConfig
 from drill_env.sim.drilling import HOLE_SPINDLE, DrillConfig, forget_hole
-from drill_env.sim.guard import ADDED, StabilityGuard, checked_guard
+from drill_env.sim.guard import ADDED, LOCK_CENTER, LOCK_RADIUS, StabilityGuard, checked_guard
 from drill_env.sim.hand import RELEASED, HandCommand
 from drill_env.sim.operator_protocol import Operator, ToolState
 from drill_env.sim.oscillation import OscillationMeasure
@@ -284,6 +284,18 @@ class DrillingCell(CellReadout):
     def set_spindle(self, running: bool) -> None:
         """Start or stop the drill's motor: the bit cuts only while it runs."""
         self._arrays.hole[HOLE_SPINDLE] = 1.0 if running else 0.0
+
+    def set_guard_lock(self, center: np.ndarray | None, radius: float = 0.0) -> None:
+        """Tell the stability guard where the guidance will lock the robot (switch the admittance
+        off): a sphere of ``radius`` [m] around ``center``, or ``None`` for no lock ahead. An
+        approach to the sheet that enters the sphere first never meets the sheet under the
+        admittance, so the guard leaves it alone (``drill_env.sim.guard.lock_comes_first``)."""
+        state = self._arrays.guard_state
+        if center is None:
+            state[LOCK_RADIUS] = 0.0
+            return
+        state[LOCK_CENTER] = check_array("lock center", center, (3,))
+        state[LOCK_RADIUS] = check_number("lock radius", radius, low=0.0)
 
     def new_hole(self) -> None:
         """Forget the current hole: the next cut starts a new one (the spindle state is kept)."""

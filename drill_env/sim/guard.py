@@ -7,11 +7,13 @@ policy gives no such promise. The guard runs inside the cell's 1 kHz tick (``dri
 after the oscillation measure), so it acts within milliseconds whatever the policy's rate, and it
 wraps every policy alike, at training and at evaluation.
 
-**The law (v4: v3 of 99b346d with a contact floor armed by the time to contact, and an impact
-limit that predicts the speed at contact)**, with d the tip's signed distance to the sheet's
-surface (the cell's closed-form sheet, ``drill_env.sim.contact.surface_distance``; a real cell has
-it from its plane fit; negative inside a hole), v_n its speed toward it, F_n the interaction force
-along the normal, b the translational damping the admittance runs with and m its virtual mass:
+**The law (v5: v4 of 5590a4a, whose impact limit and contact floor leave alone an approach the
+guidance's lock will stop first; v4: v3 of 99b346d with a contact floor armed by the time to
+contact, and an impact limit that predicts the speed at contact)**, with d the tip's signed
+distance to the sheet's surface (the cell's closed-form sheet,
+``drill_env.sim.contact.surface_distance``; a real cell has it from its plane fit; negative inside
+a hole), v_n its speed toward it, F_n the interaction force along the normal, b the translational
+damping the admittance runs with and m its virtual mass:
 
     near     = d < contact_distance;  at the face = near and the bit not in a finished hole
     onset    = the oscillation measure's own condition (band share and RMS, on its 0.25 s
@@ -23,15 +25,21 @@ along the normal, b the translational damping the admittance runs with and m its
     held     = at an onset, min(step x max(held, b, contact_floor), max_floor);
                kept while near, released with ``release_time`` once away      (Dimeas and
                Aspragathos 2016: raise the damping while the loop oscillates)
-    impact   = while 0 <= d < contact_distance + braking_time v_n, v_n > 0, and the admittance
-               at b under F_n would meet the sheet faster than contact_speed (its steady speed
-               F_n/b is above it, or slowing to it takes more than d: ``impact_too_fast``): at
-               once at least |F_n| / contact_speed, and if v_n > contact_speed at least
-               (|F_n| + m (v_n - contact_speed) / braking_time) / v_n (the momentum braked to
-               the contact speed in braking_time); else released with ``release_time``
+    lock     = with guidance, before the alignment: the tip is in the lock sphere around the
+               target, or both its path along its velocity and along the force it is pushed by
+               enter the sphere before the sheet (``lock_comes_first``): the robot will lock,
+               admittance off, before the tip can meet the sheet under the admittance
+    impact   = unless lock, while 0 <= d < contact_distance + braking_time v_n, v_n > 0, and
+               the admittance at b under F_n would meet the sheet faster than contact_speed
+               (its steady speed F_n/b is above it, or slowing to it takes more than d:
+               ``impact_too_fast``): at once at least |F_n| / contact_speed, and if
+               v_n > contact_speed at least (|F_n| + m (v_n - contact_speed) / braking_time) / v_n
+               (the momentum braked to the contact speed in braking_time); else released with
+               ``release_time``
                                                                                  (ISO/TS 15066)
-    armed    = from when the tip, near and outside a finished hole, would reach the sheet within
-               ``arm_time`` at v_n (d < arm_time v_n), or touches it, until it is not near
+    armed    = unless lock, from when the tip, near and outside a finished hole, would reach the
+               sheet within ``arm_time`` at v_n (d < arm_time v_n), or touches it, until it is
+               not near
     touch    = while d < 0 outside a finished hole, the highest b since the tip touched: in
                contact the damping does not fall (a policy switching it at its own rate drives the
                stiff contact at that rate); 0 once the tip is off the sheet
@@ -92,11 +100,14 @@ ONSET_POWER, ARM_TIME = 13, 14
 PACKED_SIZE = 15
 # Offsets in the guard's state: the index, ticks since the last onset, the damping it adds, the
 # floor an onset raised (held at the sheet), the impact floor, the tip's distance to the sheet, the
-# band average at the last onset, and the highest damping while touching.
+# band average at the last onset, the highest damping while touching, whether the contact floor is
+# armed, and the guidance's lock sphere (centre, radius; radius 0: none), which the task sets.
 INDEX, SINCE_ONSET, ADDED, HELD_FLOOR, IMPACT_FLOOR, DISTANCE = range(6)
 ONSET_BAND, TOUCH_FLOOR, ARMED = range(6, 9)
-STATE_SIZE = 9
-LAW_VERSION = 4
+LOCK_CENTER = slice(9, 12)
+LOCK_RADIUS = 12
+STATE_SIZE = 13
+LAW_VERSION = 5
 """The law's version (the module docstring's), shown where the guard's results are."""
 RELAXED = 1.0
 """Added damping below this is let go entirely [N s/m]: the release is exponential, and the guard
@@ -187,6 +198,18 @@ class StabilityGuard:
       0.0016 N^2) and the paper's schedule is left alone on seed 8, but the random policy stops 4
       times on oscillation and once on a collision in its 20 training episodes; 0.10 m/s passes
       the 300 N s/m runs too. The random policy's record decides: 0.05.
+
+    Law v5 (the lock) on the same training operators, same episodes: where v4 acted on the
+    paper's stable sessions with guidance (8, 11, 16) the tip was 2-16 mm above the sheet but
+    outside the lock sphere, 0.03-0.18 s before the guidance locked the robot, heading into the
+    sphere: the lock, not the sheet, was coming. With the lock known the guard leaves all three
+    alone (guard_time 0, E_tot the unguarded one's), still rescues 9 (its first contact, in the
+    near phase, lies outside the sphere's way), and gives the 600 and 300 N s/m runs and the
+    random policy exactly v4's figures (their contacts are while drilling, after the lock, or
+    outside its way); without guidance nothing changes (no lock). On more training operators
+    (``python -m agents.guard_calibration paper --operators 40 120``) it acts on the paper's
+    stable sessions by onsets at its own 1000 N s/m: a first contact's ringing
+    (operators 49, 50, 56, 62: held 1500 N s/m for the rest of the hole).
     """
 
     index_time: float = 0.03
@@ -289,6 +312,7 @@ def new_guard_state() -> np.ndarray:
     state = np.zeros(STATE_SIZE)
     state[SINCE_ONSET] = 1.0e9
     state[DISTANCE] = np.inf
+    state[LOCK_RADIUS] = 0.0
     return state
 
 
@@ -331,6 +355,71 @@ def impact_too_fast(
     return slowing > distance
 
 
+@numba.njit(cache=True, inline="always")
+def _ray_meets_lock_first(
+    tip: np.ndarray,
+    direction: np.ndarray,
+    normal: np.ndarray,
+    distance: float,
+    center: np.ndarray,
+    radius: float,
+) -> bool:
+    """Does the straight path from ``tip`` along ``direction`` enter the lock sphere before it
+    reaches the sheet (``distance`` above it along ``normal``)? A path not toward the sheet never
+    meets it."""
+    length = np.sqrt(direction[0] ** 2 + direction[1] ** 2 + direction[2] ** 2)
+    if length < 1.0e-12:
+        return False
+    toward = 0.0
+    along = 0.0
+    offset_squared = 0.0
+    for i in range(3):
+        unit = direction[i] / length
+        toward -= normal[i] * unit
+        offset = tip[i] - center[i]
+        along += unit * offset
+        offset_squared += offset * offset
+    if toward <= 0.0:
+        return True
+    path_to_sheet = max(distance, 0.0) / toward
+    discriminant = along * along - (offset_squared - radius * radius)
+    if discriminant < 0.0:
+        return False
+    path_to_lock = -along - np.sqrt(discriminant)
+    return 0.0 <= path_to_lock < path_to_sheet
+
+
+@numba.njit(cache=True, inline="always")
+def lock_comes_first(
+    state: np.ndarray,
+    tip: np.ndarray,
+    velocity: np.ndarray,
+    force: np.ndarray,
+    normal: np.ndarray,
+    distance: float,
+) -> bool:
+    """Will the guidance's lock stop the admittance before the tip reaches the sheet?
+
+    With haptic guidance the robot locks (admittance off, automatic alignment) as the tip enters
+    the lock sphere around the target, which lies on the sheet: an approach that enters the sphere
+    first never meets the sheet under the admittance, whatever its damping. True if the tip is in
+    the sphere already, or if both the straight path along its velocity and the one along the
+    force it is pushed by (where the admittance's velocity turns) enter the sphere before the
+    sheet. The path's order does not depend on the speed along it, so there is nothing to tune."""
+    radius = state[LOCK_RADIUS]
+    if radius <= 0.0 or not np.isfinite(distance):
+        return False
+    center = state[LOCK_CENTER]
+    inside = 0.0
+    for i in range(3):
+        inside += (tip[i] - center[i]) ** 2
+    if inside < radius * radius:
+        return True
+    return _ray_meets_lock_first(tip, velocity, normal, distance, center, radius) and _ray_meets_lock_first(
+        tip, force, normal, distance, center, radius
+    )
+
+
 # Inlined where the tick calls it (``drill_env.sim.tick`` says why).
 @numba.njit(cache=True, inline="always")
 def guard_tick(
@@ -346,6 +435,7 @@ def guard_tick(
     normal_force: float,
     hole_complete: bool,
     mass: float,
+    lock_first: bool,
 ) -> None:
     """One tick of the guard; in ``state[ADDED]`` what it adds from the next tick on.
 
@@ -355,7 +445,9 @@ def guard_tick(
     the guard's) and ``policy_damping`` the policy's [N s/m]; ``distance``: the tip's signed
     distance to the sheet's surface [m]; ``approach_speed``: the tip's speed toward it [m/s];
     ``normal_force``: the interaction force along the normal, magnitude [N]; ``hole_complete``:
-    the bit is in a finished hole; ``mass``: the admittance's translational virtual mass [kg].
+    the bit is in a finished hole; ``mass``: the admittance's translational virtual mass [kg];
+    ``lock_first``: the guidance's lock will stop the admittance before the tip meets the sheet
+    (:func:`lock_comes_first`), so the approach needs neither the impact limit nor the floor.
     """
     index = state[INDEX] + parameters[INDEX_ALPHA] * (band_power - state[INDEX])
     state[INDEX] = index
@@ -384,7 +476,7 @@ def guard_tick(
     # (at once); not inside a hole, where the bit plunges at a breakthrough.
     impact = state[IMPACT_FLOOR] * parameters[RELEASE_DECAY]
     reach = parameters[CONTACT_DISTANCE] + parameters[BRAKING_TIME] * approach_speed
-    if 0.0 <= distance < reach and approach_speed > 0.0:
+    if 0.0 <= distance < reach and approach_speed > 0.0 and not lock_first:
         if impact_too_fast(
             approach_speed, normal_force, admittance_damping, mass, distance, parameters[CONTACT_SPEED]
         ):
@@ -400,7 +492,7 @@ def guard_tick(
     # the first contact, and a bounce off the sheet does not drop it.
     if not near:
         state[ARMED] = 0.0
-    elif distance < parameters[ARM_TIME] * max(approach_speed, 0.0) and not hole_complete:
+    elif distance < parameters[ARM_TIME] * max(approach_speed, 0.0) and not hole_complete and not lock_first:
         state[ARMED] = 1.0
     if state[ARMED] != 0.0:
         floor = max(floor, parameters[CONTACT_FLOOR])

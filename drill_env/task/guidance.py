@@ -176,12 +176,23 @@ class Guidance:
         cell.set_commanded_twist(np.zeros(6))
         cell.set_spindle(False)
         cell.new_hole()
+        self._tell_guard_of_lock(cell)
         if self.config.schedule is not None:
             cell.set_damping(*self.config.schedule.free)
+
+    def _tell_guard_of_lock(self, cell) -> None:
+        """With guidance, before the alignment, the robot will lock as the tip enters the lock
+        sphere: the stability guard is told so (``DrillingCell.set_guard_lock``)."""
+        target = self.target
+        if self.config.haptic_guidance and self.phase in (Phase.FREE, Phase.NEAR) and target is not None:
+            cell.set_guard_lock(target.point, self.config.lock_radius)
+        else:
+            cell.set_guard_lock(None)
 
     def _enter(self, cell, phase: Phase) -> None:
         self.phase = phase
         self.events.append((cell.time, self.target_index, phase))
+        self._tell_guard_of_lock(cell)
         schedule = self.config.schedule
         if schedule is not None:
             translational, rotational = schedule.damping(phase, self.config.haptic_guidance)
