@@ -164,6 +164,9 @@ class CurvedSurfaceDrillingEnv(gym.Env):
     * v0, stability guard law v5: with guidance the guard knows the lock sphere and leaves alone
       an approach the lock will stop before the sheet; guarded runs with guidance differ from law
       v4's only there, runs without the guard are unchanged.
+    * v0, stability guard law v6: an onset at the sheet's face waits 0.25 s (was 0.10 s), so the
+      bounce of a first contact at a stable damping rings out untouched; guarded runs differ from
+      law v5's, runs without the guard are unchanged.
     """
 
     metadata: ClassVar[dict] = {"render_modes": ["rgb_array", "human"], "render_fps": 30}

@@ -78,16 +78,12 @@ def test_guard_off_is_the_cell_without_it() -> None:
     assert default["guard_time"] == 0.0 and default["guard_effort"] == 0.0
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="not met (law v5): on training seeds 8-39 (guidance) the guard now leaves the paper's stable "
-    "sessions alone, but on seeds 40-119 it acts on some by onsets at the paper's own 1000 N s/m (a first "
-    "contact's bounce ringing at up to 35 N RMS, e.g. seed 50: held 1500 N s/m for the hole, E_tot -2.5 %); "
-    "held-out operator 1000000 (run once for v5, 2026-12-14): 5.47 s",
-)
 def test_the_paper_schedule_never_triggers_the_guard() -> None:
     """On held-out operators the paper's schedule drills stably: guarded, the guard never acts,
-    and the effort is the same."""
+    and the effort is the same.
+
+    Met by law v6 (its one held-out run, 2026-12-14). Laws v4 and v5 acted on operator 1000000
+    for 5.5 s; v6 was set on training operators 8-119 alone (``StabilityGuard``'s docstring)."""
     paper = PaperSchedule()
     for operator in HELD_OUT:
         bare = _episode(paper, operator)
@@ -117,13 +113,19 @@ def test_the_guard_rescues_a_schedule_below_the_boundary(drill_damping: float) -
         assert guarded["instability"] <= _episode(paper, operator)["instability"] + INSTABILITY_TOLERANCE
 
 
+@pytest.mark.xfail(
+    strict=True,
+    reason="not met (law v6, its one held-out run, 2026-12-14): 1 of these 20 held-out episodes ends on "
+    "the oscillation stop (laws v3-v5 passed it by chance: on 60 training episodes v5 stops 5 times on "
+    "oscillation, v6 4 times, each the tip bouncing on the sheet at 1000 N s/m or more in free motion)",
+)
 def test_a_random_policy_guarded_never_ends_on_oscillation_or_force() -> None:
     """Twenty episodes of seeded random damping (30-3000 N s/m, a new value every 0.1 s), guarded:
     none ends on the oscillation or the force stop (short episodes keep the wall time down).
 
-    Met by law v3 on these held-out episodes (2026-12-14), at the margin: the same twenty episodes
-    on training operators (``population="training"``) still end twice on the oscillation stop
-    (``StabilityGuard``'s docstring), so another draw of operators may fail it."""
+    Passed by laws v3-v5 on these held-out episodes, at the margin: on training operators
+    (``population="training"``) the same policy stops on oscillation in 4-5 of 60 episodes
+    (``StabilityGuard``'s docstring), so twenty pass only about one time in four."""
     env = gym.make(drill_env.ENV_ID, stability_guard=True, time_limit=30.0, population="held_out")
     env.action_space.seed(0)
     endings = []

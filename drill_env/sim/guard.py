@@ -7,13 +7,13 @@ policy gives no such promise. The guard runs inside the cell's 1 kHz tick (``dri
 after the oscillation measure), so it acts within milliseconds whatever the policy's rate, and it
 wraps every policy alike, at training and at evaluation.
 
-**The law (v5: v4 of 5590a4a, whose impact limit and contact floor leave alone an approach the
-guidance's lock will stop first; v4: v3 of 99b346d with a contact floor armed by the time to
-contact, and an impact limit that predicts the speed at contact)**, with d the tip's signed
-distance to the sheet's surface (the cell's closed-form sheet,
-``drill_env.sim.contact.surface_distance``; a real cell has it from its plane fit; negative inside
-a hole), v_n its speed toward it, F_n the interaction force along the normal, b the translational
-damping the admittance runs with and m its virtual mass:
+**The law (v6: v4 of 5590a4a, whose impact limit and contact floor leave alone an approach the
+guidance's lock will stop first (v5, b2f4492), and whose onset at the face waits 0.25 s; v4: v3
+of 99b346d with a contact floor armed by the time to contact, and an impact limit that predicts
+the speed at contact)**, with d the tip's signed distance to the sheet's surface (the cell's
+closed-form sheet, ``drill_env.sim.contact.surface_distance``; a real cell has it from its plane
+fit; negative inside a hole), v_n its speed toward it, F_n the interaction force along the normal,
+b the translational damping the admittance runs with and m its virtual mass:
 
     near     = d < contact_distance;  at the face = near and the bit not in a finished hole
     onset    = the oscillation measure's own condition (band share and RMS, on its 0.25 s
@@ -107,7 +107,7 @@ ONSET_BAND, TOUCH_FLOOR, ARMED = range(6, 9)
 LOCK_CENTER = slice(9, 12)
 LOCK_RADIUS = 12
 STATE_SIZE = 13
-LAW_VERSION = 5
+LAW_VERSION = 6
 """The law's version (the module docstring's), shown where the guard's results are."""
 RELAXED = 1.0
 """Added damping below this is let go entirely [N s/m]: the release is exponential, and the guard
@@ -207,9 +207,27 @@ class StabilityGuard:
     near phase, lies outside the sphere's way), and gives the 600 and 300 N s/m runs and the
     random policy exactly v4's figures (their contacts are while drilling, after the lock, or
     outside its way); without guidance nothing changes (no lock). On more training operators
-    (``python -m agents.guard_calibration paper --operators 40 120``) it acts on the paper's
-    stable sessions by onsets at its own 1000 N s/m: a first contact's ringing
-    (operators 49, 50, 56, 62: held 1500 N s/m for the rest of the hole).
+    (``python -m agents.guard_calibration paper --operators 40 120``) v5 acted on 7 of 80 of the
+    paper's sessions, none unstable: 49, 50, 56, 62, 71, 96 and 110 (5.4-34.4 s, E_tot -2.45 to
+    +4.23 %), each by an onset at the paper's own 1000 N s/m at its first contact of a hole:
+    the bit bounces on the sheet (band power up to 1230 N^2, 35 N RMS, on 50, growing over two
+    periods, then the tip lifts off and it dies), and the held floor of 1500 N s/m stayed for
+    the rest of the hole.
+
+    Law v6 (``onset`` 0.25 s at the face): the paper's longest run of the measure's condition at
+    the face on seeds 8-119, with the onsets off, is 0.199 s (those 7 operators 0.137-0.199 s,
+    the other 105 at most 0.083 s). At 0.25 s the guard acts on one of the 112, 9, which it
+    rescues (instability 0.49 N^2); the 600 and 300 N s/m runs score as under v5 (at most 0.0093
+    and 0.0088 N^2, every hole, no stop), and the random policy stops twice in its 20 training
+    episodes, as before. On 60 training episodes of the random policy (action seed 0, episode
+    seeds 0-59) v5 ends 5 on the oscillation stop and 3 on a collision, v6 4 and 3: each
+    oscillation stop is the tip bouncing on the sheet in free motion (the spindle off, the hand
+    pushing 20-60 N, the damping at the contact floor's 1000 N s/m or above, band power past
+    1000 N^2 within 0.1 s of the touch, the stop 0.3 s after it). Tried there and not kept:
+    ``contact_speed`` 0.035 m/s (4 oscillation, 4 collision stops); 0.025 m/s, for all contacts
+    or only with the spindle off, leaves no oscillation stop but 8 collisions: the tip is held on
+    the sheet at the touch hold's 3000 N s/m while the hand pulls sideways, and the tool tilts
+    into the sheet (and 0.025 m/s is the paper's own approach speed while drilling).
     """
 
     index_time: float = 0.03
@@ -219,11 +237,17 @@ class StabilityGuard:
     threshold: float = 10.0
     """Fast index above which a cycle counts as alive for a repeated onset [N^2] (3.2 N RMS in
     3-20 Hz, 4.4x the measure's floor)."""
-    onset: float = 0.10
-    """How long the measure's condition must have held, at the sheet's face, for an onset [s]:
-    above its longest run while the paper's schedule drills (0.070 s), under its ``sustain``."""
+    onset: float = 0.25
+    """How long the measure's condition must have held, at the sheet's face, for an onset [s].
+    Above the paper's schedule's longest run there on training operators 8-119 with guidance
+    (0.199 s, seed 49; 7 of 112 from 0.137 s, the rest at most 0.083 s): the bounce of a first
+    contact at its own 1000 N s/m rings that long and dies, and is let ring. Law v5's 0.10 s
+    (above the 0.070 s of seeds 0-7) acted on those 7. A cycle below the boundary at the face is
+    met before its onset by the contact floor; past the measure's ``sustain`` (0.15 s) the measure
+    may count a few ticks before the guard acts."""
     free_onset: float = 0.15
-    """The same away from the face (free motion, a finished hole) [s]: the measure's ``sustain``,
+    """The same away from the face (free motion, a finished hole) [s]: the measure's ``sustain``
+    (shorter than at the face: there the paper's own contacts ring),
     above the 0.099 s of the paper's retractions and its 0.095 s in free motion with guidance, and
     the 0.103-0.106 s of its retractions without (training seeds 11 and 12). Left there: the
     random policy's stops on training operators are all at the face, none in free motion."""
@@ -454,9 +478,9 @@ def guard_tick(
     state[DISTANCE] = distance
     near = distance < parameters[CONTACT_DISTANCE]
     at_face = near and not hole_complete
-    # Onset: the measure's own condition, for a little less than it needs to count (at the
-    # face) or as long (elsewhere), with the fast index saying the cycle is alive; at most one
-    # per ``onset``, so that a floor that has not stopped it is raised again.
+    # Onset: the measure's own condition, for longer than the paper's own contacts ring (at the
+    # face) or as long as it needs to count (elsewhere), with the fast index saying the cycle is
+    # alive; at most one per ``onset``, so that a floor that has not stopped it is raised again.
     needed = parameters[ONSET_TICKS] if at_face else parameters[FREE_ONSET_TICKS]
     held = state[HELD_FLOOR]
     state[SINCE_ONSET] += 1.0
