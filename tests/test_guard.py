@@ -116,14 +116,14 @@ def test_the_guard_rescues_a_schedule_below_the_boundary(drill_damping: float) -
 @pytest.mark.xfail(
     strict=True,
     reason="not met (law v6, its one held-out run, 2026-12-14): 1 of these 20 held-out episodes ends on "
-    "the oscillation stop (laws v3-v5 passed it by chance: on 60 training episodes v5 stops 5 times on "
+    "the oscillation stop (laws v3 and v4 passed it by chance: on 60 training episodes v5 stops 5 times on "
     "oscillation, v6 4 times, each the tip bouncing on the sheet at 1000 N s/m or more in free motion)",
 )
 def test_a_random_policy_guarded_never_ends_on_oscillation_or_force() -> None:
     """Twenty episodes of seeded random damping (30-3000 N s/m, a new value every 0.1 s), guarded:
     none ends on the oscillation or the force stop (short episodes keep the wall time down).
 
-    Passed by laws v3-v5 on these held-out episodes, at the margin: on training operators
+    Passed by laws v3 and v4 on these held-out episodes, at the margin: on training operators
     (``population="training"``) the same policy stops on oscillation in 4-5 of 60 episodes
     (``StabilityGuard``'s docstring), so twenty pass only about one time in four."""
     env = gym.make(drill_env.ENV_ID, stability_guard=True, time_limit=30.0, population="held_out")
