@@ -226,8 +226,10 @@ class StabilityGuard:
     1000 N^2 within 0.1 s of the touch, the stop 0.3 s after it). Tried there and not kept:
     ``contact_speed`` 0.035 m/s (4 oscillation, 4 collision stops); 0.025 m/s, for all contacts
     or only with the spindle off, leaves no oscillation stop but 8 collisions: the tip is held on
-    the sheet at the touch hold's 3000 N s/m while the hand pulls sideways, and the tool tilts
-    into the sheet (and 0.025 m/s is the paper's own approach speed while drilling).
+    the sheet at up to the touch hold's 3000 N s/m, the tool pivots about it under the hand's
+    torque at the policy's low rotational damping, and the handle's grip meets the sheet (and
+    0.025 m/s is the paper's own approach speed while drilling); with the touch hold decaying
+    while the fast index is quiet as well, 3 oscillation and 8 collision stops.
     """
 
     index_time: float = 0.03
