@@ -229,7 +229,8 @@ class StabilityGuard:
     the sheet at up to the touch hold's 3000 N s/m, the tool pivots about it under the hand's
     torque at the policy's low rotational damping, and the handle's grip meets the sheet (and
     0.025 m/s is the paper's own approach speed while drilling); with the touch hold decaying
-    while the fast index is quiet as well, 3 oscillation and 8 collision stops.
+    while the fast index is quiet as well, 3 oscillation and 8 collision stops; with a rotational
+    floor of ``rotational_share`` x the floor while touching instead, 1 and 7.
     """
 
     index_time: float = 0.03
