@@ -299,3 +299,25 @@ def test_the_guidance_tells_the_guard_of_its_lock_until_the_alignment() -> None:
     unguided = DrillingTask(operator=operator, guidance=False, stability_guard=True)
     unguided.reset(seed=0)
     assert unguided.cell._arrays.guard_state[LOCK_RADIUS] == 0.0
+
+
+# -- the calibration command refuses what would judge on held-out people -------------------------
+
+
+@pytest.mark.parametrize(
+    ("argv", "named"),
+    [
+        (["paper", "--operators", "5", "1000001"], "--operators 5 1000001"),
+        (["paper", "--operators", "8", "8"], "--operators 8 8"),
+        (["random", "--operators", "0", "5"], "--operators"),
+        (["600", "--guard", "[1]"], "--guard"),
+        (["600", "--guard", '{"onset": -1}'], "stability_guard onset"),
+    ],
+)
+def test_the_calibration_command_names_a_bad_argument(argv, named, capsys) -> None:
+    from agents import guard_calibration
+
+    with pytest.raises(SystemExit) as stop:
+        guard_calibration.main(argv)
+    assert stop.value.code == 2
+    assert named in capsys.readouterr().err
