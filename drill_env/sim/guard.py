@@ -432,7 +432,12 @@ def lock_comes_first(
     first never meets the sheet under the admittance, whatever its damping. True if the tip is in
     the sphere already, or if both the straight path along its velocity and the one along the
     force it is pushed by (where the admittance's velocity turns) enter the sphere before the
-    sheet. The path's order does not depend on the speed along it, so there is nothing to tune."""
+    sheet. The path's order does not depend on the speed along it, so there is nothing to tune.
+
+    Not covered: the guidance looks once per operator period (20 ms by default), so the lock
+    comes up to that long after the tip enters the sphere; a path entering it less than
+    speed x 20 ms (2 mm at 0.1 m/s) before the sheet could touch the sheet unguarded by the
+    floor first (the touch hold and the onset still act). No training session showed it."""
     radius = state[LOCK_RADIUS]
     if radius <= 0.0 or not np.isfinite(distance):
         return False
