@@ -437,7 +437,9 @@ def lock_comes_first(
     Not covered: the guidance looks once per operator period (20 ms by default), so the lock
     comes up to that long after the tip enters the sphere; a path entering it less than
     speed x 20 ms (2 mm at 0.1 m/s) before the sheet could touch the sheet unguarded by the
-    floor first (the touch hold and the onset still act). No training session showed it."""
+    floor first (the touch hold and the onset still act). Of the paper's sessions examined tick
+    by tick (training seeds 8, 9, 11, 16, 50, 56), only 9 touched the sheet before the lock, and
+    there the floor was armed first."""
     radius = state[LOCK_RADIUS]
     if radius <= 0.0 or not np.isfinite(distance):
         return False
