@@ -6,6 +6,8 @@
     python -m agents.guard_calibration random             # a seeded random policy, 20 episodes
     python -m agents.guard_calibration 300 --guard '{"contact_speed": 0.08}'
     python -m agents.guard_calibration paper --operators 40 200   # more training operators
+    python -m agents.guard_calibration paper-runs --operators 8 120  # the onset's wait, unguarded
+    python -m agents.guard_calibration random --episodes 60
 
 Each case runs the guarded policy (``--guard``: ``StabilityGuard`` keywords as JSON) through the
 env as ``agents.evaluation.run_episode`` does (policy_hz 10, episode seed 100 x the operator) and
@@ -20,15 +22,74 @@ from __future__ import annotations
 import argparse
 import json
 
-CASES = ("paper", "paper-without", "600", "300", "random")
+CASES = ("paper", "paper-without", "paper-runs", "600", "300", "random")
 
 
-def guarded_sessions(case: str, guard, operators: range | None = None) -> None:
+def longest_measure_runs(operators: range) -> None:
+    """Print, per operator, the longest run of the oscillation measure's condition in the paper's
+    schedule's session with guidance, unguarded: at the sheet's face (drilling, the tip within
+    10 mm of the sheet, the guard's ``contact_distance``) and elsewhere; then the longest at the
+    face of the sessions that end done. The guard's ``onset`` must lie above it, so that the
+    paper's own stable contacts ring out untouched."""
+    import gymnasium as gym
+    import numpy as np
+
+    import drill_env
+    from agents.baseline import PaperSchedule
+    from drill_env.human import sample_operator
+    from drill_env.sim.guard import StabilityGuard
+    from drill_env.task.guidance import Phase
+
+    contact_distance = StabilityGuard().contact_distance
+    longest_at_face = []
+    for operator in operators:
+        env = gym.make(drill_env.ENV_ID, guidance=True, operator=sample_operator(operator))
+        observation, _ = env.reset(seed=operator * 100)
+        task = env.unwrapped.task
+        longest = {"face": 0.0, "elsewhere": 0.0}
+        advance = task.advance
+
+        def tick_by_tick(n_ticks: int, advance=advance, task=task, longest=longest) -> None:
+            # The env advances 100 ticks a step; the longest run is read after every one.
+            for _ in range(n_ticks):
+                advance(1)
+                cell = task.cell
+                at_face = task.phase == Phase.DRILL and cell.sheet_distance < contact_distance
+                where = "face" if at_face else "elsewhere"
+                longest[where] = max(longest[where], cell.oscillation_run_time)
+                if task.finished:
+                    break
+
+        task.advance = tick_by_tick
+        policy, state, start = PaperSchedule(), None, np.ones(1, dtype=bool)
+        while True:
+            action, state = policy.predict(observation, state, episode_start=start, deterministic=True)
+            start[:] = False
+            observation, _, terminated, truncated, info = env.step(action)
+            if terminated or truncated:
+                break
+        env.close()
+        if info["termination"] == "done":
+            longest_at_face.append(longest["face"])
+        print(
+            f"operator {operator}: {info['termination']}, longest run at the face {longest['face']:.3f} s, "
+            f"elsewhere {longest['elsewhere']:.3f} s"
+        )
+    print(
+        f"longest at the face over the {len(longest_at_face)} of {len(operators)} sessions drilled to "
+        f"the end: {max(longest_at_face, default=0.0):.3f} s"
+    )
+
+
+def guarded_sessions(case: str, guard, operators: range | None = None, episodes: int = 20) -> None:
     """Print the case's sessions, guarded by ``guard``, one line each, then a count; ``operators``
     replaces the case's own (population seeds, training ones only)."""
     from agents.baseline import PaperSchedule
     from agents.evaluation import Episode, run_episode
 
+    if case == "paper-runs":
+        longest_measure_runs(range(8, 40) if operators is None else operators)
+        return
     if case in ("paper", "paper-without"):
         guidance = case == "paper"
         if operators is None:
@@ -66,15 +127,18 @@ def guarded_sessions(case: str, guard, operators: range | None = None) -> None:
         env = gym.make(drill_env.ENV_ID, stability_guard=guard, time_limit=30.0, population="training")
         env.action_space.seed(0)
         endings: list[str] = []
-        for episode in range(20):
+        for episode in range(episodes):
             env.reset(seed=episode)
             while True:
                 _, _, terminated, truncated, info = env.step(env.action_space.sample())
                 if terminated or truncated:
                     break
             endings.append(str(info["termination"]))
+            if endings[-1] != "time_limit":
+                print(f"episode {episode}: {endings[-1]}")
         env.close()
-        print("random policy, 20 episodes:", {name: endings.count(name) for name in sorted(set(endings))})
+        counts = {name: endings.count(name) for name in sorted(set(endings))}
+        print(f"random policy, {episodes} episodes:", counts)
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -90,7 +154,12 @@ def main(argv: list[str] | None = None) -> None:
         metavar=("START", "STOP"),
         help="population seeds START..STOP-1 instead of the case's own (training seeds only)",
     )
+    parser.add_argument(
+        "--episodes", type=int, default=20, help="episodes of the random case (default: 20, as the test)"
+    )
     args = parser.parse_args(argv)
+    if args.episodes < 1:
+        parser.error(f"--episodes must be at least 1, got {args.episodes}")
     from drill_env.human import VALIDATION_SEED_START
     from drill_env.sim.guard import StabilityGuard
 
@@ -113,7 +182,7 @@ def main(argv: list[str] | None = None) -> None:
         guard = StabilityGuard(**keywords)
     except (ValueError, TypeError) as error:
         parser.error(f"--guard: {error}")
-    guarded_sessions(args.case, guard, operators)
+    guarded_sessions(args.case, guard, operators, args.episodes)
 
 
 if __name__ == "__main__":

@@ -215,22 +215,24 @@ class StabilityGuard:
     the rest of the hole.
 
     Law v6 (``onset`` 0.25 s at the face): the paper's longest run of the measure's condition at
-    the face on seeds 8-119, with the onsets off, is 0.199 s (those 7 operators 0.137-0.199 s,
-    the other 105 at most 0.083 s). At 0.25 s the guard acts on one of the 112, 9, which it
-    rescues (instability 0.49 N^2); the 600 and 300 N s/m runs score as under v5 (at most 0.0093
-    and 0.0088 N^2, every hole, no stop), and the random policy stops twice in its 20 training
-    episodes, as before. On 60 training episodes of the random policy (action seed 0, episode
-    seeds 0-59) v5 ends 5 on the oscillation stop and 3 on a collision, v6 4 and 3: each
-    oscillation stop is the tip bouncing on the sheet in free motion (the spindle off, the hand
-    pushing 20-60 N, the damping at the contact floor's 1000 N s/m or above, band power past
-    1000 N^2 within 0.1 s of the touch, the stop 0.3 s after it). Tried there and not kept:
-    ``contact_speed`` 0.035 m/s (4 oscillation, 4 collision stops); 0.025 m/s, for all contacts
-    or only with the spindle off, leaves no oscillation stop but 8 collisions: the tip is held on
-    the sheet at up to the touch hold's 3000 N s/m, the tool pivots about it under the hand's
-    torque at the policy's low rotational damping, and the handle's grip meets the sheet (and
-    0.025 m/s is the paper's own approach speed while drilling); with the touch hold decaying
-    while the fast index is quiet as well, 3 oscillation and 8 collision stops; with a rotational
-    floor of ``rotational_share`` x the floor while touching instead, 1 and 7.
+    the face on seeds 8-119, unguarded (``python -m agents.guard_calibration paper-runs
+    --operators 8 120``), is 0.199 s over the 111 sessions drilled to the end (those 7 operators
+    0.137-0.199 s, the other 104 at most 0.083 s; 9 ends on the oscillation stop). At 0.25 s the
+    guard acts on one of the 112, 9, which it rescues (instability 0.49 N^2); the 600 and 300
+    N s/m runs score as under v5 (at most 0.0093 and 0.0088 N^2, every hole, no stop), and the
+    random policy stops twice in its 20 training episodes, as before. On 60 training episodes of
+    the random policy (action seed 0, episode seeds 0-59, ``random --episodes 60``) v5 ends 5 on
+    the oscillation stop and 3 on a collision, v6 4 and 3: each oscillation stop is the tip
+    bouncing on the sheet in free motion (the spindle off, the hand pushing 20-60 N, the damping
+    at the contact floor's 1000 N s/m or above, band power past 1000 N^2 within 0.1 s of the
+    touch, the stop 0.3 s after it). Tried there and not kept: ``contact_speed`` 0.035 m/s (4
+    oscillation, 4 collision stops); 0.025 m/s, for all contacts or only with the spindle off,
+    leaves no oscillation stop but 8 collisions: the tip is held on the sheet at up to the touch
+    hold's 3000 N s/m, the tool pivots about it under the hand's torque at the policy's low
+    rotational damping, and the handle's grip meets the sheet (and 0.025 m/s is the paper's own
+    approach speed while drilling); with the touch hold decaying while the fast index is quiet as
+    well, 3 oscillation and 8 collision stops; with a rotational floor of ``rotational_share`` x
+    the floor while touching instead, 1 and 7.
     """
 
     index_time: float = 0.03

@@ -12,7 +12,8 @@ import mujoco
 import numpy as np
 
 from drill_env.sim import drilling
-from drill_env.sim.oscillation import WINDOW_SUM
+from drill_env.sim.contact import surface_distance
+from drill_env.sim.oscillation import RUN_TICKS, WINDOW_SUM
 from drill_env.sim.recording import TICKS
 from drill_env.sim.state import (
     APPLIED_HAND_WRENCH,
@@ -37,6 +38,7 @@ class CellReadout:
     ``data``, its tick arrays ``_arrays``, its tick count ``_tick`` and its ``stop_reason``."""
 
     data: mujoco.MjData
+    dt: float
     _arrays: TickArrays
     _tick: int
     stop_reason: str | None
@@ -159,6 +161,18 @@ class CellReadout:
         """Mean oscillation power over the measure's last window [N^2] (``drill_env.sim.oscillation``)."""
         oscillation = self._arrays.oscillation
         return float(oscillation.averages[WINDOW_SUM] / oscillation.window_ring.size)
+
+    @property
+    def oscillation_run_time(self) -> float:
+        """How long the oscillation measure's condition (band share and RMS) has held without a
+        break [s]: what the stability guard's onset waits on."""
+        return float(self._arrays.oscillation.averages[RUN_TICKS]) * self.dt
+
+    @property
+    def sheet_distance(self) -> float:
+        """The tip's signed distance to the sheet's surface [m], negative inside it or a hole
+        (the closed-form sheet the contact and the stability guard use)."""
+        return float(surface_distance(self._arrays.surface, self.tip_position, np.empty(3)))
 
     @property
     def metric_sums(self) -> np.ndarray:
