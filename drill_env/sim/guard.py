@@ -232,7 +232,8 @@ class StabilityGuard:
     rotational damping, and the handle's grip meets the sheet (and 0.025 m/s is the paper's own
     approach speed while drilling); with the touch hold decaying while the fast index is quiet as
     well, 3 oscillation and 8 collision stops; with a rotational floor of ``rotational_share`` x
-    the floor while touching instead, 1 and 7.
+    the floor while touching instead, 1 and 7; with no touch hold while the spindle is off
+    instead, 5 and 7.
     """
 
     index_time: float = 0.03
