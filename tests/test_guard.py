@@ -270,7 +270,7 @@ def test_the_lock_comes_first_exactly_when_the_path_enters_the_sphere_before_the
         expected = _marched_lock_first(tip, velocity, center, radius)
         # The force along the velocity: the answer is the path's.
         assert lock_comes_first(state, tip, velocity, velocity, normal, tip[2]) is expected
-        # Pushed straight at the sheet beside the sphere's footprint, the lock does not come first.
+        # Pushed straight at the sheet instead, the lock comes first only if both paths meet it first.
         assert lock_comes_first(state, tip, velocity, -normal, normal, tip[2]) is (
             expected and _marched_lock_first(tip, -normal, center, radius)
         )
