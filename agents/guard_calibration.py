@@ -32,10 +32,10 @@ def longest_measure_runs(operators: range) -> None:
     face of the sessions that end done. The guard's ``onset`` must lie above it, so that the
     paper's own stable contacts ring out untouched."""
     import gymnasium as gym
-    import numpy as np
 
     import drill_env
     from agents.baseline import PaperSchedule
+    from agents.evaluation import Episode, play_episode
     from drill_env.human import sample_operator
     from drill_env.sim.guard import StabilityGuard
     from drill_env.task.guidance import Phase
@@ -43,9 +43,9 @@ def longest_measure_runs(operators: range) -> None:
     contact_distance = StabilityGuard().contact_distance
     longest_at_face = []
     for operator in operators:
-        env = gym.make(drill_env.ENV_ID, guidance=True, operator=sample_operator(operator))
-        observation, _ = env.reset(seed=operator * 100)
-        task = env.unwrapped.task
+        # Its own env (not the evaluation's shared ones): its task is instrumented below.
+        env = gym.make(drill_env.ENV_ID, guidance=True, operator=sample_operator(operator)).unwrapped
+        task = env.task
         longest = {"face": 0.0, "elsewhere": 0.0}
         advance = task.advance
 
@@ -61,18 +61,12 @@ def longest_measure_runs(operators: range) -> None:
                     break
 
         task.advance = tick_by_tick
-        policy, state, start = PaperSchedule(), None, np.ones(1, dtype=bool)
-        while True:
-            action, state = policy.predict(observation, state, episode_start=start, deterministic=True)
-            start[:] = False
-            observation, _, terminated, truncated, info = env.step(action)
-            if terminated or truncated:
-                break
+        record, _ = play_episode(env, PaperSchedule(), Episode(operator, operator * 100))
         env.close()
-        if info["termination"] == "done":
+        if record["termination"] == "done":
             longest_at_face.append(longest["face"])
         print(
-            f"operator {operator}: {info['termination']}, longest run at the face {longest['face']:.3f} s, "
+            f"operator {operator}: {record['termination']}, longest run at the face {longest['face']:.3f} s, "
             f"elsewhere {longest['elsewhere']:.3f} s"
         )
     print(

@@ -472,7 +472,10 @@ def guard_tick(
     normal_force: float,
     hole_complete: bool,
     mass: float,
-    lock_first: bool,
+    tip: np.ndarray,
+    velocity: np.ndarray,
+    force: np.ndarray,
+    normal: np.ndarray,
 ) -> None:
     """One tick of the guard; in ``state[ADDED]`` what it adds from the next tick on.
 
@@ -483,8 +486,9 @@ def guard_tick(
     distance to the sheet's surface [m]; ``approach_speed``: the tip's speed toward it [m/s];
     ``normal_force``: the interaction force along the normal, magnitude [N]; ``hole_complete``:
     the bit is in a finished hole; ``mass``: the admittance's translational virtual mass [kg];
-    ``lock_first``: the guidance's lock will stop the admittance before the tip meets the sheet
-    (:func:`lock_comes_first`), so the approach needs neither the impact limit nor the floor.
+    ``tip``, ``velocity``, ``force``, ``normal``: the tip's position and velocity, the interaction
+    force and the sheet's normal there, for the guidance's lock (:func:`lock_comes_first`): an
+    approach the lock stops first needs neither the impact limit nor the floor.
     """
     index = state[INDEX] + parameters[INDEX_ALPHA] * (band_power - state[INDEX])
     state[INDEX] = index
@@ -513,7 +517,10 @@ def guard_tick(
     # (at once); not inside a hole, where the bit plunges at a breakthrough.
     impact = state[IMPACT_FLOOR] * parameters[RELEASE_DECAY]
     reach = parameters[CONTACT_DISTANCE] + parameters[BRAKING_TIME] * approach_speed
-    if 0.0 <= distance < reach and approach_speed > 0.0 and not lock_first:
+    approaching = 0.0 <= distance < reach and approach_speed > 0.0
+    # The lock's geometry only where its answer is used: near the sheet or approaching it.
+    lock_first = (approaching or near) and lock_comes_first(state, tip, velocity, force, normal, distance)
+    if approaching and not lock_first:
         if impact_too_fast(
             approach_speed, normal_force, admittance_damping, mass, distance, parameters[CONTACT_SPEED]
         ):

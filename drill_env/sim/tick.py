@@ -56,7 +56,7 @@ from drill_env.sim.contact import surface_distance
 from drill_env.sim.drilling import HOLE_COMPLETE, drilling_force
 from drill_env.sim.guard import ADDED as GUARD_ADDED
 from drill_env.sim.guard import ENABLED as GUARD_ENABLED
-from drill_env.sim.guard import ROTATIONAL_SHARE, guard_tick, guarded_admittance_tick, lock_comes_first
+from drill_env.sim.guard import ROTATIONAL_SHARE, guard_tick, guarded_admittance_tick
 from drill_env.sim.hand import hand_wrench
 from drill_env.sim.ik import resolved_rate_step
 from drill_env.sim.linalg import N_JOINTS, cross
@@ -370,7 +370,10 @@ def control_tick(
             abs(pressing),
             hole[HOLE_COMPLETE] != 0.0,
             min(admittance[MASS_ROW, 0], admittance[MASS_ROW, 1], admittance[MASS_ROW, 2]),
-            lock_comes_first(guard_state, tip, tip_twist[:3], filtered[0:3], normal, distance),
+            tip,
+            tip_twist[:3],
+            filtered[0:3],
+            normal,
         )
 
     # 8. The paper's sums and the interaction-force log, while metered.
