@@ -8,6 +8,7 @@
     python -m agents.guard_calibration paper --operators 40 200   # more training operators
     python -m agents.guard_calibration paper-runs --operators 8 120  # the onset's wait, unguarded
     python -m agents.guard_calibration random --episodes 60
+    python -m agents.guard_calibration random --episodes 60 --seed-each-episode
 
 Each case runs the guarded policy (``--guard``: ``StabilityGuard`` keywords as JSON) through the
 env as ``agents.evaluation.run_episode`` does (policy_hz 10, episode seed 100 x the operator) and
@@ -15,6 +16,12 @@ prints, per operator, how the session ended, the guard's time and, for the paper
 change of E_tot against the same session unguarded. Every figure of the guard's calibration in
 ``drill_env/sim/guard.py`` and ``docs/guard.md`` is one of these lines; held-out operators are
 never run here (``tests/test_guard.py`` judges on them).
+
+The random case draws its actions as the test does, from one seeded action space for the whole
+run, so an episode that ends early shifts the actions of every later one: two variants of the law
+then meet different episodes after their first difference. ``--seed-each-episode`` reseeds the
+actions at each episode (seed 1000 + the episode), so that a variant's episodes compare one for
+one with another's.
 """
 
 from __future__ import annotations
@@ -75,7 +82,9 @@ def longest_measure_runs(operators: range) -> None:
     )
 
 
-def guarded_sessions(case: str, guard, operators: range | None = None, episodes: int = 20) -> None:
+def guarded_sessions(
+    case: str, guard, operators: range | None = None, episodes: int = 20, seed_each_episode: bool = False
+) -> None:
     """Print the case's sessions, guarded by ``guard``, one line each, then a count; ``operators``
     replaces the case's own (population seeds, training ones only)."""
     from agents.baseline import PaperSchedule
@@ -123,13 +132,15 @@ def guarded_sessions(case: str, guard, operators: range | None = None, episodes:
         endings: list[str] = []
         for episode in range(episodes):
             env.reset(seed=episode)
+            if seed_each_episode:
+                env.action_space.seed(1000 + episode)
             while True:
                 _, _, terminated, truncated, info = env.step(env.action_space.sample())
                 if terminated or truncated:
                     break
             endings.append(str(info["termination"]))
             if endings[-1] != "time_limit":
-                print(f"episode {episode}: {endings[-1]}")
+                print(f"episode {episode}: {endings[-1]} at {info['time']:.2f} s")
         env.close()
         counts = {name: endings.count(name) for name in sorted(set(endings))}
         print(f"random policy, {episodes} episodes:", counts)
@@ -150,6 +161,11 @@ def main(argv: list[str] | None = None) -> None:
     )
     parser.add_argument(
         "--episodes", type=int, default=20, help="episodes of the random case (default: 20, as the test)"
+    )
+    parser.add_argument(
+        "--seed-each-episode",
+        action="store_true",
+        help="random case: reseed the actions at each episode (1000 + episode): variants compare one for one",
     )
     args = parser.parse_args(argv)
     if args.episodes < 1:
@@ -176,7 +192,9 @@ def main(argv: list[str] | None = None) -> None:
         guard = StabilityGuard(**keywords)
     except (ValueError, TypeError) as error:
         parser.error(f"--guard: {error}")
-    guarded_sessions(args.case, guard, operators, args.episodes)
+    if args.seed_each_episode and args.case != "random":
+        parser.error("--seed-each-episode: only the random case draws random actions")
+    guarded_sessions(args.case, guard, operators, args.episodes, args.seed_each_episode)
 
 
 if __name__ == "__main__":

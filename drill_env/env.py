@@ -167,6 +167,9 @@ class CurvedSurfaceDrillingEnv(gym.Env):
     * v0, stability guard law v6: an onset at the sheet's face waits 0.25 s (was 0.10 s), so the
       bounce of a first contact at a stable damping rings out untouched; guarded runs differ from
       law v5's, runs without the guard are unchanged.
+    * v0, stability guard law v7: while the spindle is still (outside a finished hole) the contact
+      floor is ``still_spindle_floor`` (2000 N s/m), since nothing is cut to damp the contact;
+      guarded runs differ from law v6's only there, runs without the guard are unchanged.
     """
 
     metadata: ClassVar[dict] = {"render_modes": ["rgb_array", "human"], "render_fps": 30}

@@ -301,6 +301,30 @@ def test_the_guidance_tells_the_guard_of_its_lock_until_the_alignment() -> None:
     assert unguided.cell._arrays.guard_state[LOCK_RADIUS] == 0.0
 
 
+# -- the contact floor with the spindle still -----------------------------------------------------
+
+
+@pytest.mark.parametrize("spindle", [False, True])
+def test_the_floor_on_the_sheet_is_higher_while_the_spindle_is_still(spindle: bool) -> None:
+    """A 20 N push onto the sheet's apex from 1 mm above at the paper's free-motion damping: the
+    admittance runs on the sheet at the still spindle's floor (2000 N s/m) with the bit still, at
+    the contact floor (the paper's 1000) with it running; the tick reads the spindle's state."""
+    from drill_env.commands.stability_map import APEX_ABOVE
+    from drill_env.sim.cell import DrillingCell
+    from drill_env.sim.operator_protocol import ScriptedWrench
+    from drill_env.sim.posture import solve_posture
+
+    guard = StabilityGuard()
+    cell = DrillingCell(ScriptedWrench([0.0, 0.0, -20.0, 0.0, 0.0, 0.0]), seed=0, stability_guard=guard)
+    cell.reset(seed=0, posture=solve_posture(cell.model, APEX_ABOVE))
+    cell.set_damping(100.0, 5.0)
+    cell.set_spindle(spindle)
+    cell.step(200)  # it touches at 0.11-0.14 s; an onset at the face could not come before 0.25 s
+    assert cell.sheet_distance < 0.0  # on the sheet
+    floor = guard.contact_floor if spindle else guard.still_spindle_floor
+    assert cell.admittance.damping[0] + cell.guard_damping == pytest.approx(floor, rel=1e-6)
+
+
 # -- the calibration command refuses what would judge on held-out people -------------------------
 
 
@@ -312,6 +336,7 @@ def test_the_guidance_tells_the_guard_of_its_lock_until_the_alignment() -> None:
         (["random", "--operators", "0", "5"], "--operators"),
         (["600", "--guard", "[1]"], "--guard"),
         (["600", "--guard", '{"onset": -1}'], "stability_guard onset"),
+        (["paper", "--seed-each-episode"], "--seed-each-episode"),
     ],
 )
 def test_the_calibration_command_names_a_bad_argument(argv, named, capsys) -> None:

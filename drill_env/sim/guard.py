@@ -7,10 +7,11 @@ policy gives no such promise. The guard runs inside the cell's 1 kHz tick (``dri
 after the oscillation measure), so it acts within milliseconds whatever the policy's rate, and it
 wraps every policy alike, at training and at evaluation.
 
-**The law (v6: v4 of 5590a4a, whose impact limit and contact floor leave alone an approach the
-guidance's lock will stop first (v5, b2f4492), and whose onset at the face waits 0.25 s; v4: v3
-of 99b346d with a contact floor armed by the time to contact, and an impact limit that predicts
-the speed at contact)**, with d the tip's signed distance to the sheet's surface (the cell's
+**The law (v7: v6 with a higher contact floor while the spindle is still, where nothing is cut;
+v6: v4 of 5590a4a, whose impact limit and contact floor leave alone an approach the guidance's
+lock will stop first (v5, b2f4492), and whose onset at the face waits 0.25 s; v4: v3 of 99b346d
+with a contact floor armed by the time to contact, and an impact limit that predicts the speed at
+contact)**, with d the tip's signed distance to the sheet's surface (the cell's
 closed-form sheet, ``drill_env.sim.contact.surface_distance``; a real cell has it from its plane
 fit; negative inside a hole), v_n its speed toward it, F_n the interaction force along the normal,
 b the translational damping the admittance runs with and m its virtual mass:
@@ -43,7 +44,10 @@ b the translational damping the admittance runs with and m its virtual mass:
     touch    = while d < 0 outside a finished hole, the highest b since the tip touched: in
                contact the damping does not fall (a policy switching it at its own rate drives the
                stiff contact at that rate); 0 once the tip is off the sheet
-    floor    = max(held, impact, touch, contact_floor if armed), at most max_floor
+    still    = the spindle is still and the bit not in a finished hole: nothing is cut, and the
+               sheet is the bare spring of ``drill_env.sim.contact``
+    floor    = max(held, impact, touch, if armed: still_spindle_floor if still, else
+               contact_floor), at most max_floor
     added    = floor - policy damping if that is at least 1 N s/m, else 0
 
 **The impact limit is a speed limit, not a stability law.** At 300 N s/m the bit reaches the sheet
@@ -96,8 +100,8 @@ from drill_env.sim.admittance import (
 # Offsets in the packed parameters.
 ENABLED, INDEX_ALPHA, THRESHOLD, ONSET_TICKS, FREE_ONSET_TICKS, STEP, MAX_FLOOR = range(7)
 RELEASE_DECAY, ROTATIONAL_SHARE, CONTACT_DISTANCE, CONTACT_SPEED, CONTACT_FLOOR, BRAKING_TIME = range(7, 13)
-ONSET_POWER, ARM_TIME = 13, 14
-PACKED_SIZE = 15
+ONSET_POWER, ARM_TIME, STILL_SPINDLE_FLOOR = 13, 14, 15
+PACKED_SIZE = 16
 # Offsets in the guard's state: the index, ticks since the last onset, the damping it adds, the
 # floor an onset raised (held at the sheet), the impact floor, the tip's distance to the sheet, the
 # band average at the last onset, the highest damping while touching, whether the contact floor is
@@ -107,7 +111,7 @@ ONSET_BAND, TOUCH_FLOOR, ARMED = range(6, 9)
 LOCK_CENTER = slice(9, 12)
 LOCK_RADIUS = 12
 STATE_SIZE = 13
-LAW_VERSION = 6
+LAW_VERSION = 7
 """The law's version (the module docstring's), shown where the guard's results are."""
 RELAXED = 1.0
 """Added damping below this is let go entirely [N s/m]: the release is exponential, and the guard
@@ -234,6 +238,30 @@ class StabilityGuard:
     well, 3 oscillation and 8 collision stops; with a rotational floor of ``rotational_share`` x
     the floor while touching instead, 1 and 7; with no touch hold while the spindle is off
     instead, 5 and 7.
+
+    Law v7 (``still_spindle_floor``). Those comparisons drew the random actions from one seed for
+    the whole run, as the test does, so an episode ending earlier or later shifted every later
+    episode's actions; with the actions reseeded at each episode (``random --episodes 60
+    --seed-each-episode``) v6 ends 6 of 60 on the oscillation stop (3, 16, 30, 41, 46, 53) and 3
+    on a collision (5, 31, 56). Each oscillation stop is a hop of a still bit: on episode 3 the
+    first touch (the hand pushing 32 N, the damping at the contact floor's 1000 N s/m) peaks at
+    68 N of contact force, the tip lifts off after 0.16 s and lands again, and the stop's 1 s mean
+    passes 100 N^2 0.47 s after the first touch, before an onset's 0.25 s at the face and a
+    raised floor can tell. A cut would have damped it; with the spindle still the sheet is the
+    bare contact whose boundary is 784 N s/m. With the floor at 2000 N s/m while the spindle is
+    still (outside a finished hole) the same first touch peaks at 40 N and the tip stays on the
+    sheet; 1500 N s/m also leaves no oscillation stop, but 16, which ends on the oscillation stop
+    under v6 and on a collision at 10.97 s with that stop switched off, collides there too; 2000
+    and 3000 N s/m give the same 3 collisions as v6 and none else (a rotational floor of
+    0.02 x the translational while the guard adds, on top, changed none of them). Applied in a
+    finished hole too, the floor acted on every session of the paper's schedule as it retracted
+    (the spindle stops at the hole's end): hence outside a finished hole. On the paper's
+    schedule with guidance, seeds 8-119, v7 acts on 9 alone (rescued, instability 0.39 N^2):
+    with guidance the paper's spindle runs whenever it meets the sheet, except on 9, which
+    touches in the near phase. Without guidance (seeds 8-23) it acts as v6 did (9 rescued, 11 for
+    12.7 s), and the 600 and 300 N s/m runs score as under v6 (every hole, no stop, instability at
+    most 0.0093 and 0.0088 N^2). On 60 episodes with one seed for the run (``random --episodes 60``,
+    the test's way) v7 ends none on the oscillation stop and 8 on a collision (v6: 4 and 3).
     """
 
     index_time: float = 0.03
@@ -297,6 +325,14 @@ class StabilityGuard:
     the training operators at 300 N s/m, from 10 mm alone the tip still met the sheet at 0.07
     m/s and its ringing ended the run on the oscillation stop."""
 
+    still_spindle_floor: float = 2000.0
+    """The contact floor while the spindle is still, outside a finished hole [N s/m]: 2.55x the
+    simulated boundary, which is the bare contact's (``docs/stability.md``: 784 N s/m, no cut).
+    A cut damps the contact (its thrust rises with the feed, ``drill_env.sim.drilling``), a still
+    bit on the sheet does not: there the paper's 1000 N s/m, 1.28x the boundary, lets a first
+    touch at 0.03 m/s hop on the sheet (law v7 in the class docstring). With guidance the paper's
+    schedule meets the sheet only with the spindle running, after the lock."""
+
     arm_time: float = 0.3
     """The contact floor arms when the tip, within ``contact_distance``, would reach the sheet in
     this time at its speed toward it [s], or touches it, and stays armed until the tip is
@@ -313,6 +349,7 @@ class StabilityGuard:
         check_number("stability_guard step", self.step, low=1.0)
         check_number("stability_guard rotational_share", self.rotational_share, low=0.0)
         check_number("stability_guard contact_floor", self.contact_floor, low=0.0)
+        check_number("stability_guard still_spindle_floor", self.still_spindle_floor, low=0.0)
         check_number("stability_guard onset_power", self.onset_power, low=0.0)
 
     def packed(self, dt: float) -> np.ndarray:
@@ -333,6 +370,7 @@ class StabilityGuard:
         packed[BRAKING_TIME] = self.braking_time
         packed[ONSET_POWER] = self.onset_power
         packed[ARM_TIME] = self.arm_time
+        packed[STILL_SPINDLE_FLOOR] = self.still_spindle_floor
         return packed
 
 
@@ -471,6 +509,7 @@ def guard_tick(
     approach_speed: float,
     normal_force: float,
     hole_complete: bool,
+    spindle: bool,
     mass: float,
     tip: np.ndarray,
     velocity: np.ndarray,
@@ -539,7 +578,9 @@ def guard_tick(
     elif distance < parameters[ARM_TIME] * max(approach_speed, 0.0) and not hole_complete and not lock_first:
         state[ARMED] = 1.0
     if state[ARMED] != 0.0:
-        floor = max(floor, parameters[CONTACT_FLOOR])
+        # Nothing is cut while the spindle is still: the sheet is a bare spring there.
+        still = not spindle and not hole_complete
+        floor = max(floor, parameters[STILL_SPINDLE_FLOOR] if still else parameters[CONTACT_FLOOR])
     # In contact with the sheet (outside a finished hole) the damping does not fall: a policy
     # switching its damping at its own rate would drive the stiff contact at that rate.
     if distance < 0.0 and not hole_complete:

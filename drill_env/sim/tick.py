@@ -53,7 +53,7 @@ import numpy as np
 
 from drill_env.sim.admittance import DAMPING_ROW, MASS_ROW, VELOCITY_ROW, admittance_tick
 from drill_env.sim.contact import surface_distance
-from drill_env.sim.drilling import HOLE_COMPLETE, drilling_force
+from drill_env.sim.drilling import HOLE_COMPLETE, HOLE_SPINDLE, drilling_force
 from drill_env.sim.guard import ADDED as GUARD_ADDED
 from drill_env.sim.guard import ENABLED as GUARD_ENABLED
 from drill_env.sim.guard import ROTATIONAL_SHARE, guard_tick, guarded_admittance_tick
@@ -369,6 +369,7 @@ def control_tick(
             approach,
             abs(pressing),
             hole[HOLE_COMPLETE] != 0.0,
+            hole[HOLE_SPINDLE] != 0.0,
             min(admittance[MASS_ROW, 0], admittance[MASS_ROW, 1], admittance[MASS_ROW, 2]),
             tip,
             tip_twist[:3],
