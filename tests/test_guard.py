@@ -113,19 +113,15 @@ def test_the_guard_rescues_a_schedule_below_the_boundary(drill_damping: float) -
         assert guarded["instability"] <= _episode(paper, operator)["instability"] + INSTABILITY_TOLERANCE
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="not met (law v6, its one held-out run, 2026-12-14): 1 of these 20 held-out episodes ends on "
-    "the oscillation stop (laws v3 and v4 passed it by chance: on 60 training episodes v5 stops 5 times on "
-    "oscillation, v6 4 times, each the tip bouncing on the sheet at 1000 N s/m or more in free motion)",
-)
 def test_a_random_policy_guarded_never_ends_on_oscillation_or_force() -> None:
     """Twenty episodes of seeded random damping (30-3000 N s/m, a new value every 0.1 s), guarded:
     none ends on the oscillation or the force stop (short episodes keep the wall time down).
 
-    Passed by laws v3 and v4 on these held-out episodes, at the margin: on training operators
-    (``population="training"``) the same policy stops on oscillation in 4-5 of 60 episodes
-    (``StabilityGuard``'s docstring), so twenty pass only about one time in four."""
+    Passed by laws v3 and v4 on these held-out episodes by chance (on 60 training episodes the
+    same policy stopped on oscillation 4-6 times under v5 and v6), failed by v6 (one oscillation
+    stop); with law v7's floor for a still spindle 1 of 180 training episodes (the actions
+    reseeded at each) ends on it, against 23 under v6 (``StabilityGuard``'s docstring). Collisions are not this test's: the guard does not steer.
+    Printed: the endings, so that a run shows its collisions too."""
     env = gym.make(drill_env.ENV_ID, stability_guard=True, time_limit=30.0, population="held_out")
     env.action_space.seed(0)
     endings = []
@@ -138,6 +134,7 @@ def test_a_random_policy_guarded_never_ends_on_oscillation_or_force() -> None:
                 break
         endings.append(info["termination"])
         guarded_time += info["metrics"]["guard_time"]
+    print("random policy guarded, held-out endings:", {name: endings.count(name) for name in set(endings)})
     assert not {"oscillation", "force"} & set(endings), endings
     assert guarded_time > 0.0  # random damping does go below the boundary, and the guard acts
     env.close()
