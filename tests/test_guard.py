@@ -82,8 +82,9 @@ def test_the_paper_schedule_never_triggers_the_guard() -> None:
     """On held-out operators the paper's schedule drills stably: guarded, the guard never acts,
     and the effort is the same.
 
-    Met by law v6 (its one held-out run, 2026-12-14). Laws v4 and v5 acted on operator 1000000
-    for 5.5 s; v6 was set on training operators 8-119 alone (``StabilityGuard``'s docstring)."""
+    Met by laws v6 and v7 (one held-out run each, 2026-12-14). Laws v4 and v5 acted on operator
+    1000000 for 5.5 s; v6 and v7 were set on training operators alone (``StabilityGuard``'s
+    docstring)."""
     paper = PaperSchedule()
     for operator in HELD_OUT:
         bare = _episode(paper, operator)
@@ -120,8 +121,9 @@ def test_a_random_policy_guarded_never_ends_on_oscillation_or_force() -> None:
     Passed by laws v3 and v4 on these held-out episodes by chance (on 60 training episodes the
     same policy stopped on oscillation 4-6 times under v5 and v6), failed by v6 (one oscillation
     stop); with law v7's floor for a still spindle 1 of 180 training episodes (the actions
-    reseeded at each) ends on it, against 23 under v6 (``StabilityGuard``'s docstring). Collisions are not this test's: the guard does not steer.
-    Printed: the endings, so that a run shows its collisions too."""
+    reseeded at each) ends on it, against 23 under v6 (``StabilityGuard``'s docstring).
+    Collisions are not this test's: the guard does not steer. Printed: the endings, so that a run
+    shows its collisions too."""
     env = gym.make(drill_env.ENV_ID, stability_guard=True, time_limit=30.0, population="held_out")
     env.action_space.seed(0)
     endings = []

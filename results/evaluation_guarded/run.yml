@@ -1,5 +1,5 @@
 command: agents.evaluate
-commit: bf24eb983150b5c63605151c95d3394930f8d201
+commit: d38a2a662bdeef7abe6980e34e0afa437a8f7551
 python: 3.11.7
 uncommitted_changes: false
 versions:
