@@ -524,7 +524,8 @@ def guard_tick(
     the guard's) and ``policy_damping`` the policy's [N s/m]; ``distance``: the tip's signed
     distance to the sheet's surface [m]; ``approach_speed``: the tip's speed toward it [m/s];
     ``normal_force``: the interaction force along the normal, magnitude [N]; ``hole_complete``:
-    the bit is in a finished hole; ``mass``: the admittance's translational virtual mass [kg];
+    the bit is in a finished hole; ``spindle``: the spindle runs (a still bit cuts nothing);
+    ``mass``: the admittance's translational virtual mass [kg];
     ``tip``, ``velocity``, ``force``, ``normal``: the tip's position and velocity, the interaction
     force and the sheet's normal there, for the guidance's lock (:func:`lock_comes_first`): an
     approach the lock stops first needs neither the impact limit nor the floor.
