@@ -261,7 +261,11 @@ class StabilityGuard:
     touches in the near phase. Without guidance (seeds 8-23) it acts as v6 did (9 rescued, 11 for
     12.7 s), and the 600 and 300 N s/m runs score as under v6 (every hole, no stop, instability at
     most 0.0093 and 0.0088 N^2). On 60 episodes with one seed for the run (``random --episodes 60``,
-    the test's way) v7 ends none on the oscillation stop and 8 on a collision (v6: 4 and 3).
+    the test's way) v7 ends none on the oscillation stop and 8 on a collision (v6: 4 and 3). On
+    180 reseeded episodes (``--episodes 180``) v6 ends 23 on the oscillation stop and 9 on a
+    collision, v7 1 and 12: v6's 9 collisions and three episodes v6 ended on the oscillation stop
+    first. The one left (75) is an impact with the spindle running before the cut starts, at
+    0.045 m/s, under ``contact_speed``; at 0.04 or 0.035 m/s none is left but 16 and 92 collide.
     """
 
     index_time: float = 0.03
