@@ -9,6 +9,7 @@
     python -m agents.guard_calibration paper-runs --operators 8 120  # the onset's wait, unguarded
     python -m agents.guard_calibration random --episodes 60
     python -m agents.guard_calibration random --episodes 60 --seed-each-episode
+    python -m agents.guard_calibration random --seed-each-episode --safety-limits '{"oscillation_power": 1e9}'
 
 Each case runs the guarded policy (``--guard``: ``StabilityGuard`` keywords as JSON) through the
 env as ``agents.evaluation.run_episode`` does (policy_hz 10, episode seed 100 x the operator) and
@@ -83,7 +84,12 @@ def longest_measure_runs(operators: range) -> None:
 
 
 def guarded_sessions(
-    case: str, guard, operators: range | None = None, episodes: int = 20, seed_each_episode: bool = False
+    case: str,
+    guard,
+    operators: range | None = None,
+    episodes: int = 20,
+    seed_each_episode: bool = False,
+    safety_limits: dict | None = None,
 ) -> None:
     """Print the case's sessions, guarded by ``guard``, one line each, then a count; ``operators``
     replaces the case's own (population seeds, training ones only)."""
@@ -127,7 +133,13 @@ def guarded_sessions(
         import drill_env
 
         # As tests/test_guard.py's random policy, on training operators.
-        env = gym.make(drill_env.ENV_ID, stability_guard=guard, time_limit=30.0, population="training")
+        env = gym.make(
+            drill_env.ENV_ID,
+            stability_guard=guard,
+            time_limit=30.0,
+            population="training",
+            safety_limits=safety_limits,
+        )
         env.action_space.seed(0)
         endings: list[str] = []
         for episode in range(episodes):
@@ -167,6 +179,11 @@ def main(argv: list[str] | None = None) -> None:
         action="store_true",
         help="random case: reseed the actions at each episode (1000 + episode): variants compare one for one",
     )
+    parser.add_argument(
+        "--safety-limits",
+        help="random case: the env's safety_limits as JSON, e.g. '{\"oscillation_power\": 1e9}' to see "
+        "how an episode would go on past the oscillation stop",
+    )
     args = parser.parse_args(argv)
     if args.episodes < 1:
         parser.error(f"--episodes must be at least 1, got {args.episodes}")
@@ -194,7 +211,18 @@ def main(argv: list[str] | None = None) -> None:
         parser.error(f"--guard: {error}")
     if args.seed_each_episode and args.case != "random":
         parser.error("--seed-each-episode: only the random case draws random actions")
-    guarded_sessions(args.case, guard, operators, args.episodes, args.seed_each_episode)
+    safety_limits = None
+    if args.safety_limits is not None:
+        if args.case != "random":
+            parser.error("--safety-limits: only the random case takes them")
+        from drill_env.errors import BadValueError
+        from drill_env.sim.safety import checked_safety_limits
+
+        try:
+            safety_limits = checked_safety_limits(json.loads(args.safety_limits))
+        except (ValueError, TypeError, BadValueError) as error:
+            parser.error(f"--safety-limits: {error}")
+    guarded_sessions(args.case, guard, operators, args.episodes, args.seed_each_episode, safety_limits)
 
 
 if __name__ == "__main__":

@@ -336,6 +336,8 @@ def test_the_floor_on_the_sheet_is_higher_while_the_spindle_is_still(spindle: bo
         (["600", "--guard", "[1]"], "--guard"),
         (["600", "--guard", '{"onset": -1}'], "stability_guard onset"),
         (["paper", "--seed-each-episode"], "--seed-each-episode"),
+        (["random", "--safety-limits", '{"speed": 1}'], "--safety-limits"),
+        (["paper", "--safety-limits", "{}"], "--safety-limits"),
     ],
 )
 def test_the_calibration_command_names_a_bad_argument(argv, named, capsys) -> None:

@@ -253,10 +253,10 @@ class StabilityGuard:
     sheet; 1500 N s/m also leaves no oscillation stop, but 16, which ends on the oscillation stop
     under v6 and on a collision at 10.97 s with that stop switched off, collides there too; 2000
     and 3000 N s/m give the same 3 collisions as v6 and none else (a rotational floor of
-    0.02 x the translational while the guard adds, on top, changed none of them). Applied in a
-    finished hole too, the floor acted on every session of the paper's schedule as it retracted
-    (the spindle stops at the hole's end): hence outside a finished hole. On the paper's
-    schedule with guidance, seeds 8-119, v7 acts on 9 alone (rescued, instability 0.39 N^2):
+    0.02 x the translational while the guard adds, on top, a development variant, changed none
+    of them). Applied in a finished hole too, the floor acted on every session of the paper's
+    schedule as it retracted (the spindle stops at the hole's end): hence outside a finished hole.
+    On the paper's schedule with guidance, seeds 8-119, v7 acts on 9 alone (rescued, instability 0.39 N^2):
     with guidance the paper's spindle runs whenever it meets the sheet, except on 9, which
     touches in the near phase. Without guidance (seeds 8-23) it acts as v6 did (9 rescued, 11 for
     12.7 s), and the 600 and 300 N s/m runs score as under v6 (every hole, no stop, instability at
