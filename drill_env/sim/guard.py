@@ -335,7 +335,8 @@ class StabilityGuard:
     A cut damps the contact (its thrust rises with the feed, ``drill_env.sim.drilling``), a still
     bit on the sheet does not: there the paper's 1000 N s/m, 1.28x the boundary, lets a first
     touch at 0.03 m/s hop on the sheet (law v7 in the class docstring). With guidance the paper's
-    schedule meets the sheet only with the spindle running, after the lock."""
+    schedule meets the sheet with the spindle running, after the lock, on every training operator
+    of 8-119 but 9, which touches in the near phase and which the guard rescues."""
 
     arm_time: float = 0.3
     """The contact floor arms when the tip, within ``contact_distance``, would reach the sheet in
