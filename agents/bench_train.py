@@ -24,14 +24,15 @@ from pathlib import Path
 import numpy as np
 from stable_baselines3.common.vec_env import VecEnv
 
+from agents.policies.residual import ResidualSpec
+from agents.training.config import algorithm_kwargs, algorithms, load_hyperparams, normalize_kwargs
+from agents.training.envs import EnvFactory, training_env_kwargs
+
 CONFIGS = (("DummyVecEnv", 1), ("DummyVecEnv", 2), ("SubprocVecEnv", 1), ("SubprocVecEnv", 2))
 
 
 def make_envs(vec_env: str, n_envs: int, normalize: dict | None) -> VecEnv:
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
-
-    from agents.envs import EnvFactory, training_env_kwargs
-    from agents.residual import ResidualSpec
 
     kwargs = training_env_kwargs({"control_mass": True})
     factories = [EnvFactory(kwargs, ResidualSpec(control_mass=True)) for _ in range(n_envs)]
@@ -55,7 +56,6 @@ def env_only(vec_env: str, n_envs: int, steps: int) -> float:
 
 def learner(algo: str, vec_env: str, n_envs: int, steps: int) -> float:
     """Training steps per second of ``algo`` with the project's defaults."""
-    from agents.config import algorithm_kwargs, algorithms, load_hyperparams, normalize_kwargs
 
     hyperparams = load_hyperparams(algo, None)
     if algo == "sac":

@@ -12,7 +12,7 @@
     python -m agents.guard_calibration random --seed-each-episode --safety-limits '{"oscillation_power": 1e9}'
 
 Each case runs the guarded policy (``--guard``: ``StabilityGuard`` keywords as JSON) through the
-env as ``agents.evaluation.run_episode`` does (policy_hz 10, episode seed 100 x the operator) and
+env as ``agents.evaluation.episodes.run_episode`` does (policy_hz 10, episode seed 100 x the operator) and
 prints, per operator, how the session ended, the guard's time and, for the paper's schedule, the
 change of E_tot against the same session unguarded. Every figure of the guard's calibration in
 ``drill_env/sim/guard.py`` and ``docs/guard.md`` is one of these lines; held-out operators are
@@ -30,6 +30,15 @@ from __future__ import annotations
 import argparse
 import json
 
+import drill_env
+from agents.evaluation.episodes import Episode, play_episode, run_episode
+from agents.policies.paper import PaperSchedule
+from drill_env.errors import BadValueError
+from drill_env.human import VALIDATION_SEED_START, sample_operator
+from drill_env.sim.guard import StabilityGuard
+from drill_env.sim.safety import checked_safety_limits
+from drill_env.task.guidance import Phase
+
 CASES = ("paper", "paper-without", "paper-runs", "600", "300", "random")
 
 
@@ -40,13 +49,6 @@ def longest_measure_runs(operators: range) -> None:
     face of the sessions that end done. The guard's ``onset`` must lie above it, so that the
     paper's own stable contacts ring out untouched."""
     import gymnasium as gym
-
-    import drill_env
-    from agents.baseline import PaperSchedule
-    from agents.evaluation import Episode, play_episode
-    from drill_env.human import sample_operator
-    from drill_env.sim.guard import StabilityGuard
-    from drill_env.task.guidance import Phase
 
     contact_distance = StabilityGuard().contact_distance
     longest_at_face = []
@@ -93,8 +95,6 @@ def guarded_sessions(
 ) -> None:
     """Print the case's sessions, guarded by ``guard``, one line each, then a count; ``operators``
     replaces the case's own (population seeds, training ones only)."""
-    from agents.baseline import PaperSchedule
-    from agents.evaluation import Episode, run_episode
 
     if case == "paper-runs":
         longest_measure_runs(range(8, 40) if operators is None else operators)
@@ -129,8 +129,6 @@ def guarded_sessions(
             )
     else:
         import gymnasium as gym
-
-        import drill_env
 
         # As tests/test_guard.py's random policy, on training operators.
         env = gym.make(
@@ -187,8 +185,6 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     if args.episodes < 1:
         parser.error(f"--episodes must be at least 1, got {args.episodes}")
-    from drill_env.human import VALIDATION_SEED_START
-    from drill_env.sim.guard import StabilityGuard
 
     operators = None
     if args.operators is not None:
@@ -215,8 +211,6 @@ def main(argv: list[str] | None = None) -> None:
     if args.safety_limits is not None:
         if args.case != "random":
             parser.error("--safety-limits: only the random case takes them")
-        from drill_env.errors import BadValueError
-        from drill_env.sim.safety import checked_safety_limits
 
         try:
             safety_limits = checked_safety_limits(json.loads(args.safety_limits))

@@ -5,10 +5,11 @@
     python -m agents.train --out DIR --resume [--timesteps N]
     python -m agents.train --algo ppo --optimize --n-trials N [--storage URL] [--study-name NAME]
 
-rl-baselines3-zoo's conventions, written with SB3 directly (the zoo pins gymnasium below 1.3):
+rl-baselines3-zoo's conventions, written with SB3 directly (``docs/learning.md`` says what this
+command does that the zoo's does not):
 hyperparameters from YAML (``agents/hyperparams/<algo>.yml``, overridden by ``--hyperparams``),
 ``VecNormalize`` saved with the model, checkpoints, evaluation on validation people with the best
-model kept, TensorBoard, SB3's progress bar, and an Optuna search (``agents.optimize``).
+model kept, TensorBoard, SB3's progress bar, and an Optuna search (``agents.training.search``).
 
 Training operators are drawn anew at every episode from the training population (seeds below
 900 000); every evaluation meets the same validation people (900 000 to 999 999); the held-out
@@ -48,29 +49,34 @@ from typing import TYPE_CHECKING
 
 import yaml
 
-from agents.config import ALGORITHM_NAMES, UsageError, algorithm_kwargs, algorithms, read_yaml_mapping
-from agents.runs import build_envs, make_logger, record, resolve, validation_reference, write_config
+from agents.reporting.curves import plot_learning_curve
+from agents.training.build import build_envs, make_logger, record, resolve, validation_reference, write_config
+from agents.training.callbacks import (
+    Checkpoints,
+    TrainingMetrics,
+    Validation,
+)
+from agents.training.comparison import compare_on_held_out
+from agents.training.config import (
+    ALGORITHM_NAMES,
+    UsageError,
+    algorithm_kwargs,
+    algorithms,
+    read_yaml_mapping,
+)
+from agents.training.envs import VALIDATION_RESET_SEED
+from agents.training.resume import check_resume_flags, load_checkpoint, newest_checkpoint
+from agents.training.search import search
+from drill_env.runinfo import write_run_info
 
 if TYPE_CHECKING:
     from stable_baselines3.common.base_class import BaseAlgorithm
     from stable_baselines3.common.callbacks import BaseCallback, CallbackList
     from stable_baselines3.common.vec_env import VecEnv
 
-    from agents.callbacks import Checkpoints
+    from agents.training.callbacks import Checkpoints
 
 COMMAND = "agents.train"
-RESUMABLE_FLAGS = (
-    "--resume",
-    "--out",
-    "--timesteps",
-    "--progress-bar",
-    "--no-progress-bar",
-    "--verbose",
-    "--torch-threads",
-    "--held-out",
-    "--compare",
-)
-"""What ``--resume`` may be given besides the run's recorded arguments."""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -128,7 +134,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--torch-threads", type=int, default=1, help="torch's threads (the envs use the cores)"
     )
-    search = parser.add_argument_group("hyperparameter search (agents.optimize)")
+    search = parser.add_argument_group("hyperparameter search (agents.training.search)")
     search.add_argument("--optimize", action="store_true", help="search the hyperparameters with Optuna")
     search.add_argument("--n-trials", type=int, default=20, help="trials this process adds")
     search.add_argument(
@@ -224,7 +230,6 @@ def record_run(out: Path, args: argparse.Namespace, argv: list[str], run: dict, 
     """The run's record: ``command.txt``, ``args.yml``, ``run.yml`` and ``config.yml`` for a new
     run; for a resumed one ``config.yml`` and ``args.yml``'s steps again (``--timesteps`` may
     extend the run)."""
-    from drill_env.runinfo import write_run_info
 
     if resumed:
         recorded = read_yaml_mapping(out / "args.yml", "recorded arguments")
@@ -274,9 +279,6 @@ def make_callbacks(
     validation with its reference and, resumed, its record so far."""
     from stable_baselines3.common.callbacks import CallbackList
 
-    from agents.callbacks import Checkpoints, TrainingMetrics, Validation
-    from agents.envs import VALIDATION_RESET_SEED
-
     out: Path = args.out
     checkpoints = Checkpoints(out / "checkpoints", args.checkpoint_freq)
     callbacks = [TrainingMetrics(), checkpoints, *extra]
@@ -300,7 +302,6 @@ def make_callbacks(
 
 
 def plot_curve(args: argparse.Namespace, run: dict) -> None:
-    from agents.curves import plot_learning_curve
 
     residual = " residual" if run["residual"] else ""
     plot_learning_curve(args.out, f"{args.algo.upper()}{residual} on drill_env ({args.out.name})")
@@ -332,7 +333,6 @@ every policy is judged under the same, real limits."""
 def final_comparison(args: argparse.Namespace, run: dict, out: Path) -> None:
     """The best model (or the final one without evaluations) on held-out people, beside the
     paper's schedule and ``--compare``'s policies: ``held_out.md``."""
-    from agents.held_out import compare_on_held_out
 
     best = out / "best" / "best_model.zip"
     model_file = best if best.is_file() else out / "model.zip"
@@ -344,75 +344,6 @@ def final_comparison(args: argparse.Namespace, run: dict, out: Path) -> None:
     print(table)
 
 
-def newest_checkpoint(out: Path, args: argparse.Namespace, argv: list[str]) -> tuple[int, Path]:
-    """The newest complete checkpoint of the run in ``out`` (a file cut short by a kill is
-    skipped), after taking the run's recorded arguments into ``args`` (but those of
-    ``RESUMABLE_FLAGS`` given now)."""
-    from agents.callbacks import checkpoint_companion, checkpoints_newest_first
-
-    recorded = out / "args.yml"
-    if not recorded.is_file():
-        raise UsageError(f"--resume: {out} holds no run (no args.yml)")
-    given = {token.split("=", 1)[0] for token in argv if token.startswith("--")}
-    for name, value in read_yaml_mapping(recorded, "recorded arguments").items():
-        flag = f"--{name.replace('_', '-')}"
-        if flag in given or f"--no-{name.replace('_', '-')}" in given or name in ("out", "resume"):
-            continue
-        if hasattr(args, name):
-            setattr(args, name, Path(value) if name == "hyperparams" and value is not None else value)
-    normalized = (out / "vecnormalize.pkl").exists() or any(
-        (out / "checkpoints").glob("*_vecnormalize_*.pkl")
-    )
-    for steps, path in checkpoints_newest_first(out / "checkpoints"):
-        statistics = checkpoint_companion(out / "checkpoints", "vecnormalize", steps)
-        if normalized and not statistics.is_file():
-            continue
-        try:
-            import zipfile
-
-            with zipfile.ZipFile(path) as archive:
-                if archive.testzip() is not None:
-                    continue
-        except (OSError, zipfile.BadZipFile):
-            print(f"skipping the unreadable checkpoint {path}", file=sys.stderr)
-            continue
-        return steps, path
-    raise UsageError(f"--resume: {out / 'checkpoints'} holds no complete checkpoint to resume from")
-
-
-def load_checkpoint(
-    algorithm: type[BaseAlgorithm], checkpoint: tuple[int, Path], train_env: VecEnv
-) -> BaseAlgorithm:
-    """The model of a checkpoint on ``train_env``, its normalisation statistics and (off-policy)
-    replay buffer restored, so that learning goes on where it stopped."""
-    from stable_baselines3.common.vec_env import VecNormalize
-
-    from agents.callbacks import checkpoint_companion
-
-    steps, path = checkpoint
-    folder = path.parent
-    statistics = checkpoint_companion(folder, "vecnormalize", steps)
-    if isinstance(train_env, VecNormalize) and statistics.is_file():
-        train_env = VecNormalize.load(str(statistics), train_env.venv)
-        train_env.training = True
-    model = algorithm.load(path, env=train_env, device="cpu")
-    buffer = checkpoint_companion(folder, "replay_buffer", steps)
-    if hasattr(model, "load_replay_buffer") and buffer.is_file():
-        model.load_replay_buffer(buffer)
-    return model
-
-
-def check_resume_flags(argv: list[str]) -> None:
-    """``--resume`` takes the run's recorded arguments: other flags would silently differ."""
-    given = {token.split("=", 1)[0] for token in argv if token.startswith("--")}
-    extra = sorted(given.difference(RESUMABLE_FLAGS))
-    if extra:
-        raise UsageError(
-            f"--resume continues a run with its recorded arguments (args.yml); {', '.join(extra)} cannot "
-            f"change them (allowed: {', '.join(RESUMABLE_FLAGS)})"
-        )
-
-
 def main(argv: list[str] | None = None, extra_callbacks: tuple = ()) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = build_parser()
@@ -422,8 +353,6 @@ def main(argv: list[str] | None = None, extra_callbacks: tuple = ()) -> int:
         if args.resume:
             check_resume_flags(argv)
         if args.optimize:
-            from agents.optimize import search
-
             return search(args, argv)
         return train(args, argv, extra_callbacks)
     except UsageError as error:

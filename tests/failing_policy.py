@@ -13,7 +13,7 @@ import gymnasium as gym
 import numpy as np
 
 import drill_env
-from agents.baseline import PaperSchedule
+from agents.policies.paper import PaperSchedule
 
 
 def second_observation(operator: int, seed: int, **env_kwargs) -> np.ndarray:

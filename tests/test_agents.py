@@ -8,7 +8,7 @@ import pytest
 
 import drill_env
 from agents import POLICY_KINDS, load_policy
-from agents.baseline import PaperSchedule
+from agents.policies.paper import PaperSchedule
 from drill_env.human import HELD_OUT_SEED_START
 
 

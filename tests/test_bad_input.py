@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from agents import load_policy
-from agents.baseline import PaperSchedule
+from agents.policies.paper import PaperSchedule
 from drill_env import ENV_ID, DrillEnvError
 from drill_env.env import CurvedSurfaceDrillingEnv
 from drill_env.human import HELD_OUT_SEED_START, sample_operator

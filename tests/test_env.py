@@ -175,7 +175,7 @@ def test_docstring_tables_match_the_spaces(env: CurvedSurfaceDrillingEnv) -> Non
 
 def test_rgb_frame_and_video(tmp_path) -> None:
     pytest.importorskip("imageio_ffmpeg")
-    from agents.baseline import PaperSchedule
+    from agents.policies.paper import PaperSchedule
     from drill_env.rendering import record_episode
 
     env = gym.make(drill_env.ENV_ID, render_mode="rgb_array", width=320, height=240)
@@ -196,7 +196,7 @@ def test_randomized_targets_change_between_resets_and_stay_drillable() -> None:
     second = [t.point.copy() for t in env.task.targets]
     assert not np.allclose(first, second)
     assert [round(np.degrees(t.phi)) for t in env.task.targets] == [5, 30, 45]
-    from agents.baseline import PaperSchedule
+    from agents.policies.paper import PaperSchedule
 
     policy, (observation, _), state = PaperSchedule(), env.reset(seed=2), None
     while True:

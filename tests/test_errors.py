@@ -8,7 +8,7 @@ import pytest
 
 import drill_env
 from agents import load_policy
-from agents.baseline import PaperSchedule
+from agents.policies.paper import PaperSchedule
 from drill_env.human import sample_operator
 from drill_env.sim.safety import SafetyLimits
 

@@ -19,11 +19,11 @@ import yaml
 from failing_policy import FailsInOneEpisode, second_observation
 
 from agents import evaluate
-from agents.baseline import PaperSchedule
-from agents.episode_runs import PolicySource
-from agents.evaluation import EPISODE_METRICS, Episode, run_episode
-from agents.report import summarize
-from tuning.schedule import ScheduleParameters, save_schedule
+from agents.evaluation.episodes import EPISODE_METRICS, Episode, run_episode
+from agents.evaluation.jobs import PolicySource
+from agents.policies.paper import PaperSchedule
+from agents.policies.tuned import ScheduleParameters, save_schedule
+from agents.reporting.tables import summarize
 
 ROOT = Path(__file__).resolve().parent.parent
 OPERATORS = ["--operators", "2", "--trials", "1"]

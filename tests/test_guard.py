@@ -16,8 +16,8 @@ import pytest
 import drill_env
 from agents import GuardedPolicy, load_policy, split_guarded
 from agents import evaluate as evaluate_command
-from agents.baseline import PaperSchedule
-from agents.evaluation import Episode, run_episode
+from agents.evaluation.episodes import Episode, run_episode
+from agents.policies.paper import PaperSchedule
 from drill_env.errors import BadValueError
 from drill_env.human import HELD_OUT_SEED_START, sample_operator
 from drill_env.sim.guard import StabilityGuard

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from agents.baseline import PaperSchedule
+from agents.policies.paper import PaperSchedule
 from drill_env.env import CurvedSurfaceDrillingEnv
 from drill_env.errors import BadValueError
 from drill_env.human import HELD_OUT_SEED_START

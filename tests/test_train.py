@@ -23,12 +23,12 @@ from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.callbacks import BaseCallback
 
 from agents import load_policy
-from agents.baseline import PaperSchedule
-from agents.config import load_hyperparams
-from agents.envs import EnvFactory, training_env_kwargs, validation_env_kwargs
-from agents.evaluation import Episode, run_episode
-from agents.residual import ResidualAction, ResidualSpec
+from agents.evaluation.episodes import Episode, run_episode
+from agents.policies.paper import PaperSchedule
+from agents.policies.residual import ResidualAction, ResidualSpec
 from agents.train import main
+from agents.training.config import load_hyperparams
+from agents.training.envs import EnvFactory, training_env_kwargs, validation_env_kwargs
 from drill_env.human import HELD_OUT_SEED_START, VALIDATION_SEED_START
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -16,11 +16,9 @@ import pytest
 from optuna.trial import TrialState
 
 from agents import load_policy
-from agents.baseline import PaperSchedule
-from agents.evaluation import Episode, run_episode, training_episodes
-from drill_env.errors import BadValueError
-from tuning.objective import Objective, PaperReference
-from tuning.schedule import (
+from agents.evaluation.episodes import Episode, run_episode, training_episodes
+from agents.policies.paper import PaperSchedule
+from agents.policies.tuned import (
     PAPER_PARAMETERS,
     SCHEDULE_PHASES,
     ScheduleParameters,
@@ -28,6 +26,8 @@ from tuning.schedule import (
     load_schedule,
     save_schedule,
 )
+from drill_env.errors import BadValueError
+from tuning.objective import Objective, PaperReference
 from tuning.space import paper_point
 from tuning.study import main as study_main
 
@@ -36,7 +36,7 @@ FAST = ["--operators", "1", "--held-out", "0", "--pruner", "none"]
 
 
 def _study(out: Path, name: str = "drill-schedule", storage: str | None = None) -> optuna.Study:
-    from tuning.storage import open_storage
+    from agents.studies import open_storage
 
     return optuna.load_study(study_name=name, storage=open_storage(storage, out))
 

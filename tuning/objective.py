@@ -40,11 +40,11 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import optuna
 
-from agents.evaluation import Episode, run_episode
+from agents.evaluation.episodes import Episode, run_episode
+from agents.policies.tuned import TunedSchedule
+from agents.studies import claim, recover_dead_trials
 from drill_env.sim.safety import SafetyLimits
-from tuning.schedule import TunedSchedule
 from tuning.space import suggest
-from tuning.storage import claim, recover_dead_trials
 
 OBJECTIVES = {"effort": ("E_tot",), "pareto": ("E_tot", "instability", "t_tot")}
 CONSTRAINTS = (

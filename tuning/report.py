@@ -11,18 +11,21 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import sys
 import warnings
 from functools import partial
 from pathlib import Path
 
 import numpy as np
 import optuna
+import yaml
 from optuna.trial import FrozenTrial, TrialState
 
-from agents.baseline import PaperSchedule
-from agents.evaluation import held_out_episodes, paired_difference, run_episodes
+from agents.evaluation.episodes import held_out_episodes, paired_difference, run_episodes
+from agents.policies.paper import PaperSchedule
+from agents.policies.tuned import ScheduleParameters, TunedSchedule, save_schedule
 from tuning.objective import CONSTRAINTS, OBJECTIVES, PaperReference
-from tuning.schedule import ScheduleParameters, TunedSchedule, save_schedule
+from tuning.schedule_study import load_study
 
 SUMMARY_METRICS = (
     ("E_tot", "J"),
@@ -314,12 +317,6 @@ def write_report(study: optuna.Study, args: argparse.Namespace, reference: Paper
 
 def main(argv: list[str] | None = None) -> int:
     """``python -m tuning.report --out DIR [--held-out N] [--n-jobs J]``."""
-    import sys
-
-    import yaml
-
-    from tuning.study import _load_study
-
     parser = argparse.ArgumentParser(prog="python -m tuning.report", description=__doc__.split("\n")[0])
     parser.add_argument("--out", type=Path, required=True, help="the study's run folder")
     parser.add_argument(
@@ -342,7 +339,7 @@ def main(argv: list[str] | None = None) -> int:
             if value < (0 if name == "held_out" else 1):
                 parser.error(f"--{name.replace('_', '-')} must be at least {0 if name == 'held_out' else 1}")
             setattr(args, name, value)
-    study = _load_study(args, sampler_seed=args.seed)
+    study = load_study(args, sampler_seed=args.seed)
     stored = study.user_attrs.get("paper_reference")
     if stored is None:
         print(f"python -m tuning.report: error: the study in {args.out} has no trials yet", file=sys.stderr)

@@ -2,7 +2,7 @@
 
 Two spaces: ``paper`` moves only the numbers of the paper's Table I (free and near levels, the
 drilling damping, one ramp time, the near radius), for a quick study; ``full`` moves every
-parameter of :class:`tuning.schedule.ScheduleParameters` (per-phase levels, per-transition ramps,
+parameter of :class:`agents.policies.tuned.ScheduleParameters` (per-phase levels, per-transition ramps,
 per-phase virtual masses, the free-motion speed law). Dampings and masses are searched on a log
 scale: their effect on effort and stability goes with ratios, not differences.
 
@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import optuna
 
-from tuning.schedule import PAPER_PARAMETERS, SCHEDULE_PHASES, ScheduleParameters
+from agents.policies.tuned import PAPER_PARAMETERS, SCHEDULE_PHASES, ScheduleParameters
 
 SPACES = ("paper", "full")
 

@@ -4,10 +4,10 @@
                            [--operators 8] [--objectives effort] [--space full] [--out DIR]
                            [--storage URL] [--study-name NAME] [--held-out 20]
 
-Every trial plays a schedule of the family (``tuning.schedule``) on the same ``--operators``
+Every trial plays a schedule of the family (``agents.policies.tuned``) on the same ``--operators``
 training operators and episode seeds (``tuning.objective``); the paper's schedule is the first
 trial, scored like the others. ``--n-jobs`` worker processes share the study's storage
-(``tuning.storage``: a journal file in ``--out`` by default; any Optuna URL, e.g. PostgreSQL, for
+(``agents.studies``: a journal file in ``--out`` by default; any Optuna URL, e.g. PostgreSQL, for
 several machines). Running the same command again adds ``--n-trials`` trials to the same study;
 the trials of a killed worker are failed and run again.
 
@@ -33,15 +33,15 @@ from pathlib import Path
 import optuna
 import yaml
 
-from agents.baseline import PaperSchedule
-from agents.evaluation import run_episodes, training_episodes
+from agents.evaluation.episodes import run_episodes, training_episodes
+from agents.policies.paper import PaperSchedule
+from agents.studies import PRUNERS, SAMPLERS, StorageError, describe, recover_dead_trials
 from drill_env.runinfo import write_run_info
 from tuning.objective import OBJECTIVES, Objective, PaperReference
+from tuning.report import write_report
+from tuning.schedule_study import load_study, open_study
 from tuning.space import SPACES, paper_point
-from tuning.storage import StorageError, describe, open_storage, recover_dead_trials
 
-SAMPLERS = ("tpe", "cmaes", "nsgaii", "random")
-PRUNERS = ("none", "median", "halving")
 DEFAULT_STUDY = "drill-schedule"
 IDENTITY = (
     "study_name",
@@ -119,27 +119,6 @@ def _check(args: argparse.Namespace) -> None:
         args.out = Path("runs/tuning") / args.study_name
 
 
-def make_sampler(name: str, seed: int) -> optuna.samplers.BaseSampler:
-    """The sampler; constraints are read from ``trial.set_constraint`` by TPE and NSGA-II."""
-    if name == "tpe":
-        return optuna.samplers.TPESampler(seed=seed, multivariate=True, n_startup_trials=10)
-    if name == "cmaes":
-        # CMA-ES ignores constraints; infeasible trials still never become the best (Optuna's
-        # best_trial is the best feasible one).
-        return optuna.samplers.CmaEsSampler(seed=seed, n_startup_trials=5, warn_independent_sampling=False)
-    if name == "nsgaii":
-        return optuna.samplers.NSGAIISampler(seed=seed, population_size=20)
-    return optuna.samplers.RandomSampler(seed=seed)
-
-
-def make_pruner(name: str) -> optuna.pruners.BasePruner:
-    if name == "median":
-        return optuna.pruners.MedianPruner(n_startup_trials=5, n_warmup_steps=1)
-    if name == "halving":
-        return optuna.pruners.SuccessiveHalvingPruner(min_resource=2, reduction_factor=2)
-    return optuna.pruners.NopPruner()
-
-
 def _identity(args: argparse.Namespace) -> dict:
     values = {name: getattr(args, name) for name in IDENTITY}
     values["storage"] = describe(args.storage, args.out)
@@ -164,28 +143,6 @@ def _check_folder(args: argparse.Namespace) -> None:
         raise UsageError(f"{args.out} holds another study ({details}); choose another --out")
 
 
-def _load_study(args: argparse.Namespace, sampler_seed: int) -> optuna.Study:
-    return _open_study(args, sampler_seed)[0]
-
-
-def _open_study(args: argparse.Namespace, sampler_seed: int) -> tuple[optuna.Study, bool]:
-    """The study, and whether this call created it. Creation is atomic in every storage (the
-    study name is unique), so of several machines started at once exactly one creates the study
-    and enqueues the paper's schedule."""
-    storage = open_storage(args.storage, args.out)
-    options = dict(
-        storage=storage,
-        study_name=args.study_name,
-        directions=["minimize"] * len(OBJECTIVES[args.objectives]),
-        sampler=make_sampler(args.sampler, sampler_seed),
-        pruner=make_pruner(args.pruner),
-    )
-    try:
-        return optuna.create_study(**options, load_if_exists=False), True
-    except optuna.exceptions.DuplicatedStudyError:
-        return optuna.create_study(**options, load_if_exists=True), False
-
-
 def _paper_reference(study: optuna.Study, args: argparse.Namespace) -> PaperReference:
     """The paper's schedule on the study's operators, computed once and kept in the study."""
     stored = study.user_attrs.get("paper_reference")
@@ -204,7 +161,7 @@ def _paper_reference(study: optuna.Study, args: argparse.Namespace) -> PaperRefe
 def _worker(args: argparse.Namespace, worker: int, n_trials: int, reference: dict) -> None:
     """One worker process: its share of the trials, on the shared storage."""
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    study = _load_study(args, sampler_seed=args.seed + worker)
+    study = load_study(args, sampler_seed=args.seed + worker)
     objective = Objective(
         training_episodes(args.operators, seed=args.seed),
         PaperReference(**reference),
@@ -271,7 +228,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         _check_folder(args)
         try:
-            study, created = _open_study(args, sampler_seed=args.seed)
+            study, created = open_study(args, sampler_seed=args.seed)
         except StorageError as error:
             raise UsageError(str(error)) from error
     except UsageError as error:
@@ -288,9 +245,6 @@ def main(argv: list[str] | None = None) -> int:
         study.enqueue_trial(paper_point(args.space, args.guidance), user_attrs={"paper": True})
     reference = _paper_reference(study, args)
     run_workers(args, study, reference)
-
-    from tuning.report import write_report
-
     write_report(study, args, reference)
     return 0
 

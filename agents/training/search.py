@@ -9,7 +9,7 @@ steps on the validation people; the value is the last evaluation's mean return, 
 evaluations fall below the median of earlier trials at the same step is pruned. The held-out
 people are never met here.
 
-The study lives where ``tuning`` keeps its studies (``tuning.storage``): a journal file in
+The study lives where ``tuning`` keeps its studies (``agents.studies``): a journal file in
 ``--out`` by default; any Optuna URL (PostgreSQL) to spread the search over several machines, each
 running the same command with the same ``--storage`` and ``--study-name``. A worker killed
 mid-trial leaves its trial to be failed and run again, by heartbeat (RDB) or by process id
@@ -26,8 +26,20 @@ from pathlib import Path
 import optuna
 import yaml
 
-from agents.callbacks import Validation
-from agents.config import UsageError, algorithm_kwargs, algorithms, check_hyperparams
+from agents.studies import (
+    StorageError,
+    claim,
+    describe,
+    make_pruner,
+    make_sampler,
+    open_storage,
+    recover_dead_trials,
+)
+from agents.training.build import build_envs, make_logger, record, resolve
+from agents.training.callbacks import Validation
+from agents.training.config import UsageError, algorithm_kwargs, algorithms, check_hyperparams
+from agents.training.envs import VALIDATION_RESET_SEED
+from drill_env.runinfo import write_run_info
 
 NET_ARCHS = {"small": [64, 64], "medium": [256, 256]}
 
@@ -106,9 +118,6 @@ class Objective:
         self.run = run
 
     def __call__(self, trial: optuna.Trial) -> float:
-        from agents.envs import VALIDATION_RESET_SEED
-        from agents.runs import build_envs, make_logger, record
-        from tuning.storage import claim
 
         claim(trial)
         args, run = self.args, self.run
@@ -157,23 +166,8 @@ class Objective:
         return float(validation.last_mean_reward)
 
 
-def make_sampler(name: str, seed: int) -> optuna.samplers.BaseSampler:
-    if name == "random":
-        return optuna.samplers.RandomSampler(seed=seed)
-    return optuna.samplers.TPESampler(seed=seed, n_startup_trials=5, multivariate=True)
-
-
-def make_pruner(name: str, evaluations: int) -> optuna.pruners.BasePruner:
-    if name == "none":
-        return optuna.pruners.NopPruner()
-    return optuna.pruners.MedianPruner(n_startup_trials=5, n_warmup_steps=max(evaluations // 3, 1))
-
-
 def search(args: argparse.Namespace, argv: list[str]) -> int:
     """Add ``--n-trials`` trials to the study; write the study's tables into ``--out``."""
-    from agents.runs import resolve
-    from drill_env.runinfo import write_run_info
-    from tuning.storage import StorageError, describe, open_storage, recover_dead_trials
 
     run = resolve(args)
     out: Path = args.out
@@ -189,8 +183,8 @@ def search(args: argparse.Namespace, argv: list[str]) -> int:
         storage=storage,
         study_name=args.study_name,
         direction="maximize",
-        sampler=make_sampler(args.sampler, args.seed),
-        pruner=make_pruner(args.pruner, evaluations),
+        sampler=make_sampler(args.sampler, args.seed, startup_trials=5),
+        pruner=make_pruner(args.pruner, warmup_steps=max(evaluations // 3, 1)),
         load_if_exists=True,
     )
     recover_dead_trials(study)

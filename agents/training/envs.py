@@ -8,7 +8,7 @@ held-out people are never met here.
 
 Wrappers, inside out: :class:`EpisodeMetrics` (the paper's metrics flat in the last step's
 ``info``, and a diverged simulation ending the episode as a safety stop), the residual action
-(``agents.residual``) if asked for, and stable-baselines3's ``Monitor`` (episode returns, and the
+(``agents.policies.residual``) if asked for, and stable-baselines3's ``Monitor`` (episode returns, and the
 metrics into ``monitor/*.monitor.csv``). ``VecNormalize`` goes around the vector env.
 """
 
@@ -23,7 +23,7 @@ import numpy as np
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
 import drill_env
-from agents.residual import ResidualAction, ResidualSpec
+from agents.policies.residual import ResidualAction, ResidualSpec
 from drill_env.env import CurvedSurfaceDrillingEnv
 from drill_env.errors import SimulationDivergedError
 from drill_env.human import VALIDATION_SEED_START

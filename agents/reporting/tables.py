@@ -6,7 +6,7 @@ the 95 % confidence intervals (Student's t) are over operators. Against the refe
 schedule, ``baseline``), the comparison is paired: each policy was run on the same operators with
 the same episode seeds (common random numbers), an episode counts only where both policies have it
 (a failed episode drops its pair), and the paired difference of the operators' means is summarised
-by ``agents.evaluation.paired_difference`` (mean, 95 % t CI, Wilcoxon's signed-rank p from scipy).
+by ``agents.evaluation.episodes.paired_difference`` (mean, 95 % t CI, Wilcoxon's signed-rank p from scipy).
 
 Two percents appear, and they are not the same thing:
 
@@ -23,7 +23,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from agents.evaluation import EPISODE_METRICS, paired_difference
+from agents.evaluation.episodes import EPISODE_METRICS, paired_difference
 
 SUMMARY_METRICS = tuple(name for name in EPISODE_METRICS if name != "holes_total")
 """Every metric of an episode but the number of targets (the same for all)."""

@@ -1,4 +1,5 @@
-"""One episode scored as ``agents.evaluation.run_episode`` scores it, plus what the figures need.
+"""One episode scored as ``agents.evaluation.episodes.run_episode`` scores it, plus what the
+figures need.
 
 The evaluation's plots need more from an episode than its metrics: the effort of each guidance
 phase, the spectrum of the interaction force (is the coupled system ringing?), and, for one episode
@@ -15,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from agents.evaluation import Episode, play_episode
+from agents.evaluation.episodes import Episode, make_env, play_episode
 
 CONTROL_RATE = 1000.0
 """The cell's tick rate, the rate of its interaction-force log [Hz]."""
@@ -29,23 +30,6 @@ spectra average)."""
 TRACE_DECIMATION = 5
 """The interaction force of a traced episode is kept at 1 kHz / 5 = 200 Hz: above the 3-20 Hz
 oscillation band with room, a fifth of the size."""
-
-_ENVS: dict[tuple, object] = {}
-
-
-def make_env(env_kwargs: dict):
-    """One env per set of keywords per process (building the scene and compiling the kernels is
-    the dear part, a reset is cheap), as ``agents.evaluation`` keeps them."""
-    import gymnasium as gym
-
-    import drill_env
-
-    key = tuple(sorted((name, repr(value)) for name, value in env_kwargs.items()))
-    if key not in _ENVS:
-        if len(_ENVS) >= 4:
-            _ENVS.pop(next(iter(_ENVS))).close()
-        _ENVS[key] = gym.make(drill_env.ENV_ID, **env_kwargs).unwrapped
-    return _ENVS[key]
 
 
 def force_spectrum(force_log: np.ndarray) -> np.ndarray:

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import yaml
 
-from agents.envs import ENV_KEYWORDS
+from agents.training.envs import ENV_KEYWORDS
 
 HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
 

@@ -24,8 +24,8 @@ from typing import Protocol
 
 import numpy as np
 
-from agents.evaluation import Episode, one_thread_per_worker
-from agents.recorded_episode import run_recorded_episode
+from agents.evaluation.episodes import Episode, one_thread_per_worker
+from agents.evaluation.recorded import run_recorded_episode
 
 CONDITIONS = {"WH": True, "WOH": False}
 """Guidance conditions by the paper's names: with haptic guidance (WH) and without (WOH)."""

@@ -2,8 +2,9 @@
 
 The schedule itself lives in ``drill_env.task.guidance.DampingSchedule`` (the cell's default when no
 agent acts); this is its face for the Gymnasium environment, with stable-baselines3's policy
-interface, so that ``stable_baselines3.common.evaluation.evaluate_policy`` runs it and every
-schedule, hand-made, tuned or learned, acts through the same action space.
+interface (and the ramp of ``agents.policies.ramp``), so that
+``stable_baselines3.common.evaluation.evaluate_policy`` runs it and every schedule, hand-made,
+tuned or learned, acts through the same action space.
 
 From each observation it reads the guidance phase (one-hot), the distance to the target, whether
 haptic guidance is on, and the damping applied now; it asks for the table's value for the phase,
@@ -15,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from agents.policies.ramp import RampedSchedule
 from drill_env.checks import check_array, check_bool, check_number
 from drill_env.rl.actions import action_from_damping, action_from_mass
 from drill_env.rl.observation import OBSERVATION_NAMES
@@ -24,7 +26,7 @@ _INDEX = {name: i for i, name in enumerate(OBSERVATION_NAMES)}
 _PHASES = [_INDEX[f"phase_{phase.name.lower()}"] for phase in Phase]
 
 
-class PaperSchedule:
+class PaperSchedule(RampedSchedule):
     """Table I of the paper as a policy (see the module docstring).
 
     Args:
@@ -75,46 +77,15 @@ class PaperSchedule:
             phase = Phase.NEAR
         return np.array(self.schedule.damping(phase, guided), dtype=float)
 
-    def predict(
-        self,
-        observation: np.ndarray,
-        state: np.ndarray | None = None,
-        episode_start: np.ndarray | None = None,
-        deterministic: bool = True,
-    ):
-        """stable-baselines3's interface: actions for one observation or a batch.
+    def target(self, observation: np.ndarray) -> tuple[np.ndarray, float, None]:
+        """The table's level for this observation, reached by the paper's ramp."""
+        return self.wanted(observation), self.schedule.ramp_time, None
 
-        ``state`` carries each environment's ramp (start value, target, time into it); pass back
-        what the last call returned, as ``evaluate_policy`` does. Without it, every call starts a
-        ramp from the applied damping, which turns the 1 s linear ramps into 1 s exponential ones.
-        """
-        observation = np.asarray(observation, dtype=float)
-        batch = observation.reshape(-1, observation.shape[-1])
-        n = batch.shape[0]
-        applied = 10.0 ** batch[:, [_INDEX["log_damping"], _INDEX["log_rotational_damping"]]]
-        if state is None or np.shape(state) != (n, 5):
-            state = np.concatenate([applied, applied, np.full((n, 1), np.inf)], axis=1)
-        state = np.array(state, dtype=float)
-        if episode_start is not None:
-            restart = np.asarray(episode_start, dtype=bool).reshape(n)
-            state[restart] = np.concatenate(
-                [applied[restart], applied[restart], np.full((restart.sum(), 1), np.inf)], axis=1
-            )
-        actions = []
-        ramp = self.schedule.ramp_time
-        for row in range(n):
-            wanted = self.wanted(batch[row])
-            if not np.allclose(wanted, state[row, 2:4]):
-                state[row] = [*applied[row], *wanted, 0.0]  # a new ramp, from where the damping is
-            state[row, 4] += self.dt
-            fraction = 1.0 if ramp == 0.0 else min(state[row, 4] / ramp, 1.0)
-            value = state[row, 0:2] + fraction * (state[row, 2:4] - state[row, 0:2])
-            action = action_from_damping(*value)
-            if self.control_mass:
-                action = np.concatenate([action, _PAPER_MASS_ACTION]).astype(np.float32)
-            actions.append(action)
-        actions = np.stack(actions)
-        return (actions if observation.ndim > 1 else actions[0]), state
+    def action(self, observation: np.ndarray, damping: np.ndarray, context: None) -> np.ndarray:
+        action = action_from_damping(*damping)
+        if self.control_mass:
+            action = np.concatenate([action, _PAPER_MASS_ACTION]).astype(np.float32)
+        return action
 
 
 _PAPER_MASS_ACTION = action_from_mass(50.0, 10.0)

@@ -17,14 +17,14 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
+import gymnasium as gym
 import numpy as np
 
+import drill_env
+from drill_env.env import CurvedSurfaceDrillingEnv
+from drill_env.errors import SimulationDivergedError
 from drill_env.human import HELD_OUT_SEED_START, VALIDATION_SEED_START
-
-if TYPE_CHECKING:
-    from drill_env.env import CurvedSurfaceDrillingEnv
 
 EPISODE_METRICS = (
     "E_tot",
@@ -83,16 +83,12 @@ def held_out_episodes(n_operators: int, episodes_per_operator: int = 2, first: i
     ]
 
 
-_ENVS: dict[tuple, object] = {}
+_ENVS: dict[tuple, CurvedSurfaceDrillingEnv] = {}
 
 
-def _env(env_kwargs: dict):
-    """One env per set of keywords per process: building the scene and compiling the kernels is
-    the dear part, a reset is cheap."""
-    import gymnasium as gym
-
-    import drill_env
-
+def make_env(env_kwargs: dict) -> CurvedSurfaceDrillingEnv:
+    """One env per set of keywords per process, shared by every runner of episodes here: building
+    the scene and compiling the kernels is the dear part, a reset is cheap."""
     key = tuple(sorted((k, repr(v)) for k, v in env_kwargs.items()))
     if key not in _ENVS:
         if len(_ENVS) >= 4:
@@ -107,7 +103,7 @@ def run_episode(policy, episode: Episode, env_kwargs: dict | None = None) -> dic
     A simulation that diverges counts as a stop: a schedule that breaks the simulation is unsafe,
     never cheap.
     """
-    env = _env({**dict(env_kwargs or {}), "operator": episode.operator})
+    env = make_env({**dict(env_kwargs or {}), "operator": episode.operator})
     return play_episode(env, policy, episode)[0]
 
 
@@ -120,8 +116,6 @@ def play_episode(
     """``policy`` acting deterministically in ``env`` from ``episode``'s seed to the episode's
     end, ``on_step`` called with every step's info; the episode's record and the task's metrics.
     A simulation that diverges ends the episode as a stop ("diverged")."""
-    from drill_env.errors import SimulationDivergedError
-
     observation, _ = env.reset(seed=episode.seed)
     state, total, info = None, 0.0, {}
     start = np.ones((1,), dtype=bool)

@@ -24,8 +24,9 @@ from pathlib import Path
 
 import numpy as np
 
-from agents.episode_runs import CONDITIONS, PolicySource, policy_of, read_document, write_document
-from agents.recorded_episode import make_env
+from agents.evaluation.jobs import CONDITIONS, PolicySource, policy_of, read_document, write_document
+from agents.evaluation.recorded import make_env
+from drill_env.rendering import write_video
 
 FRAME_WIDTH, FRAME_HEIGHT = 320, 240
 PLOT_WIDTH = 304
@@ -46,7 +47,7 @@ ERROR_BAR_RANGE = 30.0
 
 @dataclass(frozen=True)
 class HoleVideo:
-    """The video job of one policy in one guidance condition (``agents.episode_runs.Job``)."""
+    """The video job of one policy in one guidance condition (``agents.evaluation.jobs.Job``)."""
 
     source: PolicySource
     guidance: str
@@ -122,8 +123,6 @@ def record_hole(
     """Run ``policy`` for one hole (to its retraction, the episode's end or ``max_seconds``) and
     write the video to ``path``; what was recorded (frames, simulated seconds)."""
     import mujoco
-
-    from drill_env.rendering import write_video
 
     env = make_env({**env_kwargs, "operator": operator})
     observation, info = env.reset(seed=seed)

@@ -31,7 +31,7 @@ from dataclasses import asdict, dataclass
 import gymnasium as gym
 import numpy as np
 
-from agents.baseline import PaperSchedule
+from agents.policies.paper import PaperSchedule
 from drill_env.checks import check_bool, check_number
 from drill_env.rl.actions import (
     DAMPING_ACTIONS,

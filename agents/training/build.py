@@ -1,7 +1,7 @@
 """A training run's parts, made from its arguments: the resolved configuration (hyperparameters,
 steps, envs, env keywords, residual spec) checked before anything heavy is built, the vector envs,
 the logger, the record a saved model carries, and the paper's schedule on the validation people.
-Shared by ``agents.train`` and ``agents.optimize``."""
+Shared by ``agents.train`` and ``agents.training.search``."""
 
 from __future__ import annotations
 
@@ -12,8 +12,18 @@ from typing import TYPE_CHECKING
 
 import yaml
 
-from agents.config import UsageError, load_hyperparams, normalize_kwargs, parse_env_kwargs
-from agents.residual import ResidualSpec
+import drill_env
+from agents.policies.paper import PaperSchedule
+from agents.policies.residual import ResidualSpec
+from agents.training.config import UsageError, load_hyperparams, normalize_kwargs, parse_env_kwargs
+from agents.training.envs import (
+    VALIDATION_RESET_SEED,
+    EnvFactory,
+    check_training_operator,
+    make_vec_env,
+    training_env_kwargs,
+    validation_env_kwargs,
+)
 
 if TYPE_CHECKING:
     from stable_baselines3.common.logger import Logger
@@ -27,7 +37,6 @@ mean (the action's shape, the step a ramp is counted in)."""
 def resolve(args: argparse.Namespace) -> dict:
     """Everything a run is built from, checked: hyperparameters, steps, envs, env keywords,
     residual spec. Bad input raises :class:`UsageError` before anything heavy is made."""
-    from agents.envs import check_training_operator
 
     hyperparams = load_hyperparams(args.algo, args.hyperparams)
     env_kwargs = parse_env_kwargs(args.env_kwargs)
@@ -60,7 +69,6 @@ def resolve(args: argparse.Namespace) -> dict:
 def check_env_kwargs(env_kwargs: dict, residual: ResidualSpec | None) -> None:
     """Make one env (and its residual wrapper) here, so that a bad value is one line, not a
     worker process's traceback; it also compiles the simulation's kernels once for the workers."""
-    from agents.envs import EnvFactory, training_env_kwargs
 
     try:
         env = EnvFactory(training_env_kwargs(env_kwargs), residual)()
@@ -77,7 +85,6 @@ def record(env_kwargs: dict, residual: ResidualSpec | None) -> dict:
 
 def write_config(out: Path, args: argparse.Namespace, run: dict) -> None:
     """``config.yml``: what the run was built from, resolved (the zoo's file of the same name)."""
-    import drill_env
 
     config = {
         "algo": args.algo,
@@ -96,8 +103,6 @@ def write_config(out: Path, args: argparse.Namespace, run: dict) -> None:
 def build_envs(run: dict, out: Path, seed: int, append_monitor: bool) -> tuple[VecEnv, VecEnv]:
     """The training vector env (with ``VecNormalize`` unless off) and the validation one."""
     from stable_baselines3.common.vec_env import VecNormalize
-
-    from agents.envs import make_vec_env, training_env_kwargs, validation_env_kwargs
 
     monitor = out / "monitor"
     monitor.mkdir(parents=True, exist_ok=True)
@@ -130,9 +135,6 @@ def validation_reference(run: dict, out: Path, n_episodes: int) -> dict:
     if path.is_file():
         return yaml.safe_load(path.read_text())
     import numpy as np
-
-    from agents.baseline import PaperSchedule
-    from agents.envs import VALIDATION_RESET_SEED, EnvFactory, validation_env_kwargs
 
     control_mass = bool(run["env_kwargs"].get("control_mass", False))
     policy_hz = float(run["env_kwargs"].get("policy_hz", 10.0))

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 
-from agents.envs import EPISODE_METRICS
+from agents.training.envs import EPISODE_METRICS
 
 VALIDATION_METRICS = ("E_tot", "t_tot", "instability", "holes_drilled", "safety_stop")
 """Per-episode metrics of every evaluation, kept in ``evaluations.npz`` (one array each)."""

@@ -20,8 +20,9 @@ from pathlib import Path
 
 import numpy as np
 
-from agents.recorded_episode import SPECTRUM_FREQUENCIES
-from agents.report import GUARD_METRICS, LABELS, SUMMARY_METRICS
+from agents.evaluation.recorded import SPECTRUM_FREQUENCIES
+from agents.reporting.tables import GUARD_METRICS, LABELS, SUMMARY_METRICS
+from drill_env.task.guidance import PHASE_NAMES
 
 OSCILLATION_BAND = (3.0, 20.0)
 """The band the oscillation measure watches [Hz] (``drill_env.sim.oscillation``)."""
@@ -193,7 +194,6 @@ def plot_percent_difference(
 def plot_traces(traces: Sequence[tuple[str, str, dict]], path: Path) -> None:
     """The damping (top) and the interaction force (bottom) of one episode per policy and
     condition, over time, the guidance phases shaded (``traces``: label, condition, arrays)."""
-    from drill_env.task.guidance import PHASE_NAMES
 
     plt = _pyplot()
     columns = max(len(traces), 1)
@@ -283,7 +283,6 @@ def plot_spectra(documents: Sequence[dict], policies: Sequence[str], path: Path)
 
 def plot_effort_by_phase(documents: Sequence[dict], policies: Sequence[str], path: Path) -> None:
     """The operator's effort per guidance phase, mean over episodes, stacked per policy."""
-    from drill_env.task.guidance import PHASE_NAMES
 
     plt = _pyplot()
     phases = [name for name in PHASE_NAMES if name != "done"]

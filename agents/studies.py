@@ -1,4 +1,6 @@
-"""Where a study lives, and what happens to the trials of a worker that died.
+"""Optuna for both searches (``tuning.study``'s schedules, ``agents.train --optimize``'s
+hyperparameters): where a study lives, what happens to the trials of a worker that died, and the
+samplers and pruners.
 
 * No ``--storage``: Optuna's journal file ``study.journal`` in the run folder, embedded, no
   server; several worker processes on one machine share it safely (file locks).
@@ -159,3 +161,35 @@ def recover_dead_trials(study: optuna.Study) -> list[int]:
         if retries < MAX_RETRY:
             study.enqueue_trial(trial.params, user_attrs={"retry_of": original}, skip_if_exists=False)
     return failed
+
+
+SAMPLERS = ("tpe", "cmaes", "nsgaii", "random")
+PRUNERS = ("median", "halving", "none")
+
+
+def make_sampler(name: str, seed: int, startup_trials: int = 10) -> optuna.samplers.BaseSampler:
+    """The sampler named ``name`` (one of ``SAMPLERS``); constraints are read from
+    ``trial.set_constraint`` by TPE and NSGA-II. ``startup_trials``: TPE's random trials first."""
+    if name == "tpe":
+        return optuna.samplers.TPESampler(seed=seed, multivariate=True, n_startup_trials=startup_trials)
+    if name == "cmaes":
+        # CMA-ES ignores constraints; infeasible trials still never become the best (Optuna's
+        # best_trial is the best feasible one).
+        return optuna.samplers.CmaEsSampler(seed=seed, n_startup_trials=5, warn_independent_sampling=False)
+    if name == "nsgaii":
+        return optuna.samplers.NSGAIISampler(seed=seed, population_size=20)
+    if name == "random":
+        return optuna.samplers.RandomSampler(seed=seed)
+    raise ValueError(f"unknown sampler {name!r}; the samplers are {', '.join(SAMPLERS)}")
+
+
+def make_pruner(name: str, warmup_steps: int = 1) -> optuna.pruners.BasePruner:
+    """The pruner named ``name`` (one of ``PRUNERS``); a trial is compared with the others' median
+    only after ``warmup_steps`` reports (the median pruner) and after 5 trials have finished."""
+    if name == "median":
+        return optuna.pruners.MedianPruner(n_startup_trials=5, n_warmup_steps=warmup_steps)
+    if name == "halving":
+        return optuna.pruners.SuccessiveHalvingPruner(min_resource=2, reduction_factor=2)
+    if name == "none":
+        return optuna.pruners.NopPruner()
+    raise ValueError(f"unknown pruner {name!r}; the pruners are {', '.join(PRUNERS)}")

@@ -32,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
+from agents.policies.ramp import RampedSchedule
 from drill_env.checks import check_array, check_number
 from drill_env.errors import BadValueError
 from drill_env.rl.actions import (
@@ -52,7 +53,6 @@ FILE_VERSION = 1
 _INDEX = {name: i for i, name in enumerate(OBSERVATION_NAMES)}
 _PHASES = [_INDEX[f"phase_{phase.name.lower()}"] for phase in Phase]
 _VELOCITY = [_INDEX[name] for name in ("tip_vx", "tip_vy", "tip_vz")]
-_APPLIED = [_INDEX["log_damping"], _INDEX["log_rotational_damping"]]
 
 _PAPER_DRILL = (1000.0, 20.0)
 GUIDANCE_NEAR_RADIUS = GuidanceConfig().near_radius
@@ -188,7 +188,7 @@ def schedule_phase(observation: np.ndarray, near_radius: float) -> str:
     return "near" if close else "free"
 
 
-class TunedSchedule:
+class TunedSchedule(RampedSchedule):
     """A point of the family as a policy (see the module docstring).
 
     Args:
@@ -217,50 +217,21 @@ class TunedSchedule:
         guided = observation[_INDEX["haptic_guidance"]] > 0.5
         return phase, np.array(parameters.damping(phase, guided), dtype=float)
 
-    def predict(
-        self,
-        observation: np.ndarray,
-        state: np.ndarray | None = None,
-        episode_start: np.ndarray | None = None,
-        deterministic: bool = True,
-    ):
-        """stable-baselines3's interface: actions for one observation or a batch.
+    def target(self, observation: np.ndarray) -> tuple[np.ndarray, float, str]:
+        """The level of the observation's schedule phase, and the ramp into that phase."""
+        phase, wanted = self.wanted(observation)
+        return wanted, self.parameters.ramp_times[phase], phase
 
-        ``state`` carries each environment's ramp (start value, target, time into it, ramp
-        length), as ``PaperSchedule``'s does; pass back what the last call returned.
-        """
+    def action(self, observation: np.ndarray, damping: np.ndarray, context: str) -> np.ndarray:
         parameters = self.parameters
-        observation = np.asarray(observation, dtype=float)
-        batch = observation.reshape(-1, observation.shape[-1])
-        n = batch.shape[0]
-        applied = 10.0 ** batch[:, _APPLIED]
-        fresh = np.concatenate([applied, applied, np.full((n, 1), np.inf), np.zeros((n, 1))], axis=1)
-        if state is None or np.shape(state) != (n, 6):
-            state = fresh
-        state = np.array(state, dtype=float)
-        if episode_start is not None:
-            restart = np.asarray(episode_start, dtype=bool).reshape(n)
-            state[restart] = fresh[restart]
-        actions = []
-        for row in range(n):
-            phase, wanted = self.wanted(batch[row])
-            if not np.allclose(wanted, state[row, 2:4]):
-                # A new ramp, from where the damping is, as long as the phase entered asks.
-                state[row] = [*applied[row], *wanted, 0.0, parameters.ramp_times[phase]]
-            state[row, 4] += self.dt
-            ramp = state[row, 5]
-            fraction = 1.0 if ramp == 0.0 else min(state[row, 4] / ramp, 1.0)
-            value = state[row, 0:2] + fraction * (state[row, 2:4] - state[row, 0:2])
-            if phase == "free" and parameters.free_speed_gain > 0.0:
-                speed = float(np.linalg.norm(batch[row, _VELOCITY]))
-                floor = min(parameters.free_damping_floor, value[0])
-                value[0] = max(floor, value[0] - parameters.free_speed_gain * speed)
-            action = action_from_damping(*value)
-            if parameters.virtual_mass is not None:
-                action = np.concatenate([action, action_from_mass(*parameters.virtual_mass[phase])])
-            actions.append(action.astype(np.float32))
-        actions = np.stack(actions)
-        return (actions if observation.ndim > 1 else actions[0]), state
+        if context == "free" and parameters.free_speed_gain > 0.0:
+            speed = float(np.linalg.norm(observation[_VELOCITY]))
+            floor = min(parameters.free_damping_floor, damping[0])
+            damping[0] = max(floor, damping[0] - parameters.free_speed_gain * speed)
+        action = action_from_damping(*damping)
+        if parameters.virtual_mass is not None:
+            action = np.concatenate([action, action_from_mass(*parameters.virtual_mass[context])])
+        return action.astype(np.float32)
 
 
 def save_schedule(path: Path | str, parameters: ScheduleParameters, **source: object) -> Path:
