@@ -1,9 +1,10 @@
 """drill_env: simulated cobot-assisted drilling on curved surfaces (Madani et al., IROS 2022).
 
 The KUKA LBR iiwa 7 R800 carrying a drill, guided by a person's hand through a 6-DoF admittance
-controller, in MuJoCo. ``drill_env.sim.cell.DrillingCell`` is the simulation, ``drill_env.task`` the
-paper's drilling session, and ``gymnasium.make("drill_env/CurvedSurfaceDrilling-v0")`` the
-environment in which an agent sets the admittance damping (registered on import).
+controller, in MuJoCo. ``drill_env.sim.cell.DrillingCell`` is the simulation,
+:class:`~drill_env.session.DrillingTask` the paper's drilling session with a simulated person, and
+``gymnasium.make("drill_env/CurvedSurfaceDrilling-v0")`` the environment in which an agent sets the
+admittance damping (registered on import).
 """
 
 import os
@@ -15,6 +16,7 @@ if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
 import gymnasium
 
 from drill_env.errors import BadTypeError, BadValueError, DrillEnvError, SimulationDivergedError
+from drill_env.session import DrillingTask
 from drill_env.sim.admittance import AdmittanceController
 from drill_env.sim.cell import DrillingCell
 from drill_env.sim.guard import StabilityGuard
@@ -34,6 +36,7 @@ __all__ = [
     "BadValueError",
     "DrillEnvError",
     "DrillingCell",
+    "DrillingTask",
     "Operator",
     "ScriptedWrench",
     "SimulationDivergedError",

@@ -1,7 +1,7 @@
 """The Gymnasium environment: the agent sets the admittance damping of the drilling task.
 
 The environment composes the parts in ``drill_env.rl`` (action, observation, reward, episode start)
-around a :class:`~drill_env.task.DrillingTask`, and adds what Gymnasium asks for: the spaces, the
+around a :class:`~drill_env.session.DrillingTask`, and adds what Gymnasium asks for: the spaces, the
 argument checks, seeding, ``info`` and rendering.
 """
 
@@ -35,10 +35,10 @@ from drill_env.rl.episode_start import (
 )
 from drill_env.rl.observation import OBSERVATION_HIGH, OBSERVATION_LOW, observation_table, observe
 from drill_env.rl.reward import RewardWeights, checked_reward_weights, episode_end_cost, reward_parts
+from drill_env.session import DrillingTask
 from drill_env.sim.guard import StabilityGuard, checked_guard
 from drill_env.sim.operator_protocol import Operator
 from drill_env.sim.safety import SafetyLimits, checked_safety_limits
-from drill_env.task import DrillingTask
 from drill_env.task.guidance import GuidanceConfig
 from drill_env.task.targets import PAPER_ANGLES
 

@@ -16,7 +16,7 @@ import mujoco
 import numpy as np
 
 from drill_env.errors import BadValueError
-from drill_env.task import DrillingTask
+from drill_env.session import DrillingTask
 
 FORCE_SCALE = 0.005
 """Arrow length per newton of interaction force [m/N]."""

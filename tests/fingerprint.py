@@ -25,7 +25,7 @@ import numpy as np
 import drill_env
 from agents import load_policy
 from drill_env.human import sample_operator
-from drill_env.task import DrillingTask
+from drill_env.session import DrillingTask
 
 STORED = Path(__file__).parent / "data" / "fingerprint.npz"
 ROOT = Path(__file__).resolve().parents[1]

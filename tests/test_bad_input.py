@@ -20,6 +20,7 @@ from drill_env import ENV_ID, DrillEnvError
 from drill_env.env import CurvedSurfaceDrillingEnv
 from drill_env.human import HELD_OUT_SEED_START, sample_operator
 from drill_env.rl.reward import RewardWeights
+from drill_env.session import DrillingTask
 from drill_env.sim.admittance import AdmittanceConfig, AdmittanceController
 from drill_env.sim.cell import DrillingCell
 from drill_env.sim.contact import ContactConfig
@@ -31,7 +32,6 @@ from drill_env.sim.robot import InnerLoopConfig
 from drill_env.sim.safety import SafetyLimits
 from drill_env.sim.sensors import SensorConfig
 from drill_env.sim.workpiece import CylinderSection, Saddle, Workpiece, WorkpiecePose
-from drill_env.task import DrillingTask
 from drill_env.task.guidance import DampingSchedule, GuidanceConfig
 from drill_env.task.targets import make_targets
 

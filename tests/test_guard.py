@@ -20,8 +20,8 @@ from agents.baseline import PaperSchedule
 from agents.evaluation import Episode, run_episode
 from drill_env.errors import BadValueError
 from drill_env.human import HELD_OUT_SEED_START, sample_operator
+from drill_env.session import DrillingTask
 from drill_env.sim.guard import StabilityGuard
-from drill_env.task import DrillingTask
 
 HELD_OUT = [HELD_OUT_SEED_START + i for i in range(3)]
 """Three held-out operators, each with its evaluation's episode seed (operator x 100)."""

@@ -11,7 +11,7 @@ from held_tool import HeldTool
 from drill_env.human import HELD_OUT_SEED_START, HumanOperator, OperatorParameters, sample_operator
 from drill_env.human.intents import Intent, Intentions
 from drill_env.human.perception import Perceived
-from drill_env.task import DrillingTask
+from drill_env.session import DrillingTask
 from drill_env.task.guidance import Display, Phase
 from drill_env.task.targets import Target, make_target
 

@@ -32,9 +32,9 @@ from drill_env.rl.reward import (
     episode_end_cost,
     reward_parts,
 )
+from drill_env.session import DrillingTask
 from drill_env.sim.operator_protocol import ScriptedWrench
 from drill_env.sim.posture import solve_posture
-from drill_env.task import DrillingTask
 from drill_env.task.targets import DEFAULT_LOCATIONS, PAPER_ANGLES, make_target, make_targets
 
 INDEX = {name: i for i, name in enumerate(OBSERVATION_NAMES)}

@@ -12,7 +12,7 @@ from drill_env.human import (
     sample_operator,
     sample_parameters,
 )
-from drill_env.task import DrillingTask
+from drill_env.session import DrillingTask
 from drill_env.task.guidance import DampingSchedule, GuidanceConfig, Phase
 
 

@@ -26,9 +26,9 @@ import time
 import mujoco
 import numpy as np
 
+from drill_env.session import DrillingTask
 from drill_env.sim.cell import DrillingCell
 from drill_env.sim.operator_protocol import ScriptedWrench
-from drill_env.task import DrillingTask
 
 
 def measure(ticks: int, rounds: int) -> dict[str, float]:

@@ -35,7 +35,7 @@ from tqdm import tqdm
 
 from drill_env.human import HELD_OUT_SEED_START, sample_operator
 from drill_env.runinfo import write_run_info
-from drill_env.task import DrillingTask
+from drill_env.session import DrillingTask
 
 METRICS = [
     "t_tot",
@@ -201,7 +201,7 @@ def summarize(records: list[dict]) -> list[dict]:
 
 
 ALIGNMENT = ("eps_phi", "eps_theta", "axis_error")
-"""Per-hole alignment errors [deg] (``drill_env.task.HoleRecord``), absolute values averaged."""
+"""Per-hole alignment errors [deg] (``drill_env.records.HoleRecord``), absolute values averaged."""
 
 
 def _mean_ci(values: np.ndarray) -> tuple[float, float]:

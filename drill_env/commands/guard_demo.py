@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from drill_env.human import sample_operator
+from drill_env.session import DrillingTask
 from drill_env.sim.guard import (
     ARMED,
     HELD_FLOOR,
@@ -30,7 +31,6 @@ from drill_env.sim.guard import (
     TOUCH_FLOOR,
     StabilityGuard,
 )
-from drill_env.task import DrillingTask
 from drill_env.task.guidance import DampingSchedule, GuidanceConfig
 
 OPERATOR = 0

@@ -22,9 +22,9 @@ from tqdm import tqdm
 
 from drill_env.human import HELD_OUT_SEED_START, sample_operator
 from drill_env.runinfo import write_run_info
+from drill_env.session import DrillingTask
 from drill_env.sim.oscillation import OscillationMeasure, oscillation_power
 from drill_env.sim.safety import SafetyLimits
-from drill_env.task import DrillingTask
 from drill_env.task.guidance import DampingSchedule, GuidanceConfig
 
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from drill_env.errors import BadValueError
-from drill_env.task import DrillingTask
+from drill_env.session import DrillingTask
 
 TRANSLATIONAL_DAMPING_BOUNDS = (30.0, 3000.0)
 """Log-uniform range of the translational damping action [N s/m] (the paper's 100-1000 inside)."""

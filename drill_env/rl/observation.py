@@ -2,14 +2,14 @@
 
 :data:`OBSERVATION` is the one table of its entries; the environment's docstring table, the names
 the policies index by and the observation space's bounds are all made from it, so that they cannot
-drift apart. :func:`observe` reads a :class:`~drill_env.task.DrillingTask` into it.
+drift apart. :func:`observe` reads a :class:`~drill_env.session.DrillingTask` into it.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from drill_env.task import DrillingTask
+from drill_env.session import DrillingTask
 from drill_env.task.guidance import Phase
 
 _REACH = 3.0

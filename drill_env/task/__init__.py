@@ -1,10 +1,7 @@
-"""The paper's drilling task on top of the cell: targets, the guidance's phase machine, the session.
+"""What the person reads of the drilling task: the targets, the guidance's display and phases.
 
-``targets`` finds the tangent planes and drilling axes, ``guidance`` runs the phases and Table I's
-damping schedule, and ``session`` runs them with an operator as the paper's trials
-(:class:`DrillingTask`, re-exported here).
+``targets`` finds the tangent planes and drilling axes, and ``guidance`` runs the phases, the
+display and Table I's damping schedule. Both sit below the simulated person (``drill_env.human``
+reads them); the session that composes a cell, these and a person is ``drill_env.session``
+(:class:`~drill_env.session.DrillingTask`), above the person, so this package imports neither.
 """
-
-from drill_env.task.session import DrillingTask, HoleRecord
-
-__all__ = ["DrillingTask", "HoleRecord"]

@@ -1,14 +1,14 @@
-"""The drilling task: a cell, its targets, the guidance and an operator, run as the paper's trials.
+"""The drilling session: a cell, its targets, the guidance and a person, run as the paper's trials.
 
 One trial is the paper's session (III-C): the operator drills the targets one after the other,
 with or without haptic guidance; the metrics of III-D are accumulated every tick from the first
 target shown to the last hole retracted. :class:`DrillingTask` runs it one operator period at a
-time (the Gymnasium environment drives it so) or whole (:meth:`DrillingTask.run`).
+time (the Gymnasium environment drives it so) or whole (:meth:`DrillingTask.run`). It composes a
+person (``drill_env.human``), so it sits above the person, who reads only the task's targets,
+display and phases (``drill_env.task``); each hole's record is ``drill_env.records``'.
 """
 
 from __future__ import annotations
-
-from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -23,48 +23,56 @@ from drill_env.checks import (
     shown,
 )
 from drill_env.errors import BadTypeError, BadValueError
+from drill_env.human import HumanOperator
+from drill_env.records import HoleRecord, session_metrics, session_result
 from drill_env.sim.cell import DrillingCell
 from drill_env.sim.operator_protocol import Operator
 from drill_env.sim.safety import SafetyLimits
 from drill_env.sim.workpiece import Shape, make_shape
-from drill_env.task.guidance import PHASE_NAMES, Display, Guidance, GuidanceConfig, Phase
+from drill_env.task.guidance import Display, Guidance, GuidanceConfig, Phase
 from drill_env.task.targets import DEFAULT_LOCATIONS, PAPER_ANGLES, Target, make_targets
 
-
-@dataclass
-class HoleRecord:
-    """One drilled hole, as the paper scores it and a bit more."""
-
-    target_index: int
-    phi: float
-    theta: float
-    """The target's angles [deg]."""
-    eps_phi: float = np.nan
-    eps_theta: float = np.nan
-    """Alignment errors of the bit at the start of drilling [deg] (paper III-D)."""
-    axis_error: float = np.nan
-    """Angle between the drilled hole's axis and the target's drilling axis [deg]."""
-    entry_error: float = np.nan
-    """Distance of the hole's entry from the target point [mm]."""
-    entry: np.ndarray = field(default_factory=lambda: np.full(3, np.nan))
-    started_at: float = np.nan
-    drill_started_at: float = np.nan
-    breakthrough_at: float = np.nan
-    completed_at: float = np.nan
-    retracted_at: float = np.nan
-    plunge: float = np.nan
-    """Deepest the tip went past the hole's completion depth before retracting [mm]."""
-    t: float = np.nan
-    E_F: float = np.nan
-    E_tau: float = np.nan
-    E_tot: float = np.nan
-
-    @property
-    def complete(self) -> bool:
-        return bool(np.isfinite(self.completed_at))
-
+__all__ = ["DEFAULT_SAFETY", "DrillingTask", "HoleRecord"]
 
 DEFAULT_SAFETY = SafetyLimits()
+
+
+def checked_arguments(
+    operator: Operator | None,
+    workpiece: str | Shape,
+    guidance: bool | GuidanceConfig,
+    angles: tuple[tuple[float, float], ...],
+    locations: tuple[tuple[float, float], ...] | None,
+    plane_method: str,
+    seed: int | None,
+    time_limit: float,
+    safety: SafetyLimits | None,
+) -> tuple[GuidanceConfig, tuple[tuple[float, float], ...], tuple[tuple[float, float], ...] | None, float]:
+    """:class:`DrillingTask`'s arguments checked, before its cell compiles a scene (a wrong one is
+    refused at once, by name): the guidance's config, the angles, the locations and the time
+    limit as the session uses them."""
+    if operator is not None and not isinstance(operator, Operator):
+        raise BadValueError(
+            "operator must be None or an Operator, with reset(rng) and act(tool, display) "
+            f"methods, got {type(operator).__name__}"
+        )
+    shape = make_shape(workpiece)
+    if not isinstance(guidance, bool | np.bool_ | GuidanceConfig):
+        raise BadTypeError(f"guidance must be a bool or a GuidanceConfig, got {shown(guidance)}")
+    angles = check_angles("angles", angles)
+    if locations is None and len(angles) > len(DEFAULT_LOCATIONS):
+        raise BadValueError(
+            f"locations must be given for more than {len(DEFAULT_LOCATIONS)} angles, got {len(angles)}"
+        )
+    if locations is not None:
+        locations = check_locations("locations", locations, len(angles), shape.half_extent)
+    check_choice("plane_method", plane_method, ("mesh", "tip", "exact"))
+    check_seed("seed", seed)
+    time_limit = check_number("time_limit (s)", time_limit, positive=True)
+    check_instance("safety", safety, SafetyLimits, optional=True)
+    if not isinstance(guidance, GuidanceConfig):
+        guidance = GuidanceConfig(haptic_guidance=bool(guidance))
+    return guidance, angles, locations, float(time_limit)
 
 
 class DrillingTask:
@@ -99,37 +107,10 @@ class DrillingTask:
         safety: SafetyLimits | None = DEFAULT_SAFETY,
         **cell_options,
     ) -> None:
-        # Every argument is checked before the cell compiles its scene.
-        if operator is not None and not isinstance(operator, Operator):
-            raise BadValueError(
-                "operator must be None or an Operator, with reset(rng) and act(tool, display) "
-                f"methods, got {type(operator).__name__}"
-            )
-        shape = make_shape(workpiece)
-        if not isinstance(guidance, bool | np.bool_ | GuidanceConfig):
-            raise BadTypeError(f"guidance must be a bool or a GuidanceConfig, got {shown(guidance)}")
-        angles = check_angles("angles", angles)
-        if locations is None and len(angles) > len(DEFAULT_LOCATIONS):
-            raise BadValueError(
-                f"locations must be given for more than {len(DEFAULT_LOCATIONS)} angles, got {len(angles)}"
-            )
-        if locations is not None:
-            locations = check_locations("locations", locations, len(angles), shape.half_extent)
-        check_choice("plane_method", plane_method, ("mesh", "tip", "exact"))
-        check_seed("seed", seed)
-        time_limit = check_number("time_limit (s)", time_limit, positive=True)
-        check_instance("safety", safety, SafetyLimits, optional=True)
-        self.config = (
-            guidance
-            if isinstance(guidance, GuidanceConfig)
-            else GuidanceConfig(haptic_guidance=bool(guidance))
+        self.config, angles, locations, self.time_limit = checked_arguments(
+            operator, workpiece, guidance, angles, locations, plane_method, seed, time_limit, safety
         )
-        self.time_limit = float(time_limit)
         if operator is None:
-            # Imported here, not at the top: drill_env.human imports this package's guidance,
-            # so a top-level import would be circular whenever the operator is imported first.
-            from drill_env.human import HumanOperator
-
             operator = HumanOperator()
         self.cell = DrillingCell(
             operator,
@@ -267,38 +248,18 @@ class DrillingTask:
 
     def _record(self, index: int) -> None:
         """Note what happened to the hole of target ``index`` since the last period."""
-        cell = self.cell
-        hole = self.holes[index]
-        target = self.targets[index]
+        cell, hole, target = self.cell, self.holes[index], self.targets[index]
         if cell.hole_started and not self._was_started:
             self._was_started = True
-            info = cell.hole
-            eps_phi, eps_theta = target.angle_errors(info["axis"])
-            hole.eps_phi, hole.eps_theta = float(np.rad2deg(eps_phi)), float(np.rad2deg(eps_theta))
-            hole.axis_error = float(np.rad2deg(target.axis_error(info["axis"])))
-            hole.entry = info["entry"]
-            hole.entry_error = float(np.linalg.norm(info["entry"] - target.point) * 1e3)
-            hole.drill_started_at = info["start_time"]
+            hole.note_drill_start(target, cell.hole)
         if self._was_started and not hole.complete and cell.hole_complete:
-            info = cell.hole
-            hole.completed_at = cell.time
-            hole.breakthrough_at = info["breakthrough_time"]
-            # The hole as drilled: its final direction and where it entered.
-            hole.axis_error = float(np.rad2deg(target.axis_error(info["axis"])))
-            hole.entry = info["entry"]
-            hole.entry_error = float(np.linalg.norm(info["entry"] - target.point) * 1e3)
+            hole.note_completion(target, cell.hole, cell.time)
         if hole.complete:
-            depth = (cell.hole["tip_depth"] - cell.drill_config.hole_depth) * 1e3
-            hole.plunge = depth if not np.isfinite(hole.plunge) else max(hole.plunge, depth)
+            hole.note_plunge((cell.hole["tip_depth"] - cell.drill_config.hole_depth) * 1e3)
         if self.guidance.target_index != index:
             # Retracted: close this hole's books, open the next one's.
-            hole.retracted_at = cell.time
             sums = cell.metric_sums
-            change = sums - self._sums_at_target_start
-            hole.t = change[metrics.TICKS] * cell.dt
-            hole.E_F = change[metrics.EFFORT_FORCE]
-            hole.E_tau = change[metrics.EFFORT_TORQUE]
-            hole.E_tot = hole.E_F + hole.E_tau
+            hole.close(sums - self._sums_at_target_start, cell.dt, cell.time)
             self._sums_at_target_start = sums
             self._was_started = False
             if self.guidance.target_index < len(self.holes):
@@ -312,28 +273,8 @@ class DrillingTask:
 
     def metrics(self) -> dict:
         """The episode's metrics so far (``drill_env.metrics``), plus the holes' alignment."""
-        safety = self.cell.safety
-        summary = metrics.summarize(
-            self.cell.metric_sums,
-            self.cell.force_log(),
-            self.cell.dt,
-            PHASE_NAMES,
-            force_limit=safety.max_force if safety is not None else 150.0,
-            termination=self.termination,
-            oscillation_limit=safety.oscillation_power if safety is not None else np.inf,
-        )
-        drilled = [h for h in self.holes if h.complete]
-        summary["holes_drilled"] = len(drilled)
-        summary["eps_phi_avg"] = float(np.mean([abs(h.eps_phi) for h in drilled])) if drilled else np.nan
-        summary["eps_theta_avg"] = float(np.mean([abs(h.eps_theta) for h in drilled])) if drilled else np.nan
-        summary["axis_error_avg"] = float(np.mean([h.axis_error for h in drilled])) if drilled else np.nan
-        summary["entry_error_avg"] = float(np.mean([h.entry_error for h in drilled])) if drilled else np.nan
-        summary["completed"] = self.done
-        return summary
+        return session_metrics(self.cell, self.holes, self.termination, self.done)
 
     def result(self) -> dict:
-        return {
-            "metrics": self.metrics(),
-            "holes": [vars(h) | {"complete": h.complete} for h in self.holes],
-            "phases": [(t, i, p.name.lower()) for t, i, p in self.guidance.events],
-        }
+        """The trial's metrics, hole records and phase changes (``drill_env.records``)."""
+        return session_result(self.metrics(), self.holes, self.guidance.events)
