@@ -1,7 +1,166 @@
-"""``python -m drill_env.bench``, where the README and the results name it; the command
-itself lives in ``drill_env.commands.bench``."""
+"""Benchmark of the 1 kHz loop: full cell tick versus raw ``mj_step`` on the same compiled scene.
 
-from drill_env.commands.bench import main
+    python -m drill_env.bench [--ticks 20000] [--rounds 5]
+
+Prints, measured in one run (rounds alternate so that machine noise hits all alike), in control
+ticks per second:
+
+* the core loop: a scripted wrench, sensors, admittance, inner loop and physics;
+* the guarded core loop: the same with the stability guard on (``drill_env.sim.guard``), and its
+  rate against the unguarded loop's;
+* the task loop: the simulated operator, the guidance and drilling physics on top (a guided trial);
+* raw ``mj_step`` on the same model, one per tick (the loop makes one ``mj_step1``/``mj_step2``
+  pair per tick);
+
+their ratios to raw, and the real-time factors (the process pinned to one core); then the
+Gymnasium environment's steps per second at its default 10 Hz, in one process and in two
+(SubprocVecEnv).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+
+from drill_env import ENV_ID
+from drill_env.rl.actions import action_from_damping
+from drill_env.session import DrillingTask
+from drill_env.sim.cell import DrillingCell
+from drill_env.sim.operator_protocol import ScriptedWrench
+
+
+def measure(ticks: int, rounds: int) -> dict[str, float]:
+    cell = DrillingCell(ScriptedWrench([5.0, 0.0, 0.0, 0.0, 0.0, 0.0]), seed=0)
+    cell.step(200)  # compile and warm up
+    guarded = DrillingCell(ScriptedWrench([5.0, 0.0, 0.0, 0.0, 0.0, 0.0]), seed=0, stability_guard=True)
+    guarded.step(200)
+    task = DrillingTask(seed=0)
+    periods = max(ticks // task.cell.operator_period, 1)
+    raw_data = mujoco.MjData(cell.model)
+    raw_data.qpos[:] = cell.data.qpos
+    raw_data.ctrl[:] = cell.data.ctrl
+    mujoco.mj_step(cell.model, raw_data)
+    loop_rates, guarded_rates, task_rates, raw_rates = [], [], [], []
+    for _ in range(rounds):
+        cell.reset()
+        start = time.perf_counter()
+        cell.step(ticks)
+        loop_rates.append(ticks / (time.perf_counter() - start))
+        guarded.reset()
+        start = time.perf_counter()
+        guarded.step(ticks)
+        guarded_rates.append(ticks / (time.perf_counter() - start))
+        task.reset(seed=0)
+        start = time.perf_counter()
+        task.step(periods)
+        task_rates.append(task.cell.ticks / (time.perf_counter() - start))
+        model, data = cell.model, raw_data
+        start = time.perf_counter()
+        for _ in range(ticks):
+            mujoco.mj_step(model, data)
+        raw_rates.append(ticks / (time.perf_counter() - start))
+    loop, guarded_loop, task_rate, raw = (
+        float(np.median(r)) for r in (loop_rates, guarded_rates, task_rates, raw_rates)
+    )
+    return {
+        "loop_ticks_per_s": loop,
+        "guarded_ticks_per_s": guarded_loop,
+        "guarded_ratio": guarded_loop / loop,
+        "guarded_raw_ratio": guarded_loop / raw,
+        "task_ticks_per_s": task_rate,
+        "raw_steps_per_s": raw,
+        "ratio": loop / raw,
+        "task_ratio": task_rate / raw,
+        "real_time_factor": loop * cell.dt,
+        "task_real_time_factor": task_rate * cell.dt,
+    }
+
+
+def measure_env(steps: int, processes: int = 2) -> dict[str, float]:
+    """Environment steps per second at the default ``policy_hz``, in this process and in
+    ``processes`` worker processes (stable-baselines3's SubprocVecEnv), with a fixed action
+    (the paper's free-motion damping): physics, operator and guidance dominate the cost."""
+    # stable-baselines3 is the optional ``learn`` extra (and pulls in torch): imported only here.
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
+    action = action_from_damping(100.0, 5.0)
+    env = gym.make(ENV_ID)
+    env.reset(seed=0)
+    ticks_per_step = env.unwrapped.ticks_per_step
+    start = time.perf_counter()
+    for _ in range(steps):
+        _, _, terminated, truncated, _ = env.step(action)
+        if terminated or truncated:
+            env.reset()
+    single = steps / (time.perf_counter() - start)
+    env.close()
+    vector = make_vec_env(f"drill_env:{ENV_ID}", n_envs=processes, seed=0, vec_env_cls=SubprocVecEnv)
+    vector.reset()
+    actions = np.tile(action, (processes, 1))
+    vector.step(actions)  # the workers' first step compiles nothing new but warms their caches
+    start = time.perf_counter()
+    for _ in range(steps):
+        vector.step(actions)
+    parallel = processes * steps / (time.perf_counter() - start)
+    vector.close()
+    return {
+        "env_steps_per_s": single,
+        "env_ticks_per_s": single * ticks_per_step,
+        "vec_env_steps_per_s": parallel,
+        "vec_env_ticks_per_s": parallel * ticks_per_step,
+        "ticks_per_step": ticks_per_step,
+    }
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--ticks", type=int, default=20000, help="ticks per timed round")
+    parser.add_argument("--rounds", type=int, default=5, help="alternating rounds; medians reported")
+    parser.add_argument(
+        "--env-steps",
+        type=int,
+        default=300,
+        help="environment steps timed (0 to skip the environment figures)",
+    )
+    args = parser.parse_args(argv)
+    if args.ticks < 1 or args.rounds < 1:
+        parser.error("--ticks and --rounds must be positive")
+    cores = os.sched_getaffinity(0) if hasattr(os, "sched_getaffinity") else set()
+    if cores:
+        os.sched_setaffinity(0, {sorted(cores)[0]})
+    figures = measure(args.ticks, args.rounds)
+    if cores:
+        os.sched_setaffinity(0, cores)  # the two-process figure may use them all
+    print(f"core 1 kHz loop  : {figures['loop_ticks_per_s']:10.0f} ticks/s  (scripted wrench)")
+    print(f"guarded core loop: {figures['guarded_ticks_per_s']:10.0f} ticks/s  (the same, guard on)")
+    print(f"task 1 kHz loop  : {figures['task_ticks_per_s']:10.0f} ticks/s  (operator, guidance, drilling)")
+    print(f"raw mj_step      : {figures['raw_steps_per_s']:10.0f} steps/s (same compiled scene, 1 per tick)")
+    print(f"ratio core/raw   : {figures['ratio']:10.2f}   (target >= 0.25)")
+    print(f"ratio guarded/raw: {figures['guarded_raw_ratio']:10.2f}   (target >= 0.45)")
+    print(f"ratio guarded/unguarded core: {figures['guarded_ratio']:.3f}")
+    print(f"ratio task/raw   : {figures['task_ratio']:10.2f}   (target >= 0.25)")
+    print(
+        f"real-time factor : {figures['real_time_factor']:10.1f}x core, "
+        f"{figures['task_real_time_factor']:.1f}x task (target >= 20x, one core)"
+    )
+    if args.env_steps > 0:
+        env = measure_env(args.env_steps)
+        raw = figures["raw_steps_per_s"]
+        for label, steps, ticks in (
+            ("env, 1 process  ", env["env_steps_per_s"], env["env_ticks_per_s"]),
+            ("env, 2 processes", env["vec_env_steps_per_s"], env["vec_env_ticks_per_s"]),
+        ):
+            print(
+                f"{label} : {steps:10.1f} steps/s at 10 Hz = {ticks / 1000:.1f}x real time, "
+                f"physics {ticks / raw:.2f}x raw mj_step of one core"
+            )
+
 
 if __name__ == "__main__":
     main()

@@ -8,6 +8,7 @@ arrow at the tip, 5 mm per newton). Offscreen without a display, set ``MUJOCO_GL
 
 from __future__ import annotations
 
+import argparse
 import os
 import sys
 from pathlib import Path
@@ -16,6 +17,7 @@ import mujoco
 import numpy as np
 
 from drill_env.errors import BadValueError
+from drill_env.human import HELD_OUT_SEED_START, sample_operator
 from drill_env.session import DrillingTask
 
 FORCE_SCALE = 0.005
@@ -124,6 +126,7 @@ class TaskRenderer:
 
     def _show(self) -> None:
         if self._viewer is None:
+            # The viewer window (GLFW) only for render_mode="human": offscreen never loads it.
             import mujoco.viewer
 
             cell = self.task.cell
@@ -147,7 +150,7 @@ class TaskRenderer:
 
 def write_video(frames: list[np.ndarray], path: str | Path, fps: float = 30.0) -> Path:
     """Write frames to an mp4 (H.264, through imageio's bundled ffmpeg)."""
-    import imageio.v2 as imageio
+    import imageio.v2 as imageio  # the video writer, loaded only when a video is written
 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -202,10 +205,6 @@ def record_task(
 
 def main(argv: list[str] | None = None) -> None:
     """``python -m drill_env.rendering``: a video of a simulated operator drilling."""
-    import argparse
-
-    from drill_env.human import HELD_OUT_SEED_START, sample_operator
-
     parser = argparse.ArgumentParser(description=main.__doc__)
     parser.add_argument("--out", type=Path, default=Path("results/videos/first_hole_WH.mp4"))
     parser.add_argument("--seconds", type=float, default=22.0, help="simulated time to record")

@@ -3,7 +3,7 @@ never asserted here: these machines are noisy)."""
 
 from __future__ import annotations
 
-from drill_env.commands import bench
+from drill_env import bench
 
 
 def test_benchmark_reports_consistent_figures() -> None:

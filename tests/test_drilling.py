@@ -34,12 +34,12 @@ from functools import cache
 import numpy as np
 import pytest
 
-from drill_env.commands.stability_map import APEX_ABOVE
 from drill_env.sim.cell import DrillingCell
 from drill_env.sim.drilling import DrillConfig
 from drill_env.sim.operator_protocol import ScriptedWrench
 from drill_env.sim.posture import solve_posture
 from drill_env.sim.workpiece import CylinderSection
+from drill_env.stability_map import APEX_ABOVE
 
 # -- published constants (see the module docstring) --------------------------------------------
 K_D_ALUMINIUM = 7000.0  # Table 6, not confirmed here (see above)

@@ -8,7 +8,7 @@ import subprocess
 import mujoco
 import yaml
 
-from drill_env.commands import experiment1
+from drill_env import experiment1
 
 
 def test_experiment_writes_results_and_resumes(tmp_path) -> None:

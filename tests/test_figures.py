@@ -12,13 +12,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from drill_env.commands.stability_map import APEX_ABOVE, contact_energy, effective_tip_mass
 from drill_env.sim.cell import DrillingCell
 from drill_env.sim.contact import ContactConfig
 from drill_env.sim.drilling import DrillConfig
 from drill_env.sim.operator_protocol import ScriptedWrench
 from drill_env.sim.posture import solve_posture
 from drill_env.sim.sensors import SensorConfig
+from drill_env.stability_map import APEX_ABOVE, contact_energy, effective_tip_mass
 from drill_env.task.targets import make_target
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"

@@ -308,10 +308,10 @@ def test_the_floor_on_the_sheet_is_higher_while_the_spindle_is_still(spindle: bo
     """A 20 N push onto the sheet's apex from 1 mm above at the paper's free-motion damping: the
     admittance runs on the sheet at the still spindle's floor (2000 N s/m) with the bit still, at
     the contact floor (the paper's 1000) with it running; the tick reads the spindle's state."""
-    from drill_env.commands.stability_map import APEX_ABOVE
     from drill_env.sim.cell import DrillingCell
     from drill_env.sim.operator_protocol import ScriptedWrench
     from drill_env.sim.posture import solve_posture
+    from drill_env.stability_map import APEX_ABOVE
 
     guard = StabilityGuard()
     cell = DrillingCell(ScriptedWrench([0.0, 0.0, -20.0, 0.0, 0.0, 0.0]), seed=0, stability_guard=guard)

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from drill_env.commands.stability_map import APEX_ABOVE, main, press_on_sheet
 from drill_env.sim.cell import DrillingCell
 from drill_env.sim.operator_protocol import ScriptedWrench
 from drill_env.sim.posture import solve_posture
 from drill_env.stability import LinearLoop, linear_critical_damping, oscillation_energy
+from drill_env.stability_map import APEX_ABOVE, main, press_on_sheet
 
 
 @pytest.fixture(scope="module")
