@@ -1,8 +1,8 @@
 """The Gymnasium environment: the agent sets the admittance damping of the drilling task.
 
-The environment composes the parts in ``drill_env.rl`` (action, observation, reward, episode start)
-around a :class:`~drill_env.session.DrillingTask`, and adds what Gymnasium asks for: the spaces, the
-argument checks, seeding, ``info`` and rendering.
+The environment composes the parts in ``drill_env.rl`` (action, observation, reward, episode start,
+info) around a :class:`~drill_env.session.DrillingTask`, and adds what Gymnasium asks for: the
+spaces, the argument checks, seeding and rendering.
 """
 
 from __future__ import annotations
@@ -22,10 +22,9 @@ from drill_env.checks import (
     check_integer,
     check_number,
 )
-from drill_env.errors import BadValueError
 from drill_env.human import sample_operator
 from drill_env.rendering import TaskRenderer, check_display, check_frame_size
-from drill_env.rl.actions import action_size, apply_action, checked_action
+from drill_env.rl.actions import action_size, apply_action, checked_action, ticks_per_action
 from drill_env.rl.episode_start import (
     POPULATIONS,
     checked_operator,
@@ -33,8 +32,9 @@ from drill_env.rl.episode_start import (
     draw_targets,
     first_operator,
 )
+from drill_env.rl.info import end_info, step_info
 from drill_env.rl.observation import OBSERVATION_HIGH, OBSERVATION_LOW, observation_table, observe
-from drill_env.rl.reward import RewardWeights, checked_reward_weights, episode_end_cost, reward_parts
+from drill_env.rl.reward import RewardWeights, checked_reward_weights, step_reward_parts, step_start
 from drill_env.session import DrillingTask
 from drill_env.sim.guard import StabilityGuard, checked_guard
 from drill_env.sim.operator_protocol import Operator
@@ -158,18 +158,7 @@ class CurvedSurfaceDrillingEnv(gym.Env):
       is unchanged), ``info["guard_damping"]`` and the ``guard_*`` metrics (0 without the guard).
     * v0, ``safety_limits`` also takes a dict of some of the limits' names (the rest at their
       defaults), so that a command line can train under a margin below the real limits.
-    * v0, stability guard law v4 (``drill_env.sim.guard``): the contact floor arms by the time to
-      contact and the impact limit predicts the speed at contact; guarded runs differ from law
-      v3's, runs without the guard are unchanged.
-    * v0, stability guard law v5: with guidance the guard knows the lock sphere and leaves alone
-      an approach the lock will stop before the sheet; guarded runs with guidance differ from law
-      v4's only there, runs without the guard are unchanged.
-    * v0, stability guard law v6: an onset at the sheet's face waits 0.25 s (was 0.10 s), so the
-      bounce of a first contact at a stable damping rings out untouched; guarded runs differ from
-      law v5's, runs without the guard are unchanged.
-    * v0, stability guard law v7: while the spindle is still (outside a finished hole) the contact
-      floor is ``still_spindle_floor`` (2000 N s/m), since nothing is cut to damp the contact;
-      guarded runs differ from law v6's only there, runs without the guard are unchanged.
+    * v0, stability guard laws v4-v7: see CHANGELOG.md and docs/guard.md.
     """
 
     metadata: ClassVar[dict] = {"render_modes": ["rgb_array", "human"], "render_fps": 30}
@@ -195,31 +184,21 @@ class CurvedSurfaceDrillingEnv(gym.Env):
         # Every argument is checked before the task compiles its scene.
         check_choice("render_mode", render_mode, self.metadata["render_modes"], optional=True)
         check_display(render_mode)
-        guidance = check_bool("guidance", guidance)
+        # Each check returns the value as the environment keeps it (a bool, floats, an int).
+        self.guidance_enabled = check_bool("guidance", guidance)
         operator = checked_operator(operator)
-        check_choice("population", population, POPULATIONS)
-        targets = check_angles("targets", targets)
-        randomize_targets = check_bool("randomize_targets", randomize_targets)
-        policy_hz = check_number("policy_hz", policy_hz, positive=True)
-        if abs(1000.0 / policy_hz - round(1000.0 / policy_hz)) > 1e-9:
-            raise BadValueError(f"policy_hz must divide the 1000 Hz control rate, got {policy_hz!r}")
+        self.population = check_choice("population", population, POPULATIONS)
+        self.angles = check_angles("targets", targets)
+        self.randomize_targets = check_bool("randomize_targets", randomize_targets)
+        self.ticks_per_step = ticks_per_action(policy_hz)
         time_limit = check_number("time_limit (s)", time_limit, positive=True)
-        control_mass = check_bool("control_mass", control_mass)
-        reward_weights = checked_reward_weights(reward_weights)
-        safety_limits = checked_safety_limits(safety_limits)
+        self.control_mass = check_bool("control_mass", control_mass)
+        self.reward_weights = checked_reward_weights(reward_weights)
+        self.safety_limits = checked_safety_limits(safety_limits)
         self.stability_guard = checked_guard("stability_guard", stability_guard)
-        width = check_integer("width", width, low=1)
-        height = check_integer("height", height, low=1)
-        self.reward_weights = reward_weights
-        self.safety_limits = safety_limits
-        self.guidance_enabled = bool(guidance)
-        self.population = population
-        self.angles = tuple((float(phi), float(theta)) for phi, theta in targets)
-        self.randomize_targets = bool(randomize_targets)
-        self.control_mass = bool(control_mass)
+        self.width = check_integer("width", width, low=1)
+        self.height = check_integer("height", height, low=1)
         self.render_mode = render_mode
-        self.width, self.height = int(width), int(height)
-        self.ticks_per_step = round(1000.0 / policy_hz)
         self._fixed_operator = operator
         self.operator_seed = operator if isinstance(operator, int) else None
         config = GuidanceConfig(haptic_guidance=self.guidance_enabled, schedule=None)
@@ -234,10 +213,12 @@ class CurvedSurfaceDrillingEnv(gym.Env):
             stability_guard=self.stability_guard,
         )
         self.cell = self.task.cell
-        check_frame_size(render_mode, self.cell.model, width, height)
+        check_frame_size(render_mode, self.cell.model, self.width, self.height)
         self.action_space = spaces.Box(-1.0, 1.0, (action_size(self.control_mass),), dtype=np.float32)
         self.observation_space = spaces.Box(OBSERVATION_LOW, OBSERVATION_HIGH, dtype=np.float32)
-        self._renderer = TaskRenderer(self.task, render_mode, width, height) if render_mode else None
+        self._renderer = None
+        if render_mode:
+            self._renderer = TaskRenderer(self.task, render_mode, self.width, self.height)
 
     # -- Gymnasium API -------------------------------------------------------------------------
 
@@ -270,30 +251,21 @@ class CurvedSurfaceDrillingEnv(gym.Env):
         if self.randomize_targets:
             self.task.set_targets(draw_targets(self.cell.workpiece, self.angles, rng))
         self.task.reset(seed=int(rng.integers(0, 2**31 - 1)))
-        return self._observation(), self._info()
+        return self._observation(), step_info(self.task, self.operator_seed)
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
         task = self.task
         apply_action(task, checked_action(action, self.action_space.shape), self.dt)
-        sums_before, time_before, holes_before = task.metric_sums, self.cell.time, task.holes_drilled
+        start = step_start(task)
         task.advance(self.ticks_per_step)
         terminated = bool(task.done or task.stopped)
         truncated = bool(not terminated and task.timed_out)
-        holes_left = len(task.holes) - task.holes_drilled
-        parts = reward_parts(
-            self.reward_weights,
-            metric_change=task.metric_sums - sums_before,
-            elapsed=self.cell.time - time_before,
-            holes_completed=task.holes_drilled - holes_before,
-            end_cost=episode_end_cost(self.reward_weights, holes_left, task.stopped, truncated),
-        )
+        parts = step_reward_parts(self.reward_weights, task, start, truncated)
         reward = float(sum(parts.values()))
-        info = self._info()
+        info = step_info(task, self.operator_seed)
         info["reward_parts"] = parts
         if terminated or truncated:
-            info["termination"] = task.termination
-            info["metrics"] = task.metrics()
-            info["holes"] = task.result()["holes"]
+            info.update(end_info(task))
         if self.render_mode == "human":
             self.render()
         return self._observation(), reward, terminated, truncated, info
@@ -312,20 +284,6 @@ class CurvedSurfaceDrillingEnv(gym.Env):
 
     def _observation(self) -> np.ndarray:
         return observe(self.task)
-
-    def _info(self) -> dict:
-        cell = self.cell
-        damping = self.task.damping
-        return {
-            "phase": self.task.phase.name.lower(),
-            "target_index": self.task.target_index,
-            "damping": np.array([damping[0], damping[3]]),
-            "human_wrench": cell.human_wrench,
-            "tool_twist": cell.handle_twist,
-            "time": cell.time,
-            "operator_seed": self.operator_seed,
-            "guard_damping": cell.guard_damping,
-        }
 
 
 CurvedSurfaceDrillingEnv.__doc__ = CurvedSurfaceDrillingEnv.__doc__.replace(

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from drill_env.checks import check_number
 from drill_env.errors import BadValueError
 from drill_env.session import DrillingTask
 
@@ -25,6 +26,19 @@ DAMPING_ACTIONS = slice(0, 2)
 """Where the (translational, rotational) damping sits in the action."""
 MASS_ACTIONS = slice(2, 4)
 """Where the (translational, rotational) virtual mass sits in the action (``control_mass``)."""
+
+
+CONTROL_RATE = 1000.0
+"""The cell's control rate [Hz]: an action holds for a whole number of its ticks."""
+
+
+def ticks_per_action(policy_hz: object) -> int:
+    """The control ticks one action holds for at ``policy_hz`` decisions a second; the rate must
+    divide the 1000 Hz control rate, so that every step is whole ticks and lasts the same."""
+    policy_hz = check_number("policy_hz", policy_hz, positive=True)
+    if abs(CONTROL_RATE / policy_hz - round(CONTROL_RATE / policy_hz)) > 1e-9:
+        raise BadValueError(f"policy_hz must divide the 1000 Hz control rate, got {policy_hz!r}")
+    return round(CONTROL_RATE / policy_hz)
 
 
 def action_size(control_mass: bool) -> int:

@@ -13,6 +13,7 @@ import numpy as np
 
 from drill_env import metrics
 from drill_env.checks import check_instance, check_keys, require
+from drill_env.session import DrillingTask
 
 REWARD_PARTS = ("effort", "instability", "time", "holes", "safety")
 
@@ -95,3 +96,28 @@ def reward_parts(
         "holes": weights.hole * holes_completed,
         "safety": -end_cost,
     }
+
+
+StepStart = tuple[np.ndarray, float, int]
+"""What a step's reward is counted from: the task's metric sums, time [s] and holes drilled."""
+
+
+def step_start(task: DrillingTask) -> StepStart:
+    """The task as a step starts, for :func:`step_reward_parts` at its end."""
+    return task.metric_sums, task.cell.time, task.holes_drilled
+
+
+def step_reward_parts(
+    weights: RewardWeights, task: DrillingTask, start: StepStart, truncated: bool
+) -> dict[str, float]:
+    """:func:`reward_parts` of the step from ``start`` to now, with the end cost when the step
+    stopped the episode or ``truncated`` it."""
+    sums_before, time_before, holes_before = start
+    holes_left = len(task.holes) - task.holes_drilled
+    return reward_parts(
+        weights,
+        metric_change=task.metric_sums - sums_before,
+        elapsed=task.cell.time - time_before,
+        holes_completed=task.holes_drilled - holes_before,
+        end_cost=episode_end_cost(weights, holes_left, task.stopped, truncated),
+    )
