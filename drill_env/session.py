@@ -3,9 +3,11 @@
 One trial is the paper's session (III-C): the operator drills the targets one after the other,
 with or without haptic guidance; the metrics of III-D are accumulated every tick from the first
 target shown to the last hole retracted. :class:`DrillingTask` runs it one operator period at a
-time (the Gymnasium environment drives it so) or whole (:meth:`DrillingTask.run`). It composes a
-person (``drill_env.human``), so it sits above the person, who reads only the task's targets,
-display and phases (``drill_env.task``); each hole's record is ``drill_env.records``'.
+time (the Gymnasium environment drives it so) or whole (:meth:`DrillingTask.run`).
+
+It composes a person (``drill_env.human``) and so sits above the person, who reads only what the
+task shows (``drill_env.task``: targets, display, phases); the holes' records and the trial's
+result are ``drill_env.records``.
 """
 
 from __future__ import annotations
