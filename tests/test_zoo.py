@@ -19,9 +19,10 @@ import yaml
 
 import drill_env
 from agents import load_policy
-from agents.baseline import PaperSchedule
-from agents.config import HYPERPARAMS_DIR, algorithm_kwargs
-from agents.residual import ResidualPolicy, ResidualSpec
+from agents.policies.paper import PaperSchedule
+from agents.policies.residual import ResidualPolicy, ResidualSpec
+from agents.training.config import HYPERPARAMS_DIR, algorithm_kwargs
+from agents.training.envs import ENV_KEYWORDS
 from drill_env.human import HELD_OUT_SEED_START, VALIDATION_SEED_START
 from drill_env.rl.observation import OBSERVATION_NAMES
 
@@ -170,7 +171,6 @@ def test_the_zoo_env_plays_the_papers_schedule_for_a_zero_residual(zoo_run: Path
 def test_the_zoo_command_line_is_the_one_the_docs_give() -> None:
     """``docs/learning.md`` and the file's header show the command; its env keywords must parse as
     the zoo parses them (``key:python-literal``) and name keywords the env takes."""
-    from agents.envs import ENV_KEYWORDS
 
     text = (ROOT / "docs" / "learning.md").read_text()
     assert "python -m rl_zoo3.train --algo ppo --env drill_env/CurvedSurfaceDrilling-v0" in text

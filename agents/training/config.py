@@ -22,7 +22,7 @@ import yaml
 
 from agents.training.envs import ENV_KEYWORDS
 
-HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
+HYPERPARAMS_DIR = Path(__file__).resolve().parents[1] / "hyperparams"
 
 EXTRA_KEYS = ("policy", "normalize", "n_timesteps", "n_envs")
 """Keys of a hyperparameter file that are not the algorithm's keywords (the zoo's)."""

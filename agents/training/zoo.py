@@ -37,19 +37,20 @@ from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
-from agents.callbacks import Checkpoints as _Checkpoints
-from agents.callbacks import TrainingMetrics
-from agents.callbacks import Validation as _Validation
-from agents.envs import (
+from agents.policies.residual import ResidualAction as _ResidualAction
+from agents.policies.residual import ResidualSpec
+from agents.reporting.curves import plot_learning_curve
+from agents.training.build import record, validation_reference
+from agents.training.callbacks import Checkpoints as _Checkpoints
+from agents.training.callbacks import TrainingMetrics
+from agents.training.callbacks import Validation as _Validation
+from agents.training.envs import (
     EPISODE_METRICS,
     VALIDATION_RESET_SEED,
     EpisodeMetrics,
     make_vec_env,
     validation_env_kwargs,
 )
-from agents.residual import ResidualAction as _ResidualAction
-from agents.residual import ResidualSpec
-from agents.runs import record, validation_reference
 
 __all__ = ["Checkpoints", "EpisodeRecord", "ResidualAction", "RunRecord", "TrainingMetrics", "Validation"]
 
@@ -68,7 +69,7 @@ def _zoo_monitor(env: gym.Env) -> Monitor | None:
 
 class EpisodeRecord(gym.Wrapper):
     """The env as ``python -m agents.train`` trains on it, for the zoo's ``env_wrapper``: the paper's
-    metrics in the last ``info`` (``agents.envs.EpisodeMetrics``), the residual action if
+    metrics in the last ``info`` (``agents.training.envs.EpisodeMetrics``), the residual action if
     ``residual`` is given, and the episodes with their metrics in ``monitor/train_<rank>`` of the
     run folder when the zoo logs this env (its training envs, not its evaluation or test envs).
 
@@ -100,7 +101,7 @@ class EpisodeRecord(gym.Wrapper):
 
 class ResidualAction(EpisodeRecord):
     """:class:`EpisodeRecord` with the residual action on the paper's schedule
-    (``agents.residual``). ``policy_hz`` and ``control_mass`` are read from the env itself, so that
+    (``agents.policies.residual``). ``policy_hz`` and ``control_mass`` are read from the env itself, so that
     the schedule's ramps and the action's shape cannot disagree with it; the factors are the
     wrapper's keywords (``--residual-factor`` and ``--residual-mass-factor`` of ``agents.train``)."""
 
@@ -169,7 +170,7 @@ class RunRecord(BaseCallback):
 
 
 class Checkpoints(_Checkpoints):
-    """``agents.callbacks.Checkpoints`` in the zoo's run folder, every ``every`` training steps (all
+    """``agents.training.callbacks.Checkpoints`` in the zoo's run folder, every ``every`` training steps (all
     envs together): ``rl_model_<n>_steps.zip`` beside ``rl_model_vecnormalize_<n>_steps.pkl``, the
     names the zoo's ``enjoy --load-checkpoint`` and ``agents.load_policy`` read."""
 
@@ -192,12 +193,12 @@ class Checkpoints(_Checkpoints):
 
 
 class Validation(BaseCallback):
-    """``agents.callbacks.Validation`` for the zoo: every ``every`` training steps, ``n_eval_episodes``
-    episodes on the validation people, the same people each time (the env restarted at
-    ``agents.envs.VALIDATION_RESET_SEED``), under the training env's keywords and residual action;
-    the best model with the statistics it was saved with in ``best/``, every evaluation with the
-    paper's metrics in ``evaluations.npz``, and (``reference``) the paper's schedule on the same
-    people in ``validation_reference.yml``; at the end ``learning_curve.png``.
+    """``agents.training.callbacks.Validation`` for the zoo: every ``every`` training steps,
+    ``n_eval_episodes`` episodes on the validation people, the same people each time (the env
+    restarted at ``agents.training.envs.VALIDATION_RESET_SEED``), under the training env's keywords
+    and residual action; the best model with the statistics it was saved with in ``best/``, every
+    evaluation with the paper's metrics in ``evaluations.npz``, and (``reference``) the paper's
+    schedule on the same people in ``validation_reference.yml``; at the end ``learning_curve.png``.
 
     The zoo builds a callback from its keywords only: the validation env is made here, at the start
     of training, from what the training env recorded. In the zoo's hyperparameter search (its
@@ -262,7 +263,6 @@ class Validation(BaseCallback):
             return
         self.validation.eval_env.close()
         self.validation = None
-        from agents.curves import plot_learning_curve
 
         algorithm = type(self.model).__name__
         plot_learning_curve(self.folder, f"{algorithm} on drill_env, rl-baselines3-zoo ({self.folder.name})")
