@@ -18,7 +18,10 @@ rotation is held at zero.
 
 The update itself is a ``numba`` function so that the 1 kHz loop of the cell can call it in its
 compiled tick without a round trip through Python: :func:`admittance_tick` on the controller's
-packed parameters. :class:`AdmittanceConfig` holds the paper's values the cell starts from.
+packed parameters. It takes a damping added on top of the controller's for the tick (the stability
+guard's, ``drill_env.sim.guard``; 0 without it): the filters run with ``b + added`` while the
+controller's own damping ramps underneath, untouched. :class:`AdmittanceConfig` holds the paper's
+values the cell starts from.
 """
 
 from __future__ import annotations
@@ -30,10 +33,22 @@ import numpy as np
 
 from drill_env.checks import check_array, check_number, is_number, require
 from drill_env.errors import BadValueError
+from drill_env.sim.layout import Layout
 
-# Rows of AdmittanceController's packed parameters (what the cell's tick reads); the axis row
-# holds the unit axis, then the axis-constrained flag.
-MASS_ROW, DAMPING_ROW, TARGET_ROW, RATE_ROW, VELOCITY_ROW, AXIS_ROW = range(6)
+ROWS = Layout("admittance rows", "mass", "damping", "target", "rate", "velocity", "axis")
+"""Rows of ``AdmittanceController.packed`` (what the cell's tick reads), each a 6-vector over the
+degrees of freedom; the axis row holds ``AXIS_ROW_FIELDS``."""
+MASS_ROW = ROWS.index("mass")
+DAMPING_ROW = ROWS.index("damping")
+TARGET_ROW = ROWS.index("target")
+RATE_ROW = ROWS.index("rate")
+VELOCITY_ROW = ROWS.index("velocity")
+AXIS_ROW = ROWS.index("axis")
+AXIS_ROW_FIELDS = Layout("admittance axis row", ("axis", 3), "constrained")
+"""The axis row: the unit axis, then the axis-constrained flag (0/1); the rest is unused."""
+AXIS = AXIS_ROW_FIELDS.part("axis")
+CONSTRAINED = AXIS_ROW_FIELDS.index("constrained")
+DEGREES_OF_FREEDOM = 6
 
 
 @dataclass(frozen=True)
@@ -69,8 +84,11 @@ def admittance_update(
     axis_constrained: bool,
     wrench: np.ndarray,
     dt: float,
+    added: float,
+    rotational_added: float,
 ) -> None:
-    """Advance the six filters by one tick, in place on ``velocity``."""
+    """Advance the six filters by one tick, in place on ``velocity``, with ``added`` on each
+    translational damping and ``rotational_added`` on each rotational one."""
     if axis_constrained:
         m_axis = 0.0
         b_axis = 0.0
@@ -79,7 +97,7 @@ def admittance_update(
         for i in range(3):
             w = axis[i] * axis[i]
             m_axis += w * mass[i]
-            b_axis += w * damping[i]
+            b_axis += w * (damping[i] + added)
             f_axis += axis[i] * wrench[i]
             v_axis += axis[i] * velocity[i]
         if b_axis > 0.0:
@@ -92,9 +110,10 @@ def admittance_update(
             velocity[3 + i] = 0.0
         return
     for i in range(6):
-        if damping[i] > 0.0:
-            decay = np.exp(-damping[i] * dt / mass[i])
-            velocity[i] = decay * velocity[i] + (1.0 - decay) * wrench[i] / damping[i]
+        b = damping[i] + (added if i < 3 else rotational_added)
+        if b > 0.0:
+            decay = np.exp(-b * dt / mass[i])
+            velocity[i] = decay * velocity[i] + (1.0 - decay) * wrench[i] / b
         else:
             velocity[i] += wrench[i] * dt / mass[i]
 
@@ -110,16 +129,34 @@ def ramp_damping(damping: np.ndarray, target: np.ndarray, rate: np.ndarray, dt: 
 
 # Inlined where the tick calls it (``drill_env.sim.tick`` says why).
 @numba.njit(cache=True, inline="always")
-def admittance_tick(packed: np.ndarray, wrench: np.ndarray, enabled: bool, dt: float) -> None:
+def admittance_tick(
+    packed: np.ndarray,
+    wrench: np.ndarray,
+    enabled: bool,
+    dt: float,
+    added: float,
+    rotational_added: float,
+) -> None:
     """One tick of a controller from its packed parameters (``AdmittanceController.packed``): the
-    damping ramps toward its target, then the filters run on ``wrench``; switched off
-    (``enabled`` false), the reference twist is held at zero, so that switching on starts at rest."""
+    damping ramps toward its target, then the filters run on ``wrench`` with ``added`` on the
+    translational damping and ``rotational_added`` on the rotational for this tick (0 and 0: the
+    controller's own; ``b + 0.0`` is ``b`` to the bit); switched off (``enabled`` false), the
+    reference twist is held at zero, so that switching on starts at rest."""
     damping = packed[DAMPING_ROW]
     ramp_damping(damping, packed[TARGET_ROW], packed[RATE_ROW], dt)
     velocity = packed[VELOCITY_ROW]
     if enabled:
+        axis_row = packed[AXIS_ROW]
         admittance_update(
-            packed[MASS_ROW], damping, velocity, packed[AXIS_ROW, :3], packed[AXIS_ROW, 3] != 0.0, wrench, dt
+            packed[MASS_ROW],
+            damping,
+            velocity,
+            axis_row[AXIS],
+            axis_row[CONSTRAINED] != 0.0,
+            wrench,
+            dt,
+            added,
+            rotational_added,
         )
     else:
         velocity[:] = 0.0
@@ -151,14 +188,14 @@ class AdmittanceController:
     def __init__(self, mass: float | np.ndarray, damping: float | np.ndarray, dt: float) -> None:
         self.dt = check_number("dt", dt, positive=True)
         # One array, so that the compiled tick takes it in one argument; named views into it.
-        self.packed = np.zeros((6, 6))
+        self.packed = np.zeros((ROWS.size, DEGREES_OF_FREEDOM))
         self._mass = self.packed[MASS_ROW]
         self._damping = self.packed[DAMPING_ROW]
         self._damping_target = self.packed[TARGET_ROW]
         self._damping_rate = self.packed[RATE_ROW]
         self._velocity = self.packed[VELOCITY_ROW]
-        self._axis = self.packed[AXIS_ROW, :3]
-        self._flags = self.packed[AXIS_ROW, 3:]  # [axis constrained (0/1), unused, unused]
+        self._axis_row = self.packed[AXIS_ROW]
+        self._axis = self._axis_row[AXIS]
         self._mass[:] = _six_vector("mass", mass, allow_zero=False)
         self.damping = damping
         self._axis[:] = (0.0, 0.0, 1.0)
@@ -209,7 +246,7 @@ class AdmittanceController:
 
     @property
     def axis_constrained(self) -> bool:
-        return bool(self._flags[0])
+        return bool(self._axis_row[CONSTRAINED])
 
     def constrain_to_axis(self, axis: np.ndarray) -> None:
         """Keep only translation along ``axis`` (normalised here) from now on."""
@@ -218,14 +255,14 @@ class AdmittanceController:
         if norm < 1e-9:
             raise BadValueError("axis must not be the zero vector")
         self._axis[:] = axis / norm
-        self._flags[0] = 1.0
+        self._axis_row[CONSTRAINED] = 1.0
         along = self._axis @ self._velocity[:3]
         self._velocity[:3] = along * self._axis
         self._velocity[3:] = 0.0
 
     def release_axis(self) -> None:
         """Back to the free 6-DoF mode."""
-        self._flags[0] = 0.0
+        self._axis_row[CONSTRAINED] = 0.0
 
     def reset(self) -> None:
         """Zero the reference twist (mass, damping and mode are kept)."""
@@ -233,5 +270,6 @@ class AdmittanceController:
 
     def step(self, wrench: np.ndarray) -> np.ndarray:
         """Advance one tick under ``wrench`` held over it; return the new reference twist."""
-        admittance_tick(self.packed, check_array("wrench", wrench, (6,)), True, self.dt)
+        wrench = check_array("wrench", wrench, (DEGREES_OF_FREEDOM,))
+        admittance_tick(self.packed, wrench, True, self.dt, 0.0, 0.0)
         return self._velocity.copy()

@@ -17,22 +17,37 @@ import numpy as np
 
 from drill_env.checks import check_number, require
 from drill_env.sim.contact import surface_distance, tip_contact_force
+from drill_env.sim.layout import Layout
 
-# Layout of the hole state the tick reads and writes.
-HOLE_SPINDLE = 0
+HOLE = Layout(
+    "hole state",
+    "spindle",
+    "started",
+    ("entry", 3),
+    ("axis", 3),
+    "cut_depth",
+    "complete",
+    "tip_depth",
+    "thrust",
+    "feed_rate",
+    "breakthrough_time",
+    "start_time",
+)
+"""The hole state the tick reads and writes."""
+HOLE_SPINDLE = HOLE.index("spindle")
 """1 while the spindle runs (cutting possible)."""
-HOLE_STARTED = 1
-HOLE_ENTRY = slice(2, 5)
-HOLE_AXIS = slice(5, 8)
+HOLE_STARTED = HOLE.index("started")
+HOLE_ENTRY = HOLE.part("entry")
+HOLE_AXIS = HOLE.part("axis")
 """Unit axis of the hole, into the material (the bit's direction at the first cut)."""
-HOLE_CUT_DEPTH = 8
-HOLE_COMPLETE = 9
-HOLE_TIP_DEPTH = 10
-HOLE_THRUST = 11
-HOLE_FEED_RATE = 12
-HOLE_BREAKTHROUGH_TIME = 13
-HOLE_START_TIME = 14
-HOLE_SIZE = 15
+HOLE_CUT_DEPTH = HOLE.index("cut_depth")
+HOLE_COMPLETE = HOLE.index("complete")
+HOLE_TIP_DEPTH = HOLE.index("tip_depth")
+HOLE_THRUST = HOLE.index("thrust")
+HOLE_FEED_RATE = HOLE.index("feed_rate")
+HOLE_BREAKTHROUGH_TIME = HOLE.index("breakthrough_time")
+HOLE_START_TIME = HOLE.index("start_time")
+HOLE_SIZE = HOLE.size
 
 
 def forget_hole(hole: np.ndarray) -> None:

@@ -86,16 +86,6 @@ import numpy as np
 
 from drill_env.checks import check_number, shown
 from drill_env.errors import BadValueError
-from drill_env.sim.admittance import (
-    AXIS_ROW,
-    DAMPING_ROW,
-    MASS_ROW,
-    RATE_ROW,
-    TARGET_ROW,
-    VELOCITY_ROW,
-    admittance_update,
-    ramp_damping,
-)
 
 # Offsets in the packed parameters.
 ENABLED, INDEX_ALPHA, THRESHOLD, ONSET_TICKS, FREE_ONSET_TICKS, STEP, MAX_FLOOR = range(7)
@@ -597,30 +587,3 @@ def guard_tick(
     floor = min(floor, parameters[MAX_FLOOR])
     added = floor - policy_damping
     state[ADDED] = added if added >= RELAXED else 0.0
-
-
-# Inlined where the tick calls it.
-@numba.njit(cache=True, inline="always")
-def guarded_admittance_tick(
-    packed: np.ndarray,
-    wrench: np.ndarray,
-    enabled: bool,
-    dt: float,
-    added: float,
-    rotational_share: float,
-) -> None:
-    """``admittance_tick`` with ``added`` on the translational damping (``rotational_share`` of it
-    on the rotational) for this tick: the policy's damping ramps underneath, untouched."""
-    damping = packed[DAMPING_ROW]
-    ramp_damping(damping, packed[TARGET_ROW], packed[RATE_ROW], dt)
-    velocity = packed[VELOCITY_ROW]
-    if not enabled:
-        velocity[:] = 0.0
-        return
-    effective = np.empty(6)
-    for i in range(3):
-        effective[i] = damping[i] + added
-        effective[3 + i] = damping[3 + i] + added * rotational_share
-    admittance_update(
-        packed[MASS_ROW], effective, velocity, packed[AXIS_ROW, :3], packed[AXIS_ROW, 3] != 0.0, wrench, dt
-    )

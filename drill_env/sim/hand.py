@@ -25,25 +25,45 @@ import numpy as np
 
 from drill_env.checks import check_array, check_bool, check_number, is_number
 from drill_env.errors import BadValueError
+from drill_env.sim.layout import Layout
 
-# Layout of the packed command the tick reads.
-GRASP = 0
-POSITION = slice(1, 4)
-VELOCITY = slice(4, 7)
-ORIENTATION = slice(7, 16)
-ANGULAR_VELOCITY = slice(16, 19)
-STIFFNESS = slice(19, 28)
-DAMPING = slice(28, 37)
-ROTATIONAL_STIFFNESS = 37
-ROTATIONAL_DAMPING = 38
-MASS = 39
-FORCE_SLOPE = 40
-FORCE_CAP = 41
-TORQUE_CAP = 42
-FEEDFORWARD = slice(43, 49)
-START_TIME = 49
-COCONTRACTION = 50
-COMMAND_SIZE = 51
+COMMAND = Layout(
+    "hand command",
+    "grasp",
+    ("position", 3),
+    ("velocity", 3),
+    ("orientation", 9),
+    ("angular_velocity", 3),
+    ("stiffness", 9),
+    ("damping", 9),
+    "rotational_stiffness",
+    "rotational_damping",
+    "mass",
+    "force_slope",
+    "force_cap",
+    "torque_cap",
+    ("feedforward", 6),
+    "start_time",
+    "cocontraction",
+)
+"""The packed command the tick reads: :class:`HandCommand`'s fields, matrices row by row."""
+GRASP = COMMAND.index("grasp")
+POSITION = COMMAND.part("position")
+VELOCITY = COMMAND.part("velocity")
+ORIENTATION = COMMAND.part("orientation")
+ANGULAR_VELOCITY = COMMAND.part("angular_velocity")
+STIFFNESS = COMMAND.part("stiffness")
+DAMPING = COMMAND.part("damping")
+ROTATIONAL_STIFFNESS = COMMAND.index("rotational_stiffness")
+ROTATIONAL_DAMPING = COMMAND.index("rotational_damping")
+MASS = COMMAND.index("mass")
+FORCE_SLOPE = COMMAND.index("force_slope")
+FORCE_CAP = COMMAND.index("force_cap")
+TORQUE_CAP = COMMAND.index("torque_cap")
+FEEDFORWARD = COMMAND.part("feedforward")
+START_TIME = COMMAND.index("start_time")
+COCONTRACTION = COMMAND.index("cocontraction")
+COMMAND_SIZE = COMMAND.size
 
 
 @dataclass

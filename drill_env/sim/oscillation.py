@@ -44,16 +44,34 @@ from scipy import signal
 
 from drill_env.checks import check_array, check_number, require
 from drill_env.errors import BadValueError
+from drill_env.sim.layout import Layout
 
-# Offsets in the packed parameters.
-# (The window's length is the ring's: ``window_ring.size``.)
-ALPHA, FLOOR, RATIO, SUSTAIN_TICKS = range(4)
+PARAMETERS = Layout("oscillation measure parameters", "alpha", "floor", "ratio", "sustain_ticks")
+"""The packed parameters (the window's length is the ring's: ``window_ring.size``)."""
+ALPHA = PARAMETERS.index("alpha")
+FLOOR = PARAMETERS.index("floor")
+RATIO = PARAMETERS.index("ratio")
+SUSTAIN_TICKS = PARAMETERS.index("sustain_ticks")
 # Rows of the packed second-order sections: the band-pass's two, then the slow band's two.
 N_SECTIONS = 4
-# Offsets of the running averages and the window's running sum in ``averages``; ``BAND_POWER`` is
-# this tick's band power before averaging, which the stability guard reads (``drill_env.sim.guard``).
-BAND_AVERAGE, SLOW_AVERAGE, WINDOW_SUM, WINDOW_SLOT, RUN_TICKS, BAND_POWER = range(6)
-AVERAGES_SIZE = 6
+AVERAGES = Layout(
+    "oscillation measure averages",
+    "band_average",
+    "slow_average",
+    "window_sum",
+    "window_slot",
+    "run_ticks",
+    "band_power",
+)
+"""The running averages and the window's running sum in ``averages``; ``BAND_POWER`` is this tick's
+band power before averaging, which the stability guard reads (``drill_env.sim.guard``)."""
+BAND_AVERAGE = AVERAGES.index("band_average")
+SLOW_AVERAGE = AVERAGES.index("slow_average")
+WINDOW_SUM = AVERAGES.index("window_sum")
+WINDOW_SLOT = AVERAGES.index("window_slot")
+RUN_TICKS = AVERAGES.index("run_ticks")
+BAND_POWER = AVERAGES.index("band_power")
+AVERAGES_SIZE = AVERAGES.size
 
 
 @dataclass(frozen=True)
@@ -103,14 +121,12 @@ class OscillationMeasure:
         return np.ascontiguousarray(np.vstack([band, slow]))
 
     def packed(self, dt: float) -> np.ndarray:
-        return np.array(
-            [
-                1.0 - np.exp(-dt / self.averaging_time),
-                self.rms**2,
-                self.ratio,
-                float(round(self.sustain / dt)),
-            ]
-        )
+        packed = np.empty(PARAMETERS.size)
+        packed[ALPHA] = 1.0 - np.exp(-dt / self.averaging_time)
+        packed[FLOOR] = self.rms**2
+        packed[RATIO] = self.ratio
+        packed[SUSTAIN_TICKS] = float(round(self.sustain / dt))
+        return packed
 
     def window_ticks(self, dt: float) -> int:
         return max(round(self.window / dt), 1)

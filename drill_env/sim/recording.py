@@ -32,31 +32,55 @@ import numba
 import numpy as np
 
 from drill_env.sim.hand import COCONTRACTION, FORCE_CAP, GRASP, TORQUE_CAP
+from drill_env.sim.layout import Layout
 
 N_PHASES = 8
-TICKS = 0
-LINEAR_PATH = 1
-ANGULAR_PATH = 2
-EFFORT_FORCE = 3
-EFFORT_TORQUE = 4
-ACTIVATION = 5
-PEAK_INTERACTION_FORCE = 6
-PEAK_HUMAN_FORCE = 7
-PHASE_TICKS = 8
-PHASE_EFFORT = PHASE_TICKS + N_PHASES
-GRIP_TICKS = PHASE_EFFORT + N_PHASES
-OSCILLATION_ENERGY = GRIP_TICKS + 1
+SUMS = Layout(
+    "metric sums",
+    "ticks",
+    "linear_path",
+    "angular_path",
+    "effort_force",
+    "effort_torque",
+    "activation",
+    "peak_interaction_force",
+    "peak_human_force",
+    ("phase_ticks", N_PHASES),
+    ("phase_effort", N_PHASES),
+    "grip_ticks",
+    "oscillation_energy",
+    "oscillation_ticks",
+    "peak_window_power",
+    "peak_tip_speed",
+    "guard_ticks",
+    "guard_damping",
+    "guard_damping_peak",
+    "guard_effort",
+)
+"""The sums the tick adds to (the table above)."""
+TICKS = SUMS.index("ticks")
+LINEAR_PATH = SUMS.index("linear_path")
+ANGULAR_PATH = SUMS.index("angular_path")
+EFFORT_FORCE = SUMS.index("effort_force")
+EFFORT_TORQUE = SUMS.index("effort_torque")
+ACTIVATION = SUMS.index("activation")
+PEAK_INTERACTION_FORCE = SUMS.index("peak_interaction_force")
+PEAK_HUMAN_FORCE = SUMS.index("peak_human_force")
+PHASE_TICKS = SUMS.offset("phase_ticks")
+PHASE_EFFORT = SUMS.offset("phase_effort")
+GRIP_TICKS = SUMS.index("grip_ticks")
+OSCILLATION_ENERGY = SUMS.index("oscillation_energy")
 """Integral of the oscillation power p over the metered ticks [N^2 s]."""
-OSCILLATION_TICKS = GRIP_TICKS + 2
-PEAK_WINDOW_POWER = GRIP_TICKS + 3
-PEAK_TIP_SPEED = GRIP_TICKS + 4
+OSCILLATION_TICKS = SUMS.index("oscillation_ticks")
+PEAK_WINDOW_POWER = SUMS.index("peak_window_power")
+PEAK_TIP_SPEED = SUMS.index("peak_tip_speed")
 """How close the episode came to the speed limit: an optimiser's margin to it (``tuning``)."""
-GUARD_TICKS = GRIP_TICKS + 5
-GUARD_DAMPING = GRIP_TICKS + 6
-GUARD_DAMPING_PEAK = GRIP_TICKS + 7
-GUARD_EFFORT = GRIP_TICKS + 8
+GUARD_TICKS = SUMS.index("guard_ticks")
+GUARD_DAMPING = SUMS.index("guard_damping")
+GUARD_DAMPING_PEAK = SUMS.index("guard_damping_peak")
+GUARD_EFFORT = SUMS.index("guard_effort")
 """What the person's hand spent while the guard held the damping up: the cost of its help."""
-SIZE = GRIP_TICKS + 9
+SIZE = SUMS.size
 
 
 def new_accumulators() -> np.ndarray:

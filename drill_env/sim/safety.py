@@ -15,15 +15,21 @@ import numba
 import numpy as np
 
 from drill_env.checks import check_bool, check_instance, check_keys, check_number
+from drill_env.sim.layout import Layout
 
 STOP_NAMES = ("force", "speed", "oscillation", "collision")
 """What a safety stop reports, in the order the tick checks them."""
 FORCE_STOP, SPEED_STOP, OSCILLATION_STOP, COLLISION_STOP = range(len(STOP_NAMES))
 NO_STOP = -1
 
-# Offsets in the packed limits.
-MAX_FORCE, MAX_SPEED, OSCILLATION_POWER, COLLISIONS, ENABLED = range(5)
-PACKED_SIZE = 5
+LIMITS = Layout("safety limits", "max_force", "max_speed", "oscillation_power", "collisions", "enabled")
+"""The packed limits the tick checks."""
+MAX_FORCE = LIMITS.index("max_force")
+MAX_SPEED = LIMITS.index("max_speed")
+OSCILLATION_POWER = LIMITS.index("oscillation_power")
+COLLISIONS = LIMITS.index("collisions")
+ENABLED = LIMITS.index("enabled")
+PACKED_SIZE = LIMITS.size
 
 
 @dataclass(frozen=True)
@@ -49,7 +55,13 @@ class SafetyLimits:
         check_bool("safety collisions", self.collisions)
 
     def packed(self) -> np.ndarray:
-        return np.array([self.max_force, self.max_speed, self.oscillation_power, float(self.collisions), 1.0])
+        packed = np.empty(PACKED_SIZE)
+        packed[MAX_FORCE] = self.max_force
+        packed[MAX_SPEED] = self.max_speed
+        packed[OSCILLATION_POWER] = self.oscillation_power
+        packed[COLLISIONS] = float(self.collisions)
+        packed[ENABLED] = 1.0
+        return packed
 
 
 def checked_safety_limits(limits: SafetyLimits | dict | None) -> SafetyLimits:

@@ -28,16 +28,28 @@ import numba
 import numpy as np
 
 from drill_env.checks import check_integer, require
+from drill_env.sim.layout import Layout
 from drill_env.sim.linalg import cross
 
-# Offsets of the sensors in ``sensordata`` (``drill_env.sim.scene`` builds them and checks them).
-SENSOR_INTERACTION = 0
-SENSOR_HUMAN = 6
-SENSOR_INTERACTION_ACC = 12
-SENSOR_HUMAN_ACC = 15
-SENSOR_TOOL_ANGVEL = 18
-SENSOR_TOOL_ANGACC = 21
-SENSOR_CONTACTS = 24
+SENSORDATA = Layout(
+    "sensordata",
+    ("interaction", 6),
+    ("human", 6),
+    ("interaction_acc", 3),
+    ("human_acc", 3),
+    ("tool_angvel", 3),
+    ("tool_angacc", 3),
+    "contacts",
+)
+"""The sensors in MuJoCo's ``sensordata``, each wrench force then torque (``drill_env.sim.scene``
+builds them and checks them)."""
+SENSOR_INTERACTION = SENSORDATA.offset("interaction")
+SENSOR_HUMAN = SENSORDATA.offset("human")
+SENSOR_INTERACTION_ACC = SENSORDATA.offset("interaction_acc")
+SENSOR_HUMAN_ACC = SENSORDATA.offset("human_acc")
+SENSOR_TOOL_ANGVEL = SENSORDATA.offset("tool_angvel")
+SENSOR_TOOL_ANGACC = SENSORDATA.offset("tool_angacc")
+SENSOR_CONTACTS = SENSORDATA.index("contacts")
 """Number of contacts of robot or tool with the environment (a ``contact`` sensor, position stage:
 current at the tick, since the tick runs after ``mj_step1``)."""
 

@@ -1,9 +1,9 @@
 """The tool's state as the tick leaves it, and the model ids the tick reads it from.
 
-The compiled tick writes the tool's pose, twists and wrenches into one packed vector, at the
-offsets below; the cell's read-outs copy from it and the operator's ``ToolState`` holds views into
+The compiled tick writes the tool's pose, twists and wrenches into one packed vector, in the
+layout below; the cell's read-outs copy from it and the operator's ``ToolState`` holds views into
 it. One array rather than one per quantity because each argument of the compiled call costs
-dispatch time every tick; offsets here rather than in the tick because the kernels that fill it
+dispatch time every tick; the layout here rather than in the tick because the kernels that fill it
 (``drill_env.sim.robot``'s kinematics) and the classes that read it sit below and beside the tick.
 """
 
@@ -12,35 +12,57 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-# Offsets in the ``state`` vector the tick writes (all world axes).
-TIP_POSITION = slice(0, 3)
-TIP_TWIST = slice(3, 9)
-HANDLE_POSITION = slice(9, 12)
-HANDLE_TWIST = slice(12, 18)
-INTERACTION_WRENCH = slice(18, 24)
-HUMAN_WRENCH = slice(24, 30)
-REFERENCE_TWIST = slice(30, 36)
-CONTACT_FORCE = slice(36, 39)
-PENETRATION = 39
-MANIPULABILITY = 40
-APPLIED_HAND_WRENCH = slice(41, 47)
-TIP_AXIS = slice(47, 50)
-STATE_SIZE = 50
+from drill_env.sim.layout import Layout
 
-# Order of ``indices``: the MuJoCo ids of the tool's sites and bodies the tick reads.
-TIP_SITE, HANDLE_SITE, INTERACTION_SITE, HUMAN_SITE, DRILL_BODY, HANDLE_BODY = range(6)
+STATE = Layout(
+    "tool state",
+    ("tip_position", 3),
+    ("tip_twist", 6),
+    ("handle_position", 3),
+    ("handle_twist", 6),
+    ("interaction_wrench", 6),
+    ("human_wrench", 6),
+    ("reference_twist", 6),
+    ("contact_force", 3),
+    "penetration",
+    "manipulability",
+    ("applied_hand_wrench", 6),
+    ("tip_axis", 3),
+)
+"""The ``state`` vector the tick writes (all world axes)."""
+TIP_POSITION = STATE.part("tip_position")
+TIP_TWIST = STATE.part("tip_twist")
+HANDLE_POSITION = STATE.part("handle_position")
+HANDLE_TWIST = STATE.part("handle_twist")
+INTERACTION_WRENCH = STATE.part("interaction_wrench")
+HUMAN_WRENCH = STATE.part("human_wrench")
+REFERENCE_TWIST = STATE.part("reference_twist")
+CONTACT_FORCE = STATE.part("contact_force")
+PENETRATION = STATE.index("penetration")
+MANIPULABILITY = STATE.index("manipulability")
+APPLIED_HAND_WRENCH = STATE.part("applied_hand_wrench")
+TIP_AXIS = STATE.part("tip_axis")
+STATE_SIZE = STATE.size
+
+MODEL_IDS = Layout(
+    "model ids", "tip_site", "handle_site", "interaction_site", "human_site", "drill_body", "handle_body"
+)
+"""Order of ``indices``: the MuJoCo ids of the tool's sites and bodies the tick reads."""
+TIP_SITE = MODEL_IDS.index("tip_site")
+HANDLE_SITE = MODEL_IDS.index("handle_site")
+INTERACTION_SITE = MODEL_IDS.index("interaction_site")
+HUMAN_SITE = MODEL_IDS.index("human_site")
+DRILL_BODY = MODEL_IDS.index("drill_body")
+HANDLE_BODY = MODEL_IDS.index("handle_body")
 
 
 def model_ids(model: mujoco.MjModel) -> np.ndarray:
     """The ids the tick reads, in the order of ``indices``, from the cell's names for them."""
-    return np.array(
-        [
-            model.site("drill_tip").id,
-            model.site("handle").id,
-            model.site("interaction_ft").id,
-            model.site("human_ft").id,
-            model.body("drill").id,
-            model.body("handle_body").id,
-        ],
-        dtype=np.int64,
-    )
+    ids = np.empty(MODEL_IDS.size, dtype=np.int64)
+    ids[TIP_SITE] = model.site("drill_tip").id
+    ids[HANDLE_SITE] = model.site("handle").id
+    ids[INTERACTION_SITE] = model.site("interaction_ft").id
+    ids[HUMAN_SITE] = model.site("human_ft").id
+    ids[DRILL_BODY] = model.body("drill").id
+    ids[HANDLE_BODY] = model.body("handle_body").id
+    return ids

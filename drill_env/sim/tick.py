@@ -56,9 +56,10 @@ from drill_env.sim.contact import surface_distance
 from drill_env.sim.drilling import HOLE_COMPLETE, HOLE_SPINDLE, drilling_force
 from drill_env.sim.guard import ADDED as GUARD_ADDED
 from drill_env.sim.guard import ENABLED as GUARD_ENABLED
-from drill_env.sim.guard import ROTATIONAL_SHARE, guard_tick, guarded_admittance_tick
+from drill_env.sim.guard import ROTATIONAL_SHARE, guard_tick
 from drill_env.sim.hand import hand_wrench
 from drill_env.sim.ik import resolved_rate_step
+from drill_env.sim.layout import Layout
 from drill_env.sim.linalg import N_JOINTS, cross
 from drill_env.sim.oscillation import BAND_AVERAGE, BAND_POWER, WINDOW_SUM, oscillation_tick
 from drill_env.sim.oscillation import RUN_TICKS as MEASURE_RUN
@@ -94,6 +95,7 @@ KERNEL_SOURCES = (
     "ik.py",
     "jacobian.py",
     "joint_bounds.py",
+    "layout.py",
     "linalg.py",
     "oscillation.py",
     "recording.py",
@@ -126,10 +128,16 @@ def _drop_stale_kernel_cache() -> None:
 
 _drop_stale_kernel_cache()
 
-# Order of ``modes``.
-ADMITTANCE_ON, PHASE, METRICS_ON = range(3)
-# Order of ``counters``.
-FILTER_SLOT, LATENCY_SLOT, TICK = range(3)
+MODES = Layout("tick modes", "admittance_on", "phase", "metrics_on")
+"""Order of ``modes``: the admittance on, the guidance phase, the metrics on."""
+ADMITTANCE_ON = MODES.index("admittance_on")
+PHASE = MODES.index("phase")
+METRICS_ON = MODES.index("metrics_on")
+COUNTERS = Layout("tick counters", "filter_slot", "latency_slot", "tick")
+"""Order of ``counters``: the sensor filter's and the latency ring's write slots, the tick."""
+FILTER_SLOT = COUNTERS.index("filter_slot")
+LATENCY_SLOT = COUNTERS.index("latency_slot")
+TICK = COUNTERS.index("tick")
 
 # What the tick returns.
 OK = 0
@@ -304,18 +312,11 @@ def control_tick(
 
     # 5. Admittance on the interaction wrench (damping ramps toward its target), plus any
     #    commanded twist.
+    #    The guard's damping, decided last tick, goes on top (none without the guard).
     guarded = guard_parameters[GUARD_ENABLED] != 0.0
-    if guarded:
-        guarded_admittance_tick(
-            admittance,
-            filtered[0:6],
-            modes[ADMITTANCE_ON] != 0,
-            dt,
-            guard_state[GUARD_ADDED],
-            guard_parameters[ROTATIONAL_SHARE],
-        )
-    else:
-        admittance_tick(admittance, filtered[0:6], modes[ADMITTANCE_ON] != 0, dt)
+    added = guard_state[GUARD_ADDED] if guarded else 0.0
+    rotational_added = added * guard_parameters[ROTATIONAL_SHARE]
+    admittance_tick(admittance, filtered[0:6], modes[ADMITTANCE_ON] != 0, dt, added, rotational_added)
     reference = np.empty(6)
     for i in range(6):
         reference[i] = admittance[VELOCITY_ROW, i] + commanded_twist[i]

@@ -25,6 +25,7 @@ from drill_env.sim.safety import SafetyLimits, no_limits
 from drill_env.sim.scene import Payload
 from drill_env.sim.sensors import SensorConfig
 from drill_env.sim.state import STATE_SIZE
+from drill_env.sim.tick import ADMITTANCE_ON, COUNTERS, MODES
 from drill_env.sim.workpiece import Workpiece
 
 NOISE_BLOCK = 1024
@@ -71,8 +72,9 @@ class TickArrays:
         self.data = data
         # The tick's own; ``clock`` is the time the operator reads, kept by the cell.
         self.indices = indices
-        self.counters = np.zeros(3, dtype=np.int64)
-        self.modes = np.array([1, 0, 0], dtype=np.int64)
+        self.counters = np.zeros(COUNTERS.size, dtype=np.int64)
+        self.modes = np.zeros(MODES.size, dtype=np.int64)
+        self.modes[ADMITTANCE_ON] = 1
         self.state = np.zeros(STATE_SIZE)
         self.clock = np.zeros(1)
         # 2. The sheet.
@@ -118,7 +120,8 @@ class TickArrays:
         """Back to an episode's start: nothing accumulated, the hand off the handle, no hole (the
         spindle's state kept), admittance on and metrics off."""
         self.counters[:] = 0
-        self.modes[:] = (1, 0, 0)
+        self.modes[:] = 0
+        self.modes[ADMITTANCE_ON] = 1
         self.state[:] = 0.0
         self.clock[0] = 0.0
         forget_hole(self.hole)
