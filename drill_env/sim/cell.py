@@ -21,7 +21,8 @@ from drill_env.sim import tick
 from drill_env.sim.admittance import AdmittanceConfig, AdmittanceController
 from drill_env.sim.contact import ContactConfig
 from drill_env.sim.drilling import HOLE_SPINDLE, DrillConfig, forget_hole
-from drill_env.sim.guard import ADDED, LOCK_CENTER, LOCK_RADIUS, StabilityGuard, checked_guard
+from drill_env.sim.guard.config import StabilityGuard, checked_guard
+from drill_env.sim.guard.packed import ADDED, LOCK_CENTER, LOCK_RADIUS
 from drill_env.sim.hand import RELEASED, HandCommand
 from drill_env.sim.operator_protocol import Operator, ToolState
 from drill_env.sim.oscillation import OscillationMeasure

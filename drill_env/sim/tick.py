@@ -46,23 +46,21 @@ cost the tick 0.5 us.
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numba
 import numpy as np
 
-from drill_env.sim.admittance import DAMPING_ROW, MASS_ROW, VELOCITY_ROW, admittance_tick
-from drill_env.sim.contact import surface_distance
-from drill_env.sim.drilling import HOLE_COMPLETE, HOLE_SPINDLE, drilling_force
-from drill_env.sim.guard import ADDED as GUARD_ADDED
-from drill_env.sim.guard import ENABLED as GUARD_ENABLED
-from drill_env.sim.guard import ROTATIONAL_SHARE, guard_tick
+from drill_env.sim.admittance import VELOCITY_ROW, admittance_tick
+from drill_env.sim.drilling import drilling_force
+from drill_env.sim.guard.kernel import guard_cell_tick
+from drill_env.sim.guard.packed import ADDED as GUARD_ADDED
+from drill_env.sim.guard.packed import ENABLED as GUARD_ENABLED
+from drill_env.sim.guard.packed import ROTATIONAL_SHARE
 from drill_env.sim.hand import hand_wrench
 from drill_env.sim.ik import resolved_rate_step
+from drill_env.sim.kernel_cache import drop_stale_kernel_cache
 from drill_env.sim.layout import Layout
 from drill_env.sim.linalg import N_JOINTS, cross
-from drill_env.sim.oscillation import BAND_AVERAGE, BAND_POWER, WINDOW_SUM, oscillation_tick
-from drill_env.sim.oscillation import RUN_TICKS as MEASURE_RUN
+from drill_env.sim.oscillation import WINDOW_SUM, oscillation_tick
 from drill_env.sim.recording import record_tick
 from drill_env.sim.robot import delay_twist, tool_kinematics
 from drill_env.sim.safety import NO_STOP, STOP_NAMES, first_limit_passed
@@ -86,47 +84,7 @@ from drill_env.sim.state import (
     TIP_TWIST,
 )
 
-KERNEL_SOURCES = (
-    "admittance.py",
-    "contact.py",
-    "drilling.py",
-    "guard.py",
-    "hand.py",
-    "ik.py",
-    "jacobian.py",
-    "joint_bounds.py",
-    "layout.py",
-    "linalg.py",
-    "oscillation.py",
-    "recording.py",
-    "robot.py",
-    "safety.py",
-    "sensors.py",
-    "state.py",
-    "tick.py",
-    "workpiece.py",
-)
-"""The package's modules that hold a compiled kernel, or a constant or kernel that one reads."""
-
-
-def _drop_stale_kernel_cache() -> None:
-    """Numba's on-disk cache of a function is keyed on its own file only: a change in a compiled
-    function (or a constant) it takes from another module would not be seen. The kernels call
-    across modules (the tick into all of them, drilling into contact, the IK into its linear
-    algebra, ...), so every cached kernel of the package is dropped when any module in
-    ``KERNEL_SOURCES`` is newer than it. This runs on import of this module, before any kernel is
-    first called: ``drill_env`` imports the cell, which imports the tick."""
-    here = Path(__file__).parent
-    try:
-        newest = max((here / name).stat().st_mtime for name in KERNEL_SOURCES)
-        for cached in (here / "__pycache__").glob("*.nb[ic]"):
-            if cached.stat().st_mtime < newest:
-                cached.unlink(missing_ok=True)
-    except OSError:
-        pass  # a read-only install: its files do not change under it
-
-
-_drop_stale_kernel_cache()
+drop_stale_kernel_cache()
 
 MODES = Layout("tick modes", "admittance_on", "phase", "metrics_on")
 """Order of ``modes``: the admittance on, the guidance phase, the metrics on."""
@@ -346,36 +304,17 @@ def control_tick(
     if guarded:
         # What the admittance ran with this tick is what is recorded; the guard then decides
         # the next tick's.
-        guard_added = guard_state[GUARD_ADDED] if modes[ADMITTANCE_ON] != 0 else 0.0
-        normal = np.empty(3)
-        distance = surface_distance(surface, tip, normal)
-        approach = 0.0
-        pressing = 0.0
-        if np.isfinite(distance):
-            for i in range(3):
-                approach -= normal[i] * tip_twist[i]
-                pressing += normal[i] * filtered[i]
-        policy_damping = min(
-            admittance[DAMPING_ROW, 0], admittance[DAMPING_ROW, 1], admittance[DAMPING_ROW, 2]
-        )
-        guard_tick(
+        guard_added = added if modes[ADMITTANCE_ON] != 0 else 0.0
+        guard_cell_tick(
             guard_parameters,
             guard_state,
-            oscillation_averages[BAND_POWER],
-            oscillation_averages[BAND_AVERAGE],
-            oscillation_averages[MEASURE_RUN],
-            policy_damping + guard_state[GUARD_ADDED],
-            policy_damping,
-            distance,
-            approach,
-            abs(pressing),
-            hole[HOLE_COMPLETE] != 0.0,
-            hole[HOLE_SPINDLE] != 0.0,
-            min(admittance[MASS_ROW, 0], admittance[MASS_ROW, 1], admittance[MASS_ROW, 2]),
+            oscillation_averages,
+            surface,
+            hole,
+            admittance,
             tip,
-            tip_twist[:3],
+            tip_twist,
             filtered[0:3],
-            normal,
         )
 
     # 8. The paper's sums and the interaction-force log, while metered.

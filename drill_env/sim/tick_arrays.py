@@ -16,7 +16,8 @@ import numpy as np
 from drill_env.sim.admittance import AdmittanceController
 from drill_env.sim.contact import ContactConfig
 from drill_env.sim.drilling import HOLE_SIZE, DrillConfig, forget_hole
-from drill_env.sim.guard import StabilityGuard, guard_off, new_guard_state
+from drill_env.sim.guard.config import StabilityGuard
+from drill_env.sim.guard.packed import guard_off, new_guard_state
 from drill_env.sim.hand import COMMAND_SIZE, RELEASED
 from drill_env.sim.oscillation import OscillationMeasure, OscillationState
 from drill_env.sim.recording import new_accumulators
