@@ -13,6 +13,7 @@ import numpy as np
 
 from drill_env.sim import drilling
 from drill_env.sim.contact import surface_distance
+from drill_env.sim.guard.packed import ADDED
 from drill_env.sim.oscillation import RUN_TICKS, WINDOW_SUM
 from drill_env.sim.recording import TICKS
 from drill_env.sim.state import (
@@ -167,6 +168,11 @@ class CellReadout:
         """How long the oscillation measure's condition (band share and RMS) has held without a
         break [s]: what the stability guard's onset waits on."""
         return float(self._arrays.oscillation.averages[RUN_TICKS]) * self.dt
+
+    @property
+    def guard_damping(self) -> float:
+        """The translational damping the stability guard adds now [N s/m] (0 without it)."""
+        return float(self._arrays.guard_state[ADDED])
 
     @property
     def sheet_distance(self) -> float:
