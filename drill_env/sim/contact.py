@@ -20,7 +20,25 @@ import numba
 import numpy as np
 
 from drill_env.checks import require
-from drill_env.sim.workpiece import CYLINDER_KIND
+from drill_env.sim.layout import Layout
+from drill_env.sim.workpiece import (
+    CYLINDER_KIND,
+    SURFACE_HALF_X,
+    SURFACE_HALF_Y,
+    SURFACE_KIND,
+    SURFACE_ORIGIN,
+    SURFACE_RADIUS_X,
+    SURFACE_RADIUS_Y,
+    SURFACE_ROTATION,
+)
+
+PARAMETERS = Layout("contact parameters", "stiffness", "damping", "max_depth", "friction", "friction_speed")
+"""``ContactConfig.kernel_parameters``, what the contact and drilling kernels read."""
+STIFFNESS = PARAMETERS.index("stiffness")
+DAMPING = PARAMETERS.index("damping")
+MAX_DEPTH = PARAMETERS.index("max_depth")
+FRICTION = PARAMETERS.index("friction")
+FRICTION_SPEED = PARAMETERS.index("friction_speed")
 
 
 @dataclass(frozen=True)
@@ -42,9 +60,13 @@ class ContactConfig:
         require(self, ("stiffness", "damping", "max_depth", "friction", "friction_speed"), what="contact")
 
     def kernel_parameters(self) -> np.ndarray:
-        return np.array(
-            [self.stiffness, self.damping, self.max_depth, self.friction, max(self.friction_speed, 1e-6)]
-        )
+        packed = np.empty(PARAMETERS.size)
+        packed[STIFFNESS] = self.stiffness
+        packed[DAMPING] = self.damping
+        packed[MAX_DEPTH] = self.max_depth
+        packed[FRICTION] = self.friction
+        packed[FRICTION_SPEED] = max(self.friction_speed, 1e-6)
+        return packed
 
 
 @numba.njit(cache=True)
@@ -56,28 +78,28 @@ def surface_distance(surface: np.ndarray, point: np.ndarray, normal_out: np.ndar
     footprint. For the saddle the distance is the first-order one, ``(z - h) / |grad|``, exact on
     the surface and good to well below a millimetre within the few millimetres that matter here.
     """
-    rotation = surface[6:15]
-    origin = surface[15:18]
+    rotation = surface[SURFACE_ROTATION]
+    origin = surface[SURFACE_ORIGIN]
     d0 = point[0] - origin[0]
     d1 = point[1] - origin[1]
     d2 = point[2] - origin[2]
     x = rotation[0] * d0 + rotation[3] * d1 + rotation[6] * d2
     y = rotation[1] * d0 + rotation[4] * d1 + rotation[7] * d2
     z = rotation[2] * d0 + rotation[5] * d1 + rotation[8] * d2
-    if abs(x) > surface[3] or abs(y) > surface[4]:
+    if abs(x) > surface[SURFACE_HALF_X] or abs(y) > surface[SURFACE_HALF_Y]:
         return np.inf
-    if surface[0] == CYLINDER_KIND:
-        radius = surface[1]
+    if surface[SURFACE_KIND] == CYLINDER_KIND:
+        radius = surface[SURFACE_RADIUS_X]
         zc = z + radius
         rho = np.sqrt(x * x + zc * zc)
         nx, ny, nz = x / rho, 0.0, zc / rho
         distance = rho - radius
     else:
-        gx = -x / surface[1]
-        gy = y / surface[2]
+        gx = -x / surface[SURFACE_RADIUS_X]
+        gy = y / surface[SURFACE_RADIUS_Y]
         norm = np.sqrt(1.0 + gx * gx + gy * gy)
         nx, ny, nz = gx / norm, gy / norm, 1.0 / norm
-        height = x * x / (2.0 * surface[1]) - y * y / (2.0 * surface[2])
+        height = x * x / (2.0 * surface[SURFACE_RADIUS_X]) - y * y / (2.0 * surface[SURFACE_RADIUS_Y])
         distance = (z - height) / norm
     normal_out[0] = rotation[0] * nx + rotation[1] * ny + rotation[2] * nz
     normal_out[1] = rotation[3] * nx + rotation[4] * ny + rotation[5] * nz
@@ -97,11 +119,11 @@ def tip_contact_force(
     normal = np.empty(3)
     distance = surface_distance(surface, tip_position, normal)
     force_out[:] = 0.0
-    if not (distance < 0.0 and distance > -contact[2]):
+    if not (distance < 0.0 and distance > -contact[MAX_DEPTH]):
         return 0.0
     depth = -distance
     depth_rate = -(normal[0] * tip_velocity[0] + normal[1] * tip_velocity[1] + normal[2] * tip_velocity[2])
-    magnitude = contact[0] * depth + contact[1] * depth_rate
+    magnitude = contact[STIFFNESS] * depth + contact[DAMPING] * depth_rate
     if magnitude > 0.0:
         # Normal force, and friction against sliding (Coulomb, viscous below friction_speed).
         normal_speed = -depth_rate
@@ -109,7 +131,7 @@ def tip_contact_force(
         for i in range(3):
             slide[i] = tip_velocity[i] - normal_speed * normal[i]
         speed = np.sqrt(slide[0] ** 2 + slide[1] ** 2 + slide[2] ** 2)
-        friction = contact[3] * magnitude / max(speed, contact[4])
+        friction = contact[FRICTION] * magnitude / max(speed, contact[FRICTION_SPEED])
         for i in range(3):
             force_out[i] = magnitude * normal[i] - friction * slide[i]
     return depth

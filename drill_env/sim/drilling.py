@@ -16,6 +16,8 @@ import numba
 import numpy as np
 
 from drill_env.checks import check_number, require
+from drill_env.sim.contact import DAMPING as CONTACT_DAMPING
+from drill_env.sim.contact import STIFFNESS as CONTACT_STIFFNESS
 from drill_env.sim.contact import surface_distance, tip_contact_force
 from drill_env.sim.layout import Layout
 
@@ -34,6 +36,30 @@ HOLE = Layout(
     "start_time",
 )
 """The hole state the tick reads and writes."""
+PARAMETERS = Layout(
+    "drill parameters",
+    "chisel_threshold",
+    "cutting_coefficient",
+    "spindle_speed",
+    "thickness",
+    "tip_length",
+    "hole_depth",
+    "diameter",
+    "lateral_stiffness",
+    "lateral_damping",
+    "tilt_stiffness",
+)
+"""``DrillConfig.kernel_parameters``: its fields the drilling kernel reads."""
+CHISEL_THRESHOLD = PARAMETERS.index("chisel_threshold")
+CUTTING_COEFFICIENT = PARAMETERS.index("cutting_coefficient")
+SPINDLE_SPEED = PARAMETERS.index("spindle_speed")
+THICKNESS = PARAMETERS.index("thickness")
+TIP_LENGTH = PARAMETERS.index("tip_length")
+HOLE_DEPTH = PARAMETERS.index("hole_depth")
+DIAMETER = PARAMETERS.index("diameter")
+LATERAL_STIFFNESS = PARAMETERS.index("lateral_stiffness")
+LATERAL_DAMPING = PARAMETERS.index("lateral_damping")
+TILT_STIFFNESS = PARAMETERS.index("tilt_stiffness")
 HOLE_SPINDLE = HOLE.index("spindle")
 """1 while the spindle runs (cutting possible)."""
 HOLE_STARTED = HOLE.index("started")
@@ -122,20 +148,10 @@ class DrillConfig:
         return chisel * self.chisel_threshold + engagement * self.cutting_coefficient * feed_per_rev**0.8
 
     def kernel_parameters(self) -> np.ndarray:
-        return np.array(
-            [
-                self.chisel_threshold,
-                self.cutting_coefficient,
-                self.spindle_speed,
-                self.thickness,
-                self.tip_length,
-                self.hole_depth,
-                self.diameter,
-                self.lateral_stiffness,
-                self.lateral_damping,
-                self.tilt_stiffness,
-            ]
-        )
+        packed = np.empty(PARAMETERS.size)
+        for name in PARAMETERS.names:
+            packed[PARAMETERS.index(name)] = getattr(self, name)
+        return packed
 
 
 _MIN_ENGAGEMENT = 0.1
@@ -185,7 +201,7 @@ def drilling_force(
         depth = tip_contact_force(surface, contact, tip_position, tip_velocity, force_out)
         if hole[HOLE_SPINDLE] != 0.0 and depth > 0.0 and hole[HOLE_COMPLETE] == 0.0:
             push = np.sqrt(force_out[0] ** 2 + force_out[1] ** 2 + force_out[2] ** 2)
-            if push >= drill[0]:
+            if push >= drill[CHISEL_THRESHOLD]:
                 hole[HOLE_STARTED] = 1.0
                 hole[HOLE_START_TIME] = time
                 normal = np.empty(3)
@@ -201,7 +217,7 @@ def drilling_force(
 
     axis = hole[HOLE_AXIS]
     entry = hole[HOLE_ENTRY]
-    engaged = hole[HOLE_CUT_DEPTH] >= 0.5 * drill[6]
+    engaged = hole[HOLE_CUT_DEPTH] >= 0.5 * drill[DIAMETER]
     if not engaged:
         # A dimple has no direction of its own yet: the hole forms along the bit until the lips
         # have cut half a diameter deep, and keeps that direction after.
@@ -218,14 +234,16 @@ def drilling_force(
         relative[i] = tip_position[i] - entry[i]
     tip_depth = relative[0] * axis[0] + relative[1] * axis[1] + relative[2] * axis[2]
     axial_speed = tip_velocity[0] * axis[0] + tip_velocity[1] * axis[1] + tip_velocity[2] * axis[2]
-    chisel_threshold, coefficient, spindle_speed = drill[0], drill[1], drill[2]
-    thickness, tip_length, hole_depth = drill[3], drill[4], drill[5]
+    chisel_threshold, coefficient = drill[CHISEL_THRESHOLD], drill[CUTTING_COEFFICIENT]
+    spindle_speed, thickness = drill[SPINDLE_SPEED], drill[THICKNESS]
+    tip_length, hole_depth = drill[TIP_LENGTH], drill[HOLE_DEPTH]
+    stiffness, damping = contact[CONTACT_STIFFNESS], contact[CONTACT_DAMPING]
     cut_depth = hole[HOLE_CUT_DEPTH]
     deflection = tip_depth - cut_depth
     thrust = 0.0
     feed_rate = 0.0
     if deflection > 0.0 and cut_depth < thickness + tip_length:
-        thrust = max(contact[0] * deflection + contact[1] * axial_speed, 0.0)
+        thrust = max(stiffness * deflection + damping * axial_speed, 0.0)
         engagement, chisel = _engagement(cut_depth, thickness, tip_length)
         if hole[HOLE_SPINDLE] != 0.0 and thrust > chisel * chisel_threshold:
             per_rev = ((thrust - chisel * chisel_threshold) / (engagement * coefficient)) ** 1.25
@@ -234,7 +252,7 @@ def drilling_force(
             if cut_depth < thickness <= new_cut:
                 hole[HOLE_BREAKTHROUGH_TIME] = time
             hole[HOLE_CUT_DEPTH] = new_cut
-            thrust = max(contact[0] * (tip_depth - new_cut) + contact[1] * axial_speed, 0.0)
+            thrust = max(stiffness * (tip_depth - new_cut) + damping * axial_speed, 0.0)
     elif cut_depth >= thickness + tip_length:
         hole[HOLE_CUT_DEPTH] = max(cut_depth, tip_depth)
     for i in range(3):
@@ -247,13 +265,15 @@ def drilling_force(
         off_axis_sq = 0.0
         for i in range(3):
             off_axis_sq += (relative[i] - tip_depth * axis[i]) ** 2
-        if off_axis_sq > drill[6] ** 2 and not engaged:
+        if off_axis_sq > drill[DIAMETER] ** 2 and not engaged:
             # The bit walked off its start a diameter away: no hole there; the sheet again.
             hole[HOLE_STARTED] = 0.0
             hole[HOLE_CUT_DEPTH] = 0.0
             return tip_contact_force(surface, contact, tip_position, tip_velocity, force_out)
-        hold = min(max(hole[HOLE_CUT_DEPTH] / (0.5 * drill[6]), _CHISEL_HOLD), 1.0)
-        lateral_stiffness, lateral_damping, tilt_stiffness = hold * drill[7], hold * drill[8], hold * drill[9]
+        hold = min(max(hole[HOLE_CUT_DEPTH] / (0.5 * drill[DIAMETER]), _CHISEL_HOLD), 1.0)
+        lateral_stiffness = hold * drill[LATERAL_STIFFNESS]
+        lateral_damping = hold * drill[LATERAL_DAMPING]
+        tilt_stiffness = hold * drill[TILT_STIFFNESS]
         for i in range(3):
             off_axis = relative[i] - tip_depth * axis[i]
             off_axis_speed = tip_velocity[i] - axial_speed * axis[i]

@@ -24,9 +24,38 @@ import numpy as np
 
 from drill_env.checks import check_array, check_instance, check_number, shown
 from drill_env.errors import BadValueError
+from drill_env.sim.layout import Layout
 
 CYLINDER_KIND = 0
 SADDLE_KIND = 1
+
+SHAPE = Layout("sheet shape", "kind", "radius_x", "radius_y", "half_x", "half_y", "thickness")
+"""A shape's kernel parameters: its kind, its two radii (a cylinder's second unused), the half
+extents of its footprint and the sheet's thickness."""
+SURFACE = Layout("sheet surface", ("shape", SHAPE.size), ("rotation", 9), ("origin", 3))
+"""``Workpiece.kernel_parameters``: the shape's, then the workpiece frame's rotation (row-major)
+and position."""
+SURFACE_KIND = SURFACE.offset("shape") + SHAPE.index("kind")
+SURFACE_RADIUS_X = SURFACE.offset("shape") + SHAPE.index("radius_x")
+SURFACE_RADIUS_Y = SURFACE.offset("shape") + SHAPE.index("radius_y")
+SURFACE_HALF_X = SURFACE.offset("shape") + SHAPE.index("half_x")
+SURFACE_HALF_Y = SURFACE.offset("shape") + SHAPE.index("half_y")
+SURFACE_ROTATION = SURFACE.part("rotation")
+SURFACE_ORIGIN = SURFACE.part("origin")
+
+
+def _shape_parameters(
+    kind: int, radius_x: float, radius_y: float, half_x: float, half_y: float, thickness: float
+) -> np.ndarray:
+    """A shape's kernel parameters in the layout ``SHAPE``."""
+    packed = np.empty(SHAPE.size)
+    packed[SHAPE.index("kind")] = kind
+    packed[SHAPE.index("radius_x")] = radius_x
+    packed[SHAPE.index("radius_y")] = radius_y
+    packed[SHAPE.index("half_x")] = half_x
+    packed[SHAPE.index("half_y")] = half_y
+    packed[SHAPE.index("thickness")] = thickness
+    return packed
 
 
 def _require_positive(name: str, value: float) -> None:
@@ -86,7 +115,7 @@ class CylinderSection:
 
     def kernel_parameters(self) -> np.ndarray:
         hx, hy = self.half_extent
-        return np.array([self.kind, self.radius, 0.0, hx, hy, self.thickness])
+        return _shape_parameters(self.kind, self.radius, 0.0, hx, hy, self.thickness)
 
 
 @dataclass(frozen=True)
@@ -121,8 +150,8 @@ class Saddle:
         return n / np.linalg.norm(n, axis=-1, keepdims=True)
 
     def kernel_parameters(self) -> np.ndarray:
-        return np.array(
-            [self.kind, self.radius_x, self.radius_y, self.half_size, self.half_size, self.thickness]
+        return _shape_parameters(
+            self.kind, self.radius_x, self.radius_y, self.half_size, self.half_size, self.thickness
         )
 
 
@@ -177,9 +206,11 @@ class Workpiece:
 
     def kernel_parameters(self) -> np.ndarray:
         """Shape parameters, rotation (row-major) and position, packed for the tick kernel."""
-        return np.concatenate(
-            [self.shape.kernel_parameters(), self.pose.rotation().ravel(), self.pose.position]
-        )
+        packed = np.empty(SURFACE.size)
+        packed[SURFACE.part("shape")] = self.shape.kernel_parameters()
+        packed[SURFACE_ROTATION] = self.pose.rotation().ravel()
+        packed[SURFACE_ORIGIN] = self.pose.position
+        return packed
 
     def grid(self, n_x: int = 61, n_y: int = 41) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         hx, hy = self.shape.half_extent
