@@ -19,8 +19,9 @@ Each step is a kernel beside the model it computes; in order, with the data it r
 4. sensors: the readings of the previous step (bias, noise, quantisation, tare, payload
    compensation, moving average; ``drill_env.sim.sensors``) -> filtered interaction wrench at the
    tip and human wrench at the handle, world axes;
-5. admittance on the interaction wrench, gated, plus a commanded twist (for guidance that moves
-   the robot itself; ``drill_env.sim.admittance``);
+5. admittance on the interaction wrench, gated, its damping raised by what the guard added at
+   step 7 of the tick before (0 without the guard), plus a commanded twist (for guidance that
+   moves the robot itself; ``drill_env.sim.admittance``);
 6. latency and IK: the latency ring (``drill_env.sim.robot``), then the resolved-rate IK with joint
    position and velocity limits and singularities as constraints (saturation in the null space,
    ``drill_env.sim.ik``), which writes the joint references ``ctrl`` of the position servos;
