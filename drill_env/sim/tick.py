@@ -19,8 +19,9 @@ Each step is a kernel beside the model it computes; in order, with the data it r
 4. sensors: the readings of the previous step (bias, noise, quantisation, tare, payload
    compensation, moving average; ``drill_env.sim.sensors``) -> filtered interaction wrench at the
    tip and human wrench at the handle, world axes;
-5. admittance on the interaction wrench, gated, plus a commanded twist (for guidance that moves
-   the robot itself; ``drill_env.sim.admittance``);
+5. admittance on the interaction wrench, gated, its damping raised by what the guard added at
+   step 7 of the tick before (0 without the guard), plus a commanded twist (for guidance that
+   moves the robot itself; ``drill_env.sim.admittance``);
 6. latency and IK: the latency ring (``drill_env.sim.robot``), then the resolved-rate IK with joint
    position and velocity limits and singularities as constraints (saturation in the null space,
    ``drill_env.sim.ik``), which writes the joint references ``ctrl`` of the position servos;
@@ -46,22 +47,21 @@ cost the tick 0.5 us.
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numba
 import numpy as np
 
-from drill_env.sim.admittance import DAMPING_ROW, MASS_ROW, VELOCITY_ROW, admittance_tick
-from drill_env.sim.contact import surface_distance
-from drill_env.sim.drilling import HOLE_COMPLETE, HOLE_SPINDLE, drilling_force
-from drill_env.sim.guard import ADDED as GUARD_ADDED
-from drill_env.sim.guard import ENABLED as GUARD_ENABLED
-from drill_env.sim.guard import ROTATIONAL_SHARE, guard_tick, guarded_admittance_tick
+from drill_env.sim.admittance import VELOCITY_ROW, admittance_tick
+from drill_env.sim.drilling import drilling_force
+from drill_env.sim.guard.kernel import guard_cell_tick
+from drill_env.sim.guard.packed import ADDED as GUARD_ADDED
+from drill_env.sim.guard.packed import ENABLED as GUARD_ENABLED
+from drill_env.sim.guard.packed import ROTATIONAL_SHARE
 from drill_env.sim.hand import hand_wrench
 from drill_env.sim.ik import resolved_rate_step
+from drill_env.sim.kernel_cache import drop_stale_kernel_cache
+from drill_env.sim.layout import Layout
 from drill_env.sim.linalg import N_JOINTS, cross
-from drill_env.sim.oscillation import BAND_AVERAGE, BAND_POWER, WINDOW_SUM, oscillation_tick
-from drill_env.sim.oscillation import RUN_TICKS as MEASURE_RUN
+from drill_env.sim.oscillation import WINDOW_SUM, oscillation_tick
 from drill_env.sim.recording import record_tick
 from drill_env.sim.robot import delay_twist, tool_kinematics
 from drill_env.sim.safety import NO_STOP, STOP_NAMES, first_limit_passed
@@ -85,51 +85,18 @@ from drill_env.sim.state import (
     TIP_TWIST,
 )
 
-KERNEL_SOURCES = (
-    "admittance.py",
-    "contact.py",
-    "drilling.py",
-    "guard.py",
-    "hand.py",
-    "ik.py",
-    "jacobian.py",
-    "joint_bounds.py",
-    "linalg.py",
-    "oscillation.py",
-    "recording.py",
-    "robot.py",
-    "safety.py",
-    "sensors.py",
-    "state.py",
-    "tick.py",
-    "workpiece.py",
-)
-"""The package's modules that hold a compiled kernel, or a constant or kernel that one reads."""
+drop_stale_kernel_cache()
 
-
-def _drop_stale_kernel_cache() -> None:
-    """Numba's on-disk cache of a function is keyed on its own file only: a change in a compiled
-    function (or a constant) it takes from another module would not be seen. The kernels call
-    across modules (the tick into all of them, drilling into contact, the IK into its linear
-    algebra, ...), so every cached kernel of the package is dropped when any module in
-    ``KERNEL_SOURCES`` is newer than it. This runs on import of this module, before any kernel is
-    first called: ``drill_env`` imports the cell, which imports the tick."""
-    here = Path(__file__).parent
-    try:
-        newest = max((here / name).stat().st_mtime for name in KERNEL_SOURCES)
-        for cached in (here / "__pycache__").glob("*.nb[ic]"):
-            if cached.stat().st_mtime < newest:
-                cached.unlink(missing_ok=True)
-    except OSError:
-        pass  # a read-only install: its files do not change under it
-
-
-_drop_stale_kernel_cache()
-
-# Order of ``modes``.
-ADMITTANCE_ON, PHASE, METRICS_ON = range(3)
-# Order of ``counters``.
-FILTER_SLOT, LATENCY_SLOT, TICK = range(3)
+MODES = Layout("tick modes", "admittance_on", "phase", "metrics_on")
+"""Order of ``modes``: the admittance on, the guidance phase, the metrics on."""
+ADMITTANCE_ON = MODES.index("admittance_on")
+PHASE = MODES.index("phase")
+METRICS_ON = MODES.index("metrics_on")
+COUNTERS = Layout("tick counters", "filter_slot", "latency_slot", "tick")
+"""Order of ``counters``: the sensor filter's and the latency ring's write slots, the tick."""
+FILTER_SLOT = COUNTERS.index("filter_slot")
+LATENCY_SLOT = COUNTERS.index("latency_slot")
+TICK = COUNTERS.index("tick")
 
 # What the tick returns.
 OK = 0
@@ -304,18 +271,11 @@ def control_tick(
 
     # 5. Admittance on the interaction wrench (damping ramps toward its target), plus any
     #    commanded twist.
+    #    The guard's damping, decided last tick, goes on top (none without the guard).
     guarded = guard_parameters[GUARD_ENABLED] != 0.0
-    if guarded:
-        guarded_admittance_tick(
-            admittance,
-            filtered[0:6],
-            modes[ADMITTANCE_ON] != 0,
-            dt,
-            guard_state[GUARD_ADDED],
-            guard_parameters[ROTATIONAL_SHARE],
-        )
-    else:
-        admittance_tick(admittance, filtered[0:6], modes[ADMITTANCE_ON] != 0, dt)
+    added = guard_state[GUARD_ADDED] if guarded else 0.0
+    rotational_added = added * guard_parameters[ROTATIONAL_SHARE]
+    admittance_tick(admittance, filtered[0:6], modes[ADMITTANCE_ON] != 0, dt, added, rotational_added)
     reference = np.empty(6)
     for i in range(6):
         reference[i] = admittance[VELOCITY_ROW, i] + commanded_twist[i]
@@ -345,36 +305,17 @@ def control_tick(
     if guarded:
         # What the admittance ran with this tick is what is recorded; the guard then decides
         # the next tick's.
-        guard_added = guard_state[GUARD_ADDED] if modes[ADMITTANCE_ON] != 0 else 0.0
-        normal = np.empty(3)
-        distance = surface_distance(surface, tip, normal)
-        approach = 0.0
-        pressing = 0.0
-        if np.isfinite(distance):
-            for i in range(3):
-                approach -= normal[i] * tip_twist[i]
-                pressing += normal[i] * filtered[i]
-        policy_damping = min(
-            admittance[DAMPING_ROW, 0], admittance[DAMPING_ROW, 1], admittance[DAMPING_ROW, 2]
-        )
-        guard_tick(
+        guard_added = added if modes[ADMITTANCE_ON] != 0 else 0.0
+        guard_cell_tick(
             guard_parameters,
             guard_state,
-            oscillation_averages[BAND_POWER],
-            oscillation_averages[BAND_AVERAGE],
-            oscillation_averages[MEASURE_RUN],
-            policy_damping + guard_state[GUARD_ADDED],
-            policy_damping,
-            distance,
-            approach,
-            abs(pressing),
-            hole[HOLE_COMPLETE] != 0.0,
-            hole[HOLE_SPINDLE] != 0.0,
-            min(admittance[MASS_ROW, 0], admittance[MASS_ROW, 1], admittance[MASS_ROW, 2]),
+            oscillation_averages,
+            surface,
+            hole,
+            admittance,
             tip,
-            tip_twist[:3],
+            tip_twist,
             filtered[0:3],
-            normal,
         )
 
     # 8. The paper's sums and the interaction-force log, while metered.

@@ -16,7 +16,8 @@ import numpy as np
 from drill_env.sim.admittance import AdmittanceController
 from drill_env.sim.contact import ContactConfig
 from drill_env.sim.drilling import HOLE_SIZE, DrillConfig, forget_hole
-from drill_env.sim.guard import StabilityGuard, guard_off, new_guard_state
+from drill_env.sim.guard.config import StabilityGuard
+from drill_env.sim.guard.packed import guard_off, new_guard_state
 from drill_env.sim.hand import COMMAND_SIZE, RELEASED
 from drill_env.sim.oscillation import OscillationMeasure, OscillationState
 from drill_env.sim.recording import new_accumulators
@@ -25,6 +26,7 @@ from drill_env.sim.safety import SafetyLimits, no_limits
 from drill_env.sim.scene import Payload
 from drill_env.sim.sensors import SensorConfig
 from drill_env.sim.state import STATE_SIZE
+from drill_env.sim.tick import ADMITTANCE_ON, COUNTERS, MODES
 from drill_env.sim.workpiece import Workpiece
 
 NOISE_BLOCK = 1024
@@ -71,8 +73,9 @@ class TickArrays:
         self.data = data
         # The tick's own; ``clock`` is the time the operator reads, kept by the cell.
         self.indices = indices
-        self.counters = np.zeros(3, dtype=np.int64)
-        self.modes = np.array([1, 0, 0], dtype=np.int64)
+        self.counters = np.zeros(COUNTERS.size, dtype=np.int64)
+        self.modes = np.zeros(MODES.size, dtype=np.int64)
+        self.modes[ADMITTANCE_ON] = 1
         self.state = np.zeros(STATE_SIZE)
         self.clock = np.zeros(1)
         # 2. The sheet.
@@ -118,7 +121,8 @@ class TickArrays:
         """Back to an episode's start: nothing accumulated, the hand off the handle, no hole (the
         spindle's state kept), admittance on and metrics off."""
         self.counters[:] = 0
-        self.modes[:] = (1, 0, 0)
+        self.modes[:] = 0
+        self.modes[ADMITTANCE_ON] = 1
         self.state[:] = 0.0
         self.clock[0] = 0.0
         forget_hole(self.hole)
