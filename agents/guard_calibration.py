@@ -15,7 +15,7 @@ Each case runs the guarded policy (``--guard``: ``StabilityGuard`` keywords as J
 env as ``agents.evaluation.episodes.run_episode`` does (policy_hz 10, episode seed 100 x the operator) and
 prints, per operator, how the session ended, the guard's time and, for the paper's schedule, the
 change of E_tot against the same session unguarded. Every figure of the guard's calibration in
-``drill_env/sim/guard.py`` and ``docs/guard.md`` is one of these lines; held-out operators are
+``drill_env/sim/guard/`` and ``docs/guard.md`` is one of these lines; held-out operators are
 never run here (``tests/test_guard.py`` judges on them).
 
 The random case draws its actions as the test does, from one seeded action space for the whole

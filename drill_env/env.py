@@ -54,7 +54,7 @@ class CurvedSurfaceDrillingEnv(gym.Env):
     target's polar and azimuth angle. With haptic guidance the robot locks within 5 cm, aligns the
     bit in 4 s and confines motion to the drilling axis; without, the operator aligns by hand. The
     agent sets the admittance damping (and, optionally, the virtual mass): the paper's fixed
-    schedule (``agents.baseline.PaperSchedule``) is one policy among others. Inside, the cell runs
+    schedule (``agents.policies.paper.PaperSchedule``) is one policy among others. Inside, the cell runs
     at 1 kHz like the iiwa's FRI; the agent acts ``policy_hz`` times a second.
 
     ## Action Space

@@ -101,3 +101,17 @@ def test_no_import_cycle_between_modules() -> None:
             if graph.direct_import_exists(importer=package, imported=child):
                 graph.remove_import(importer=package, imported=child)
     assert _cycles(graph) == []
+
+
+def test_every_module_is_in_the_layout_doc() -> None:
+    """``docs/layout.md`` lists every module (a module may share a row with its neighbours), so
+    that a newcomer finds each one there and the page cannot fall behind the code."""
+    page = (ROOT / "docs" / "layout.md").read_text()
+    missing = []
+    for path in _sources():
+        if path.name == "__init__.py":
+            continue
+        relative = path.relative_to(ROOT / path.relative_to(ROOT).parts[0]).as_posix()
+        if f"`{relative}`" not in page:
+            missing.append(path.relative_to(ROOT).as_posix())
+    assert not missing, f"not in docs/layout.md: {', '.join(missing)}"

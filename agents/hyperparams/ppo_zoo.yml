@@ -27,7 +27,7 @@ drill_env/CurvedSurfaceDrilling-v0:
   max_grad_norm: 0.5
   # The zoo evaluates a policy_kwargs string as Python (torch.nn is in scope as nn).
   policy_kwargs: "dict(net_arch=dict(pi=[64, 64], vf=[64, 64]), activation_fn=nn.Tanh, log_std_init=-1.0)"
-  # The action scales the paper's schedule (agents/residual.py): policy_hz and control_mass are read
+  # The action scales the paper's schedule (agents/policies/residual.py): policy_hz and control_mass are read
   # from the env, the factors are agents.train's --residual-factor and --residual-mass-factor.
   env_wrapper:
     - agents.training.zoo.ResidualAction: {damping_factor: 2.0, mass_factor: 5.0}
