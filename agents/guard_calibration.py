@@ -16,7 +16,7 @@ env as ``agents.evaluation.episodes.run_episode`` does (policy_hz 10, episode se
 prints, per operator, how the session ended, the guard's time and, for the paper's schedule, the
 change of E_tot against the same session unguarded. Every figure of the guard's calibration in
 ``drill_env/sim/guard/`` and ``docs/guard.md`` is one of these lines; held-out operators are
-never run here (``tests/test_guard.py`` judges on them).
+never run here (``tests/drill_env/sim/test_guard.py`` judges on them).
 
 The random case draws its actions as the test does, from one seeded action space for the whole
 run, so an episode that ends early shifts the actions of every later one: two variants of the law
@@ -130,7 +130,7 @@ def guarded_sessions(
     else:
         import gymnasium as gym
 
-        # As tests/test_guard.py's random policy, on training operators.
+        # As tests/drill_env/sim/test_guard.py's random policy, on training operators.
         env = gym.make(
             drill_env.ENV_ID,
             stability_guard=guard,

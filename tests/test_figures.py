@@ -25,7 +25,7 @@ RESULTS = Path(__file__).resolve().parents[1] / "results"
 
 
 def test_drift_without_a_wrench_is_the_tares_residual_through_the_damping() -> None:
-    """README "No wrench: drift": 10 s at b = 100 N s/m, 24 seeds.
+    """docs/verification.md "No wrench: drift": 10 s at b = 100 N s/m, 24 seeds.
 
     Closed form, per axis: the tare (mean of 2500 readings) leaves a constant force error of
     sigma_q / sqrt(2500), sigma_q^2 = noise^2 + step^2 / 12 (0.1 N, 1/8 N), which the admittance
@@ -55,7 +55,7 @@ def test_drift_without_a_wrench_is_the_tares_residual_through_the_damping() -> N
 
 
 def test_plunge_after_breakthrough_in_experiment_one() -> None:
-    """README "plunge after breakthrough": the tip's depth past the complete hole in the holes'
+    """docs/verification.md "plunge after breakthrough": the tip's depth past the complete hole in the holes'
     records of ``python -m drill_env.experiment1`` (``results/experiment1/trials/``), drilling
     damping 1000 N s/m. Measured: mean 8.9 mm, 5.2-11.3 mm over the 120 holes.
 
@@ -91,7 +91,7 @@ def _boundary(contact: ContactConfig, low: float = 600.0, high: float = 1300.0) 
 
 
 def test_stiff_contact_boundary_and_what_slow_friction_adds() -> None:
-    """README "boundary ~780 N s/m", docs/stability.md "~780" (784 in boundary.csv: the command's
+    """docs/verification.md "boundary 784 N s/m", docs/stability.md "~780" (784 in boundary.csv: the command's
     10-step bisection over 10-1e5) and "raised the boundary at 1e5 N/m to ~930 N s/m" with the
     friction regularised below 1 mm/s. Measured: 783 and 927 N s/m."""
     assert _boundary(ContactConfig()) == pytest.approx(784.0, rel=0.02)
@@ -140,7 +140,7 @@ def test_tool_and_robot_figures_of_the_model_page() -> None:
 
 
 def test_a_small_tilt_is_a_large_azimuth_error_at_five_degrees() -> None:
-    """README "a 0.4 degree tilt can be a ... azimuth error" at phi = 5 degrees: a tilt d across
+    """docs/experiment1.md "a 0.4 degree tilt can be a ... azimuth error" at phi = 5 degrees: a tilt d across
     the plane of the normal and the axis turns the azimuth by ~d / sin(phi), by hand
     0.4 / sin 5 deg = 4.6 degrees; a 10 degree azimuth error takes a 0.88 degree tilt (the
     exact: 4.58 and 10.00 degrees)."""

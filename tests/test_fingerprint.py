@@ -4,9 +4,12 @@
 from __future__ import annotations
 
 import numpy as np
-from fingerprint import STORED, differences, fingerprint
+import pytest
+
+from tests.fingerprint import STORED, differences, fingerprint
 
 
+@pytest.mark.slow
 def test_fingerprint_matches_the_recorded_runs() -> None:
     with np.load(STORED) as stored_file:
         stored = dict(stored_file)

@@ -19,7 +19,7 @@ against the paper's schedule on the same operators and seeds (``PaperReference``
 
 The margins are there because the first reference study found what an optimiser finds without
 them: a schedule (light virtual mass, 44 N s/m while retracting) that took a training operator
-past 90 % of the speed limit (``tests/test_tuning.py``) and passed; on held-out operators it
+past 90 % of the speed limit (``tests/tuning/test_study.py``) and passed; on held-out operators it
 stopped 7 of 40 episodes on that limit. A schedule that brings the people it was tuned on within
 20 % of a limit will push some unseen ones past it; the paper's schedule stays below 65 %
 (0.32 m/s, 58 N: trial 0 of ``results/tuned/trials.csv``) on the same training operators.

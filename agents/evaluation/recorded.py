@@ -5,7 +5,7 @@ The evaluation's plots need more from an episode than its metrics: the effort of
 phase, the spectrum of the interaction force (is the coupled system ringing?), and, for one episode
 per policy, the damping and the forces over time. ``run_episode`` returns the metrics only, so this
 runner repeats its loop (same env, same seed, same scoring of a diverged simulation as a stop) and
-keeps the rest; ``tests/test_evaluate.py`` checks that both give the same metrics.
+keeps the rest; ``tests/agents/test_evaluate.py`` checks that both give the same metrics.
 
 The spectrum is Welch's (``scipy.signal.welch``) of the 1 kHz interaction-force log, summed over
 the three axes and kept up to ``SPECTRUM_MAX_HZ``: the admittance loop's limit cycles lie at

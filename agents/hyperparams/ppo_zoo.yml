@@ -1,5 +1,5 @@
 # rl-baselines3-zoo's hyperparameter file for the residual PPO policy (keyed by env id, as the zoo
-# reads it with --conf-file): the hyperparameters of agents/hyperparams/ppo.yml (tests/test_zoo.py
+# reads it with --conf-file): the hyperparameters of agents/hyperparams/ppo.yml (tests/agents/test_zoo.py
 # checks that the two agree), in the zoo's spelling, and the project's parts the zoo takes by name:
 #
 #   python -m rl_zoo3.train --algo ppo --env drill_env/CurvedSurfaceDrilling-v0 --gym-packages drill_env \

@@ -16,7 +16,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from failing_policy import FailsInOneEpisode, second_observation
 
 from agents import evaluate
 from agents.evaluation.episodes import EPISODE_METRICS, Episode, run_episode
@@ -24,8 +23,9 @@ from agents.evaluation.jobs import PolicySource
 from agents.policies.paper import PaperSchedule
 from agents.policies.tuned import ScheduleParameters, save_schedule
 from agents.reporting.tables import summarize
+from tests.failing_policy import FailsInOneEpisode, second_observation
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 OPERATORS = ["--operators", "2", "--trials", "1"]
 
 
@@ -51,6 +51,7 @@ def _rows(path: Path) -> list[dict]:
         return list(csv.DictReader(handle))
 
 
+@pytest.mark.slow
 def test_two_policies_on_two_operators_write_every_file(evaluated, capsys) -> None:
     out, _ = evaluated
     for name in (
@@ -95,6 +96,7 @@ def test_the_recorded_runner_scores_as_run_episode_does(evaluated) -> None:
     assert row["termination"] == record["termination"]
 
 
+@pytest.mark.slow
 def test_an_interrupted_run_resumed_gives_the_same_csv(evaluated, tmp_path) -> None:
     """Killed after its first episode, the same command finishes the rest and writes the CSV of
     the uninterrupted run (which ran with two workers and videos: the CSV is the seeds', not the

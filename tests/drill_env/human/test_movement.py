@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from held_tool import HeldTool
 
 from drill_env.human.movement import (
     Movement,
@@ -16,6 +15,7 @@ from drill_env.human.movement import (
     stalled_off_goal,
 )
 from drill_env.rotations import rotation_from_vector
+from tests.held_tool import HeldTool
 
 START_TIME = 2.0
 DURATION = 1.5

@@ -150,6 +150,7 @@ OPERATORS = tuple(HELD_OUT_SEED_START + i for i in range(5))
 DAMPINGS = (100.0, 300.0, 600.0, 1000.0, 2000.0)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("guidance", [True, False], ids=["WH", "WOH"])
 def test_a_safety_stop_scores_less_stable_and_lower_than_any_completed_run(guidance: bool) -> None:
     runs = [_episode(guidance, operator, damping) for operator in OPERATORS for damping in DAMPINGS]
@@ -172,6 +173,7 @@ def test_a_safety_stop_scores_less_stable_and_lower_than_any_completed_run(guida
             assert force[-1] > limit >= np.max(force[:-1])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("guidance", [True, False], ids=["WH", "WOH"])
 def test_constant_minimum_damping_never_beats_the_papers_schedule(guidance: bool) -> None:
     for operator in (HELD_OUT_SEED_START + i for i in range(10)):

@@ -7,11 +7,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from held_tool import HeldTool
 
 from drill_env.human import OperatorParameters
 from drill_env.human.perception import Perceived
 from drill_env.human.push import PLUNGE_PAUSE, Push
+from tests.held_tool import HeldTool
 
 PERSON = OperatorParameters()  # drilling_push 30 N, push_ramp 0.5 s, cocontraction 0.6 in 0.3 s
 BIT_DOWN = np.diag([1.0, -1.0, -1.0])  # the tip frame's z, the bit, points down into the sheet

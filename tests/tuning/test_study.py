@@ -31,7 +31,7 @@ from tuning.objective import Objective, PaperReference
 from tuning.space import paper_point
 from tuning.study import main as study_main
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 FAST = ["--operators", "1", "--held-out", "0", "--pruner", "none"]
 
 
@@ -41,6 +41,7 @@ def _study(out: Path, name: str = "drill-schedule", storage: str | None = None) 
     return optuna.load_study(study_name=name, storage=open_storage(storage, out))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("guidance", [True, False])
 def test_the_papers_point_of_the_family_is_the_papers_schedule(guidance: bool) -> None:
     episode = Episode(operator=7, seed=701)
@@ -111,6 +112,7 @@ def test_an_infeasible_crashing_schedule_never_becomes_the_best() -> None:
     assert study.best_trial.number == paper.number  # ... yet never the best
 
 
+@pytest.mark.slow
 def test_a_study_runs_and_the_same_command_adds_trials(tmp_path: Path) -> None:
     out = tmp_path / "run"
     argv = ["--n-trials", "3", "--out", str(out), "--space", "paper", *FAST]
@@ -133,6 +135,7 @@ def test_a_study_runs_and_the_same_command_adds_trials(tmp_path: Path) -> None:
     assert best.parameters == ScheduleParameters.from_dict(study.best_trial.user_attrs["schedule"])
 
 
+@pytest.mark.slow
 def test_two_worker_processes_share_one_storage(tmp_path: Path) -> None:
     out = tmp_path / "run"
     assert study_main(["--n-trials", "5", "--n-jobs", "2", "--out", str(out), "--space", "paper", *FAST]) == 0
@@ -164,6 +167,7 @@ def _command(out: Path, n_trials: int) -> list[str]:
     ]
 
 
+@pytest.mark.slow
 def test_a_worker_killed_mid_trial_leaves_a_usable_study(tmp_path: Path) -> None:
     out = tmp_path / "run"
     process = subprocess.Popen(
@@ -238,6 +242,7 @@ def test_a_folder_holding_another_study_is_refused(tmp_path: Path) -> None:
     assert "holds another study" in result.stderr and "study_name: 'other' there" in result.stderr
 
 
+@pytest.mark.slow
 def test_a_study_on_a_postgresql_server_with_two_workers(tmp_path: Path, postgres_url: str) -> None:
     """As a user with several machines runs it: each machine the same command and storage URL
     (here two commands at once, each with its own worker), one study between them."""
@@ -269,6 +274,7 @@ def test_a_study_on_a_postgresql_server_with_two_workers(tmp_path: Path, postgre
     optuna.delete_study(study_name=name, storage=postgres_url)
 
 
+@pytest.mark.slow
 def test_the_unconstrained_studys_best_is_now_infeasible_by_its_speed_margin() -> None:
     """The first reference study's best schedule passed its training operators and then stopped 7
     of 40 held-out episodes on the speed limit (``results/tuned_without_margins/NOTE.md``). On the

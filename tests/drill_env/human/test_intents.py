@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from held_tool import HeldTool
 
 from drill_env.human import HELD_OUT_SEED_START, HumanOperator, OperatorParameters, sample_operator
 from drill_env.human.intents import Intent, Intentions
@@ -14,6 +13,7 @@ from drill_env.human.perception import Perceived
 from drill_env.session import DrillingTask
 from drill_env.task.guidance import Display, Phase
 from drill_env.task.targets import Target, make_target
+from tests.held_tool import HeldTool
 
 TARGET = make_target(np.array([0.6, 0.0, 0.2]), np.array([0.0, 0.0, 1.0]), 20.0, 30.0)
 CALM = OperatorParameters(perception_noise=0.0, endpoint_noise=0.0, orientation_noise=0.0)

@@ -28,7 +28,7 @@ from drill_env.rl.observation import OBSERVATION_NAMES
 
 pytest.importorskip("rl_zoo3")
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 ZOO_FILE = HYPERPARAMS_DIR / "ppo_zoo.yml"
 RUN_NAME = drill_env.ENV_ID.replace("/", "-")
 EVERY = 64

@@ -6,11 +6,13 @@ import csv
 import subprocess
 
 import mujoco
+import pytest
 import yaml
 
 from drill_env import experiment1
 
 
+@pytest.mark.slow
 def test_experiment_writes_results_and_resumes(tmp_path) -> None:
     args = ["--operators", "2", "--trials", "1", "--jobs", "1", "--out", str(tmp_path)]
     experiment1.main(args)

@@ -31,7 +31,7 @@ from agents.training.config import load_hyperparams
 from agents.training.envs import EnvFactory, training_env_kwargs, validation_env_kwargs
 from drill_env.human import HELD_OUT_SEED_START, VALIDATION_SEED_START
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 SHORT_EPISODES = ["--env-kwargs", "time_limit=20"]
 QUIET = ["--no-progress-bar", "--verbose", "0"]
 SMALL = {
@@ -71,6 +71,7 @@ def ppo_run(tmp_path_factory) -> Path:
     return out
 
 
+@pytest.mark.slow
 def test_a_ppo_run_writes_its_folder_and_its_model_drills_a_held_out_operator(ppo_run: Path) -> None:
     written = (
         "model.zip", "vecnormalize.pkl", "args.yml", "config.yml", "command.txt", "run.yml",
@@ -117,6 +118,7 @@ def test_the_held_out_table_pairs_the_learned_policy_with_the_papers(ppo_run: Pa
     assert "| paper |" in table and "| learned |" in table and "E_tot vs paper" in table
 
 
+@pytest.mark.slow
 def test_the_held_out_table_in_two_workers_matches_one_process(ppo_run: Path, tmp_path: Path) -> None:
     # The parent holds the learned policy's torch before the workers start: forked workers once
     # inherited its thread pool locked and never finished. A subprocess, so a hang fails the test.
@@ -131,6 +133,7 @@ def test_the_held_out_table_in_two_workers_matches_one_process(ppo_run: Path, tm
     assert tables["1"] == tables["2"]
 
 
+@pytest.mark.slow
 def test_a_sac_run_end_to_end(tmp_path: Path) -> None:
     out = tmp_path / "run"
     assert main(small_run(tmp_path, "sac", out, 2048, *SHORT_EPISODES)) == 0
@@ -215,6 +218,7 @@ def _wait_for(path: Path, process: subprocess.Popen, timeout: float) -> None:
         time.sleep(0.1)
 
 
+@pytest.mark.slow
 def test_a_killed_run_resumes_its_step_count_and_normalisation(tmp_path: Path) -> None:
     out = tmp_path / "run"
     argv = small_run(tmp_path, "ppo", out, 2048, *SHORT_EPISODES)
@@ -273,6 +277,7 @@ def _losses(out: Path) -> list[dict]:
         ]
 
 
+@pytest.mark.slow
 def test_the_same_seed_gives_the_same_first_thousand_steps(tmp_path: Path) -> None:
     runs = []
     for name, seed in (("a", "0"), ("b", "0"), ("c", "1")):

@@ -78,6 +78,7 @@ def test_guard_off_is_the_cell_without_it() -> None:
     assert default["guard_time"] == 0.0 and default["guard_effort"] == 0.0
 
 
+@pytest.mark.slow
 def test_the_paper_schedule_never_triggers_the_guard() -> None:
     """On held-out operators the paper's schedule drills stably: guarded, the guard never acts,
     and the effort is the same.
@@ -98,6 +99,7 @@ def test_the_paper_schedule_never_triggers_the_guard() -> None:
 # -- on: the schedules below the boundary ---------------------------------------------------------
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("drill_damping", [600.0, 300.0])
 def test_the_guard_rescues_a_schedule_below_the_boundary(drill_damping: float) -> None:
     """Unguarded, the paper's schedule with its drilling damping below the sheet's boundary
@@ -114,6 +116,7 @@ def test_the_guard_rescues_a_schedule_below_the_boundary(drill_damping: float) -
         assert guarded["instability"] <= _episode(paper, operator)["instability"] + INSTABILITY_TOLERANCE
 
 
+@pytest.mark.slow
 def test_a_random_policy_guarded_never_ends_on_oscillation_or_force() -> None:
     """Twenty episodes of seeded random damping (30-3000 N s/m, a new value every 0.1 s), guarded:
     none ends on the oscillation or the force stop (short episodes keep the wall time down).
@@ -247,6 +250,7 @@ def _marched_lock_first(tip, direction, center, radius) -> bool:
     return bool(unit[2] >= 0.0)  # never met the sheet within 0.4 m: heading away from it
 
 
+@pytest.mark.slow
 def test_the_lock_comes_first_exactly_when_the_path_enters_the_sphere_before_the_sheet() -> None:
     """``lock_comes_first`` against the path walked step by step, for a sheet z = 0 and the lock
     sphere of the paper's 50 mm radius around a target on it, from many tips and directions."""

@@ -6,11 +6,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from held_tool import HeldTool
 from scipy import signal
 
 from drill_env.human import HumanOperator, OperatorParameters
 from drill_env.human.tremor import TREMOR_RATE, TREMOR_SECONDS, Tremor, draw_tremor
+from tests.held_tool import HeldTool
 
 
 def spectrum(force: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

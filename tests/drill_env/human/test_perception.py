@@ -5,12 +5,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from held_tool import HeldTool
 
 from drill_env.human import HumanOperator, OperatorParameters
 from drill_env.human.perception import DelayedPerception, bar_error, read_bars
 from drill_env.task.guidance import Display, Phase
 from drill_env.task.targets import make_target
+from tests.held_tool import HeldTool
 
 # Times on a binary grid (operator period 1/64 s, delay 12 periods), so that "exactly" is exact.
 PERIOD = 1.0 / 64.0
