@@ -64,7 +64,6 @@ from agents.training.config import (
     algorithms,
     read_yaml_mapping,
 )
-from agents.training.envs import VALIDATION_RESET_SEED
 from agents.training.resume import check_resume_flags, load_checkpoint, newest_checkpoint
 from agents.training.search import search
 from drill_env.runinfo import write_run_info
@@ -284,17 +283,7 @@ def make_callbacks(
     callbacks = [TrainingMetrics(), checkpoints, *extra]
     if args.eval_freq > 0:
         validation_reference(run, out, args.eval_episodes)
-        validation = Validation(
-            eval_env,
-            VALIDATION_RESET_SEED,
-            out / "best",
-            out,
-            n_eval_episodes=args.eval_episodes,
-            every=args.eval_freq,
-            deterministic=True,
-            verbose=args.verbose,
-            warn=False,
-        )
+        validation = Validation.of_run(eval_env, out, args.eval_episodes, args.eval_freq, args.verbose)
         if start_steps > 0:
             validation.restore(out / "evaluations.npz", start_steps)
         callbacks.append(validation)

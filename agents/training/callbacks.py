@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 
-from agents.training.envs import EPISODE_METRICS
+from agents.training.envs import EPISODE_METRICS, VALIDATION_RESET_SEED
 
 VALIDATION_METRICS = ("E_tot", "t_tot", "instability", "holes_drilled", "safety_stop")
 """Per-episode metrics of every evaluation, kept in ``evaluations.npz`` (one array each)."""
@@ -65,6 +65,22 @@ class Validation(EvalCallback):
         self.reset_seed = reset_seed
         self.evaluations_metrics: dict[str, list[list[float]]] = {name: [] for name in VALIDATION_METRICS}
         self._episode_metrics: dict[str, list[float]] = {name: [] for name in VALIDATION_METRICS}
+
+    @classmethod
+    def of_run(cls, eval_env, folder: Path, n_eval_episodes: int, every: int, verbose: int) -> Validation:
+        """The run's validation: deterministic episodes on the validation people from
+        ``VALIDATION_RESET_SEED``, the best model in ``folder/best``, the record in ``folder``."""
+        return cls(
+            eval_env,
+            VALIDATION_RESET_SEED,
+            folder / "best",
+            folder,
+            n_eval_episodes=n_eval_episodes,
+            every=every,
+            deterministic=True,
+            verbose=verbose,
+            warn=False,
+        )
 
     def restore(self, path: Path, up_to_step: int) -> None:
         """Continue a killed run's record: its evaluations up to the checkpoint resumed from, and

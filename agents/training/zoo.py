@@ -46,7 +46,6 @@ from agents.training.callbacks import TrainingMetrics
 from agents.training.callbacks import Validation as _Validation
 from agents.training.envs import (
     EPISODE_METRICS,
-    VALIDATION_RESET_SEED,
     EpisodeMetrics,
     make_vec_env,
     validation_env_kwargs,
@@ -227,17 +226,7 @@ class Validation(BaseCallback):
             eval_env = VecNormalize(eval_env, training=False, norm_obs=normalizer.norm_obs, norm_reward=False)
         if self.reference:
             validation_reference({"env_kwargs": env_kwargs}, folder, self.n_eval_episodes)
-        self.validation = _Validation(
-            eval_env,
-            VALIDATION_RESET_SEED,
-            folder / "best",
-            folder,
-            n_eval_episodes=self.n_eval_episodes,
-            every=self.every,
-            deterministic=True,
-            verbose=self.verbose,
-            warn=False,
-        )
+        self.validation = _Validation.of_run(eval_env, folder, self.n_eval_episodes, self.every, self.verbose)
         self.validation.init_callback(self.model)
 
     def _on_training_start(self) -> None:
