@@ -9,7 +9,10 @@ import pytest
 import drill_env
 from agents import POLICY_KINDS, load_policy
 from agents.policies.paper import PaperSchedule
+from agents.policies.tuned import PAPER_PARAMETERS, TunedSchedule
 from drill_env.human import HELD_OUT_SEED_START
+from drill_env.rl.actions import damping_from_action
+from drill_env.rl.observation import OBSERVATION_NAMES
 
 
 def run_episode(policy, seed: int = 0, **env_options) -> dict:
@@ -138,3 +141,27 @@ def test_load_a_saved_ppo_model_with_its_normalisation(tmp_path) -> None:
     action, _ = policy.predict(np.zeros(37, dtype=np.float32))
     assert action.shape == (2,) and policy.normalizer is not None
     vector.close()
+
+
+def _observation(phase: str, applied: tuple[float, float], distance: float = 1.0) -> np.ndarray:
+    observation = np.zeros(len(OBSERVATION_NAMES))
+    observation[OBSERVATION_NAMES.index(f"phase_{phase}")] = 1.0
+    observation[OBSERVATION_NAMES.index("haptic_guidance")] = 1.0
+    observation[OBSERVATION_NAMES.index("distance")] = distance
+    observation[OBSERVATION_NAMES.index("log_damping")] = np.log10(applied[0])
+    observation[OBSERVATION_NAMES.index("log_rotational_damping")] = np.log10(applied[1])
+    return observation
+
+
+@pytest.mark.parametrize("policy", [PaperSchedule(), TunedSchedule(PAPER_PARAMETERS)], ids=["paper", "tuned"])
+def test_both_schedules_ramp_linearly_over_the_papers_second(policy) -> None:
+    """Table I's free (100, 5) to near (600, 20) at 10 Hz: the paper's 1 s linear ramp, so the
+    k-th step asks for 100 + 500 k / 10 N s/m and 5 + 15 k / 10 N m s/rad, then holds 600 and 20,
+    however the applied damping the observation reports lags."""
+    _, state = policy.predict(_observation("free", (100.0, 5.0)), None)
+    asked = []
+    for _ in range(12):
+        action, state = policy.predict(_observation("near", (100.0, 5.0), distance=0.08), state)
+        asked.append(damping_from_action(action))
+    expected = [(100 + 500 * min(k, 10) / 10, 5 + 15 * min(k, 10) / 10) for k in range(1, 13)]
+    np.testing.assert_allclose(asked, expected, rtol=1e-5)
