@@ -1,7 +1,7 @@
 command: agents.evaluate
-commit: 9f4351d5f8616faae2a31e8144c1b04c2fd8f4d5
+commit: 07dc80349661f32ea35bcdee664222717aec0c03
 python: 3.11.7
-uncommitted_changes: false
+uncommitted_changes: true
 versions:
   drill_env: 0.1.0
   gymnasium: 1.4.0
