@@ -7,9 +7,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from agents.evaluation.episodes import held_out_episodes
+from agents.evaluation.episodes import held_out_episodes, make_env
 from agents.evaluation.jobs import Job, PlannedEpisode, PolicySource, run_jobs
-from agents.evaluation.recorded import make_env
 
 
 def plan_episodes(

@@ -24,8 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
+from agents.evaluation.episodes import make_env
 from agents.evaluation.jobs import CONDITIONS, PolicySource, policy_of, read_document, write_document
-from agents.evaluation.recorded import make_env
 from drill_env.rendering import write_video
 
 FRAME_WIDTH, FRAME_HEIGHT = 320, 240
