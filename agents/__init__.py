@@ -9,7 +9,7 @@ over the wing named by its noun:
 | ``training`` | stable-baselines3 runs: config, envs, callbacks, search, resume | ``train``, ``held_out`` |
 | ``evaluation`` | episodes on simulated operators, their files, the worker pool | ``evaluate`` |
 | ``reporting`` | tables, figures, learning curves, videos | ``curves`` |
-| ``studies`` | Optuna storage, sampler and pruner, shared with ``tuning`` | |
+| ``optuna_backend`` | Optuna's storage, samplers and pruners, shared with ``tuning`` | |
 
 ``bench_train`` (training speed) and ``guard_calibration`` (the stability guard's cases) are
 commands over more than one wing.

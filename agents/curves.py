@@ -1,4 +1,4 @@
-"""Several training runs' learning curves in one figure (``agents.reporting.curves``).
+"""Several training runs' learning curves in one figure (``agents.reporting.learning_curves``).
 
 python -m agents.curves RUN [RUN ...] --out FILE
 """
@@ -9,7 +9,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from agents.reporting.curves import plot_runs
+from agents.reporting.learning_curves import plot_runs
 
 
 def main(argv: list[str] | None = None) -> int:

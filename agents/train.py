@@ -49,7 +49,7 @@ from typing import TYPE_CHECKING
 
 import yaml
 
-from agents.reporting.curves import plot_learning_curve
+from agents.reporting.learning_curves import plot_learning_curve
 from agents.training.build import build_envs, make_logger, record, resolve, validation_reference, write_config
 from agents.training.callbacks import (
     Checkpoints,

@@ -19,7 +19,7 @@ from pathlib import Path
 import optuna
 from optuna.trial import TrialState
 
-from agents.studies import open_storage
+from agents.optuna_backend import open_storage
 
 
 def trials_per_hour(out: Path) -> tuple[float, int, int]:

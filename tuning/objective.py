@@ -41,8 +41,8 @@ import numpy as np
 import optuna
 
 from agents.evaluation.episodes import Episode, run_episode
+from agents.optuna_backend import claim, recover_dead_trials
 from agents.policies.tuned import TunedSchedule
-from agents.studies import claim, recover_dead_trials
 from drill_env.sim.safety import SafetyLimits
 from tuning.space import suggest
 

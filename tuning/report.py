@@ -25,7 +25,7 @@ from agents.evaluation.episodes import held_out_episodes, paired_difference, run
 from agents.policies.paper import PaperSchedule
 from agents.policies.tuned import ScheduleParameters, TunedSchedule, save_schedule
 from tuning.objective import CONSTRAINTS, OBJECTIVES, PaperReference
-from tuning.schedule_study import load_study
+from tuning.stored_study import load_study
 
 SUMMARY_METRICS = (
     ("E_tot", "J"),

@@ -7,7 +7,7 @@
 Every trial plays a schedule of the family (``agents.policies.tuned``) on the same ``--operators``
 training operators and episode seeds (``tuning.objective``); the paper's schedule is the first
 trial, scored like the others. ``--n-jobs`` worker processes share the study's storage
-(``agents.studies``: a journal file in ``--out`` by default; any Optuna URL, e.g. PostgreSQL, for
+(``agents.optuna_backend``: a journal file in ``--out`` by default; any Optuna URL, e.g. PostgreSQL, for
 several machines). Running the same command again adds ``--n-trials`` trials to the same study;
 the trials of a killed worker are failed and run again.
 
@@ -34,13 +34,13 @@ import optuna
 import yaml
 
 from agents.evaluation.episodes import run_episodes, training_episodes
+from agents.optuna_backend import PRUNERS, SAMPLERS, StorageError, describe, recover_dead_trials
 from agents.policies.paper import PaperSchedule
-from agents.studies import PRUNERS, SAMPLERS, StorageError, describe, recover_dead_trials
 from drill_env.runinfo import write_run_info
 from tuning.objective import OBJECTIVES, Objective, PaperReference
 from tuning.report import write_report
-from tuning.schedule_study import load_study, open_study
 from tuning.space import SPACES, paper_point
+from tuning.stored_study import load_study, open_study
 
 DEFAULT_STUDY = "drill-schedule"
 IDENTITY = (

@@ -9,7 +9,7 @@ steps on the validation people; the value is the last evaluation's mean return, 
 evaluations fall below the median of earlier trials at the same step is pruned. The held-out
 people are never met here.
 
-The study lives where ``tuning`` keeps its studies (``agents.studies``): a journal file in
+The study lives where ``tuning`` keeps its studies (``agents.optuna_backend``): a journal file in
 ``--out`` by default; any Optuna URL (PostgreSQL) to spread the search over several machines, each
 running the same command with the same ``--storage`` and ``--study-name``. A worker killed
 mid-trial leaves its trial to be failed and run again, by heartbeat (RDB) or by process id
@@ -26,7 +26,7 @@ from pathlib import Path
 import optuna
 import yaml
 
-from agents.studies import (
+from agents.optuna_backend import (
     StorageError,
     claim,
     describe,

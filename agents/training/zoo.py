@@ -39,7 +39,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 from agents.policies.residual import ResidualAction as _ResidualAction
 from agents.policies.residual import ResidualSpec
-from agents.reporting.curves import plot_learning_curve
+from agents.reporting.learning_curves import plot_learning_curve
 from agents.training.build import record, validation_reference
 from agents.training.callbacks import Checkpoints as _Checkpoints
 from agents.training.callbacks import TrainingMetrics

@@ -36,7 +36,7 @@ FAST = ["--operators", "1", "--held-out", "0", "--pruner", "none"]
 
 
 def _study(out: Path, name: str = "drill-schedule", storage: str | None = None) -> optuna.Study:
-    from agents.studies import open_storage
+    from agents.optuna_backend import open_storage
 
     return optuna.load_study(study_name=name, storage=open_storage(storage, out))
 

@@ -10,7 +10,7 @@ import argparse
 
 import optuna
 
-from agents.studies import make_pruner, make_sampler, open_storage
+from agents.optuna_backend import make_pruner, make_sampler, open_storage
 from tuning.objective import OBJECTIVES
 
 
