@@ -6,8 +6,11 @@ metrics and hole records for a session; every observation, reward and reward par
 metrics, for an env episode. ``tests/data/fingerprint.npz`` holds what the code produced when it
 was written; ``test_fingerprint`` compares against it.
 
-    python tests/fingerprint.py --write     # record the current code's fingerprint
-    python tests/fingerprint.py             # compare, bit for bit, and print any difference
+    python -m tests.fingerprint --write     # record the current code's fingerprint
+    python -m tests.fingerprint             # compare, bit for bit, and print any difference
+
+(from the repository's root, as a module: run as a script, ``tests/`` would stand first on the
+path and its ``tests/agents`` package would hide the project's ``agents``).
 
 The test allows a relative 1e-9 (floating-point results can differ in their last bits between
 processors, which compiled code may use differently); the command above says whether the
