@@ -40,40 +40,18 @@ one line naming it, exit code 2.
 from __future__ import annotations
 
 import argparse
-import os
 import signal
 import sys
 import time
 from pathlib import Path
-from typing import TYPE_CHECKING
-
-import yaml
 
 from agents.reporting.learning_curves import plot_learning_curve
-from agents.training.build import build_envs, make_logger, record, resolve, validation_reference, write_config
-from agents.training.callbacks import (
-    Checkpoints,
-    TrainingMetrics,
-    Validation,
-)
-from agents.training.comparison import compare_on_held_out
-from agents.training.config import (
-    ALGORITHM_NAMES,
-    UsageError,
-    algorithm_kwargs,
-    algorithms,
-    read_yaml_mapping,
-)
-from agents.training.resume import check_resume_flags, load_checkpoint, newest_checkpoint
+from agents.training.build import resolve
+from agents.training.config import ALGORITHM_NAMES, UsageError
+from agents.training.model import make_callbacks, make_model
+from agents.training.resume import check_resume_flags, newest_checkpoint
+from agents.training.run_folder import final_comparison, record_run, report_timing, save_final
 from agents.training.search import search
-from drill_env.runinfo import write_run_info
-
-if TYPE_CHECKING:
-    from stable_baselines3.common.base_class import BaseAlgorithm
-    from stable_baselines3.common.callbacks import BaseCallback, CallbackList
-    from stable_baselines3.common.vec_env import VecEnv
-
-    from agents.training.callbacks import Checkpoints
 
 COMMAND = "agents.train"
 
@@ -185,7 +163,7 @@ def train(args: argparse.Namespace, argv: list[str], extra_callbacks: tuple = ()
     if resume_from is None and ((out / "args.yml").exists() or (out / "checkpoints").exists()):
         raise UsageError(f"{out} holds a run already: continue it with --resume, or choose another --out")
     run = resolve(args)
-    record_run(out, args, argv, run, resumed=resume_from is not None)
+    record_run(out, COMMAND, args, argv, run, resumed=resume_from is not None)
     start_steps = resume_from[0] if resume_from is not None else 0
     if start_steps >= run["timesteps"]:
         print(f"{out}: the run has its {run['timesteps']} steps already (checkpoint at {start_steps})")
@@ -225,112 +203,10 @@ def train(args: argparse.Namespace, argv: list[str], extra_callbacks: tuple = ()
     return 0
 
 
-def record_run(out: Path, args: argparse.Namespace, argv: list[str], run: dict, resumed: bool) -> None:
-    """The run's record: ``command.txt``, ``args.yml``, ``run.yml`` and ``config.yml`` for a new
-    run; for a resumed one ``config.yml`` and ``args.yml``'s steps again (``--timesteps`` may
-    extend the run)."""
-
-    if resumed:
-        recorded = read_yaml_mapping(out / "args.yml", "recorded arguments")
-        (out / "args.yml").write_text(
-            yaml.safe_dump({**recorded, "timesteps": args.timesteps}, sort_keys=True)
-        )
-    else:
-        out.mkdir(parents=True, exist_ok=True)
-        write_run_info(out, COMMAND, args, argv)
-    write_config(out, args, run)
-
-
-def make_model(
-    args: argparse.Namespace, run: dict, resume_from: tuple[int, Path] | None
-) -> tuple[BaseAlgorithm, VecEnv, VecEnv]:
-    """The model on its training env, new or from the checkpoint, its logger set; and the
-    validation env. A resumed run's envs and sampling are seeded with ``seed + steps``: it meets
-    new people, reproducibly."""
-    start_steps = resume_from[0] if resume_from is not None else 0
-    seed = args.seed + start_steps
-    train_env, eval_env = build_envs(run, args.out, seed, append_monitor=resume_from is not None)
-    algorithm = algorithms()[args.algo]
-    if resume_from is None:
-        model = algorithm(
-            run["hyperparams"].get("policy", "MlpPolicy"),
-            train_env,
-            seed=args.seed,
-            device="cpu",
-            verbose=args.verbose,
-            **algorithm_kwargs(run["hyperparams"]),
-        )
-        model.drill_env_run = record(run["env_kwargs"], run["residual"])
-        csv_name = "progress.csv"
-    else:
-        model = load_checkpoint(algorithm, resume_from, train_env)
-        model.set_random_seed(seed)
-        csv_name = f"progress_resumed_{start_steps}.csv"
-        print(f"resuming {args.out} from its checkpoint at {start_steps} steps, to {run['timesteps']}")
-    model.set_logger(make_logger(args.out, args.verbose, csv_name))
-    return model, train_env, eval_env
-
-
-def make_callbacks(
-    args: argparse.Namespace, run: dict, eval_env: VecEnv, start_steps: int, extra: tuple[BaseCallback, ...]
-) -> tuple[Checkpoints, CallbackList]:
-    """The checkpoints (also returned alone: an interrupt saves one), the training metrics, the
-    validation with its reference and, resumed, its record so far."""
-    from stable_baselines3.common.callbacks import CallbackList
-
-    out: Path = args.out
-    checkpoints = Checkpoints(out / "checkpoints", args.checkpoint_freq)
-    callbacks = [TrainingMetrics(), checkpoints, *extra]
-    if args.eval_freq > 0:
-        validation_reference(run, out, args.eval_episodes)
-        validation = Validation.of_run(eval_env, out, args.eval_episodes, args.eval_freq, args.verbose)
-        if start_steps > 0:
-            validation.restore(out / "evaluations.npz", start_steps)
-        callbacks.append(validation)
-    return checkpoints, CallbackList(callbacks)
-
-
 def plot_curve(args: argparse.Namespace, run: dict) -> None:
 
     residual = " residual" if run["residual"] else ""
     plot_learning_curve(args.out, f"{args.algo.upper()}{residual} on drill_env ({args.out.name})")
-
-
-def save_final(model: BaseAlgorithm, out: Path) -> None:
-    """``model.zip`` and ``vecnormalize.pkl`` beside it (what ``load_policy`` reads)."""
-    model.save(out / "model.zip")
-    normalizer = model.get_vec_normalize_env()
-    if normalizer is not None:
-        normalizer.save(str(out / "vecnormalize.pkl"))
-
-
-def report_timing(out: Path, steps: int, start_steps: int, elapsed: float) -> None:
-    """Print and append to ``timing.yml`` this segment's steps per second (one entry per resume)."""
-    timing = {"from_step": start_steps, "steps": steps, "seconds": round(elapsed, 1)}
-    timing["steps_per_second"] = round(steps / elapsed, 1)
-    with open(out / "timing.yml", "a") as handle:
-        handle.write(yaml.safe_dump([timing], sort_keys=False))
-    print(f"trained {steps} steps in {elapsed:.0f} s ({timing['steps_per_second']} steps/s); model in {out}")
-
-
-TRAINING_ONLY_ENV_KWARGS = ("operator", "population", "safety_limits")
-"""Env keywords of a run that its held-out comparison leaves out: who the learner meets, and the
-stricter limits it may train under (``safety_limits``, a margin below the real ones); held out,
-every policy is judged under the same, real limits."""
-
-
-def final_comparison(args: argparse.Namespace, run: dict, out: Path) -> None:
-    """The best model (or the final one without evaluations) on held-out people, beside the
-    paper's schedule and ``--compare``'s policies: ``held_out.md``."""
-
-    best = out / "best" / "best_model.zip"
-    model_file = best if best.is_file() else out / "model.zip"
-    specs = {"learned": f"{args.algo}:{model_file}"}
-    for spec in args.compare:
-        specs[spec.split(":", 1)[0]] = spec
-    common = {key: value for key, value in run["env_kwargs"].items() if key not in TRAINING_ONLY_ENV_KWARGS}
-    table = compare_on_held_out(specs, common, args.held_out, out, jobs=min(2, os.cpu_count() or 1))
-    print(table)
 
 
 def main(argv: list[str] | None = None, extra_callbacks: tuple = ()) -> int:
