@@ -9,6 +9,8 @@ how the ramped value becomes an action (:meth:`RampedSchedule.action`); the ramp
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
+
 import numpy as np
 
 from drill_env.rl.observation import OBSERVATION_NAMES
@@ -20,7 +22,7 @@ STATE_SIZE = 6
 """A ramp's state per env: start (2), target (2), time into the ramp, the ramp's length."""
 
 
-class RampedSchedule:
+class RampedSchedule(ABC):
     """A schedule that ramps linearly to the level each observation asks for.
 
     ``dt`` is the time between two calls (the env's ``1 / policy_hz``).
@@ -28,14 +30,14 @@ class RampedSchedule:
 
     dt: float
 
+    @abstractmethod
     def target(self, observation: np.ndarray) -> tuple[np.ndarray, float, object]:
         """The (translational, rotational) damping asked for, the length of a ramp into it [s], and
         what :meth:`action` needs to know of the observation (e.g. the schedule's phase)."""
-        raise NotImplementedError
 
+    @abstractmethod
     def action(self, observation: np.ndarray, damping: np.ndarray, context: object) -> np.ndarray:
         """The env's action for the ramped ``damping`` (a fresh array the method may change)."""
-        raise NotImplementedError
 
     def predict(
         self,
