@@ -59,11 +59,7 @@ def measure(ticks: int, rounds: int) -> dict[str, float]:
         start = time.perf_counter()
         task.step(periods)
         task_rates.append(task.cell.ticks / (time.perf_counter() - start))
-        model, data = cell.model, raw_data
-        start = time.perf_counter()
-        for _ in range(ticks):
-            mujoco.mj_step(model, data)
-        raw_rates.append(ticks / (time.perf_counter() - start))
+        raw_rates.append(raw_physics_rate(cell.model, raw_data, ticks))
     loop, guarded_loop, task_rate, raw = (
         float(np.median(r)) for r in (loop_rates, guarded_rates, task_rates, raw_rates)
     )
@@ -79,6 +75,19 @@ def measure(ticks: int, rounds: int) -> dict[str, float]:
         "real_time_factor": loop * cell.dt,
         "task_real_time_factor": task_rate * cell.dt,
     }
+
+
+def raw_physics_rate(model: mujoco.MjModel, data: mujoco.MjData, ticks: int) -> float:
+    """Steps per second of ``mj_step`` alone: one call of ``ticks`` steps, no control callback
+    (the cells' callback is set aside for the call, then put back)."""
+    callback = mujoco.get_mjcb_control()
+    mujoco.set_mjcb_control(None)
+    try:
+        start = time.perf_counter()
+        mujoco.mj_step(model, data, ticks)
+        return ticks / (time.perf_counter() - start)
+    finally:
+        mujoco.set_mjcb_control(callback)
 
 
 def measure_env(steps: int, processes: int = 2) -> dict[str, float]:

@@ -20,6 +20,7 @@ from drill_env.errors import BadValueError, SimulationDivergedError
 from drill_env.sim import tick
 from drill_env.sim.admittance import AdmittanceConfig, AdmittanceController
 from drill_env.sim.contact import ContactConfig
+from drill_env.sim.control_callback import TickContext, install_callback
 from drill_env.sim.controls import CellControls
 from drill_env.sim.drilling import DrillConfig
 from drill_env.sim.guard.config import StabilityGuard, checked_guard
@@ -161,7 +162,7 @@ class DrillingCell(CellReadout, CellControls):
         """The safety limit that stopped the cell (``drill_env.sim.safety.STOP_NAMES``), or None."""
         self._command: HandCommand | None = None
         self._tick = 0
-        self._arguments = self._arrays.arguments()
+        self._context = TickContext(self.model, self.data, self._arrays.arguments(), self.operator_period)
         self.reset(seed)
 
     # -- episode ---------------------------------------------------------------------------------
@@ -213,23 +214,25 @@ class DrillingCell(CellReadout, CellControls):
 
     def step(self, n_ticks: int = 1) -> None:
         """Advance ``n_ticks`` control ticks of ``dt`` each, or fewer if a safety limit stops the
-        cell (``stop_reason``): a stopped cell does not move again until ``reset``."""
+        cell (``stop_reason``): a stopped cell does not move again until ``reset``.
+
+        The ticks run inside ``mj_step`` (``drill_env.sim.control_callback``), in chunks that end
+        where Python has work: the operator's next decision and the next block of sensor noise."""
         if self.stop_reason is not None:
             return
-        model, data = self.model, self.data
+        install_callback()
         period = self.operator_period
-        step1, step2, control_tick = mujoco.mj_step1, mujoco.mj_step2, tick.control_tick
-        arguments, clock = self._arguments, self._arrays.clock
-        for _ in range(n_ticks):
+        left = n_ticks
+        while left > 0:
             if self._tick % period == 0:
                 self._ask_operator()
-            step1(model, data)
-            status = control_tick(*arguments)
+            chunk = min(left, period - self._tick % period, NOISE_BLOCK - self._tick % NOISE_BLOCK)
+            status, done = self._context.run(chunk)
             if status != tick.OK and status not in tick.STOPS:
                 self._fail(status)
-            step2(model, data)
-            self._tick += 1
-            clock[0] = data.time
+            self._tick += done
+            left -= done
+            self._arrays.clock[0] = self.data.time
             if self._tick % NOISE_BLOCK == 0:
                 self._draw_noise()
             if status != tick.OK:

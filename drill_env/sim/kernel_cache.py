@@ -33,6 +33,7 @@ KERNEL_SOURCES = (
     "sensors.py",
     "state.py",
     "tick.py",
+    "control_callback.py",
     "workpiece.py",
 )
 """The package's modules (paths from ``drill_env/sim``) that hold a compiled kernel, or a constant
