@@ -21,6 +21,7 @@ import numpy as np
 
 from drill_env.checks import require
 from drill_env.sim.layout import Layout
+from drill_env.sim.scratch import empty_3
 from drill_env.sim.workpiece import (
     CYLINDER_KIND,
     SURFACE_HALF_X,
@@ -116,7 +117,7 @@ def tip_contact_force(
     force_out: np.ndarray,
 ) -> float:
     """Force of the sheet on the tip (world, into ``force_out``); returns the penetration [m]."""
-    normal = np.empty(3)
+    normal = empty_3()
     distance = surface_distance(surface, tip_position, normal)
     force_out[:] = 0.0
     if not (distance < 0.0 and distance > -contact[MAX_DEPTH]):
@@ -127,7 +128,7 @@ def tip_contact_force(
     if magnitude > 0.0:
         # Normal force, and friction against sliding (Coulomb, viscous below friction_speed).
         normal_speed = -depth_rate
-        slide = np.empty(3)
+        slide = empty_3()
         for i in range(3):
             slide[i] = tip_velocity[i] - normal_speed * normal[i]
         speed = np.sqrt(slide[0] ** 2 + slide[1] ** 2 + slide[2] ** 2)

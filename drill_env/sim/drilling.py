@@ -20,6 +20,7 @@ from drill_env.sim.contact import DAMPING as CONTACT_DAMPING
 from drill_env.sim.contact import STIFFNESS as CONTACT_STIFFNESS
 from drill_env.sim.contact import surface_distance, tip_contact_force
 from drill_env.sim.layout import Layout
+from drill_env.sim.scratch import empty_3
 
 HOLE = Layout(
     "hole state",
@@ -204,7 +205,7 @@ def drilling_force(
             if push >= drill[CHISEL_THRESHOLD]:
                 hole[HOLE_STARTED] = 1.0
                 hole[HOLE_START_TIME] = time
-                normal = np.empty(3)
+                normal = empty_3()
                 surface_distance(surface, tip_position, normal)
                 for i in range(3):
                     hole[HOLE_ENTRY.start + i] = tip_position[i] + depth * normal[i]
@@ -229,7 +230,7 @@ def drilling_force(
         norm = np.sqrt(norm)
         for i in range(3):
             axis[i] /= norm
-    relative = np.empty(3)
+    relative = empty_3()
     for i in range(3):
         relative[i] = tip_position[i] - entry[i]
     tip_depth = relative[0] * axis[0] + relative[1] * axis[1] + relative[2] * axis[2]

@@ -26,6 +26,7 @@ import numpy as np
 from drill_env.checks import check_array, check_bool, check_number, is_number
 from drill_env.errors import BadValueError
 from drill_env.sim.layout import Layout
+from drill_env.sim.scratch import empty_3
 
 COMMAND = Layout(
     "hand command",
@@ -234,13 +235,13 @@ def hand_wrench(
     if base > 0.0:
         scale = 1.0 + command[FORCE_SLOPE] * previous_force / base
     damping_scale = np.sqrt(scale)
-    error = np.empty(3)
-    rate_error = np.empty(3)
+    error = empty_3()
+    rate_error = empty_3()
     for i in range(3):
         error[i] = command[POSITION.start + i] + command[VELOCITY.start + i] * elapsed - handle[i]
         rate_error[i] = command[VELOCITY.start + i] - handle_twist[i]
     mass = command[MASS]
-    force = np.empty(3)
+    force = empty_3()
     for i in range(3):
         f = command[FEEDFORWARD.start + i] + tremor[i]
         for j in range(3):
@@ -255,14 +256,16 @@ def hand_wrench(
             force[i] *= cap / norm
     # Wrist: rotation vector from the handle's frame to the intended one (small-angle form).
     intended = command[ORIENTATION]
-    rotation_error = np.zeros(3)
+    rotation_error = empty_3()
+    for i in range(3):
+        rotation_error[i] = 0.0
     for c in range(3):
         a0, a1, a2 = handle_rotation[c], handle_rotation[3 + c], handle_rotation[6 + c]
         b0, b1, b2 = intended[c], intended[3 + c], intended[6 + c]
         rotation_error[0] += 0.5 * (a1 * b2 - a2 * b1)
         rotation_error[1] += 0.5 * (a2 * b0 - a0 * b2)
         rotation_error[2] += 0.5 * (a0 * b1 - a1 * b0)
-    torque = np.empty(3)
+    torque = empty_3()
     for i in range(3):
         torque[i] = (
             command[FEEDFORWARD.start + 3 + i]

@@ -57,6 +57,7 @@ import numpy as np
 from drill_env.sim.jacobian import jacobian_at_reference, manipulability_gradient
 from drill_env.sim.joint_bounds import joint_rate_bounds
 from drill_env.sim.linalg import N_JOINTS, TASK_SIZE, cholesky, joint_dot, solve_factored
+from drill_env.sim.scratch import on_stack
 
 MANIPULABILITY_FLOOR = 2.0
 """The twist may not take the manipulability below this many times the damping threshold (the
@@ -90,6 +91,7 @@ _GRADIENT_SOLVE = 24
 _LOWER, _UPPER, _A_0, _A_1, _B_0, _B_1, _FREE_0, _FREE_1 = 30, 31, 32, 33, 34, 35, 36, 37
 _SATURATED, _RATE, _PULL, _Y, _T, _ROW_ARM, _ROW_FREE = 38, 39, 40, 41, 42, 43, 44
 _WORK_ROWS = 45
+_empty_work = on_stack(_WORK_ROWS, N_JOINTS)
 
 
 @numba.njit(cache=True)
@@ -282,7 +284,7 @@ def resolved_rate_step(
     """
     dt = ik_parameters[0]
     threshold = ik_parameters[2]
-    work = np.empty((_WORK_ROWS, N_JOINTS))
+    work = _empty_work()
     jacobian = work[_JACOBIAN:_GRAM]
     gram = work[_GRAM:_FACTOR_0]
     factor = work[_FACTOR_0:_FACTOR_1]

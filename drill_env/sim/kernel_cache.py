@@ -30,6 +30,7 @@ KERNEL_SOURCES = (
     "recording.py",
     "robot.py",
     "safety.py",
+    "scratch.py",
     "sensors.py",
     "state.py",
     "tick.py",

@@ -43,6 +43,7 @@ import numpy as np
 
 from drill_env.checks import require
 from drill_env.sim.linalg import N_JOINTS, cross
+from drill_env.sim.scratch import empty_3, empty_6
 from drill_env.sim.state import HANDLE_POSITION, HANDLE_SITE, HANDLE_TWIST, TIP_POSITION, TIP_SITE, TIP_TWIST
 
 JOINT_NAMES = tuple(f"iiwa_joint_{i}" for i in range(1, 8))
@@ -115,8 +116,8 @@ def tool_kinematics(
     tip and handle positions and twists (into ``state``)."""
     tip = site_xpos[indices[TIP_SITE]]
     handle = site_xpos[indices[HANDLE_SITE]]
-    offset = np.empty(3)
-    column = np.empty(3)
+    offset = empty_3()
+    column = empty_3()
     for j in range(N_JOINTS):
         for i in range(3):
             offset[i] = tip[i] - xanchor[j, i]
@@ -124,14 +125,15 @@ def tool_kinematics(
         for i in range(3):
             jacobian[i, j] = column[i]
             jacobian[3 + i, j] = xaxis[j, i]
-    tip_twist = np.zeros(6)
+    tip_twist = empty_6()
     for i in range(6):
+        tip_twist[i] = 0.0
         for j in range(N_JOINTS):
             tip_twist[i] += jacobian[i, j] * qvel[j]
-    lever = np.empty(3)
+    lever = empty_3()
     for i in range(3):
         lever[i] = handle[i] - tip[i]
-    spin = np.empty(3)
+    spin = empty_3()
     cross(tip_twist[3:], lever, spin)
     for i in range(3):
         state[TIP_POSITION.start + i] = tip[i]

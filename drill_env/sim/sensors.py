@@ -30,6 +30,7 @@ import numpy as np
 from drill_env.checks import check_integer, require
 from drill_env.sim.layout import Layout
 from drill_env.sim.linalg import cross
+from drill_env.sim.scratch import empty_3, empty_12
 
 SENSORDATA = Layout(
     "sensordata",
@@ -123,9 +124,9 @@ def payload_wrench(
     and inertia (row-major, about the centre of mass), both in the sensor's frame.
     """
     mass = payload[0]
-    force_parent = np.empty(3)
-    torque_parent = np.empty(3)
-    lever = np.empty(3)
+    force_parent = empty_3()
+    torque_parent = empty_3()
+    lever = empty_3()
     for i in range(3):
         force_parent[i] = (
             rotation[3 * i] * reading[0] + rotation[3 * i + 1] * reading[1] + rotation[3 * i + 2] * reading[2]
@@ -136,12 +137,12 @@ def payload_wrench(
         lever[i] = (
             rotation[3 * i] * payload[1] + rotation[3 * i + 1] * payload[2] + rotation[3 * i + 2] * payload[3]
         )
-    inertial_force = np.empty(3)
+    inertial_force = empty_3()
     for i in range(3):
         inertial_force[i] = mass * proper_acceleration[i]
     # World inertia I_w = R I R^T applied to alpha and omega.
-    body_alpha = np.empty(3)
-    body_omega = np.empty(3)
+    body_alpha = empty_3()
+    body_omega = empty_3()
     for i in range(3):
         body_alpha[i] = (
             rotation[i] * angular_acceleration[0]
@@ -153,21 +154,24 @@ def payload_wrench(
             + rotation[3 + i] * angular_velocity[1]
             + rotation[6 + i] * angular_velocity[2]
         )
-    body_moment = np.zeros(3)
-    body_momentum = np.zeros(3)
+    body_moment = empty_3()
+    body_momentum = empty_3()
+    for i in range(3):
+        body_moment[i] = 0.0
+        body_momentum[i] = 0.0
     for i in range(3):
         for j in range(3):
             body_moment[i] += payload[4 + 3 * i + j] * body_alpha[j]
             body_momentum[i] += payload[4 + 3 * i + j] * body_omega[j]
-    gyroscopic = np.empty(3)
+    gyroscopic = empty_3()
     cross(body_omega, body_momentum, gyroscopic)
-    lever_moment = np.empty(3)
+    lever_moment = empty_3()
     cross(lever, inertial_force, lever_moment)
-    transport = np.empty(3)
+    transport = empty_3()
     for i in range(3):
         out[i] = inertial_force[i] - force_parent[i]
         transport[i] = sensor_origin[i] - reference_point[i]
-    moment_arm = np.empty(3)
+    moment_arm = empty_3()
     cross(transport, out[:3], moment_arm)
     for i in range(3):
         body_term = (
@@ -204,13 +208,13 @@ def filtered_wrenches(
     (2 x 12); ``payloads`` the packed payload of each sensor (``drill_env.sim.scene.Payload``);
     ``interaction_*`` and ``human_*`` the sensor sites' rotation (row-major) and position.
     """
-    reading = np.empty(12)
+    reading = empty_12()
     for i in range(12):
         raw = sensordata[i] + offset[0, i] + noise[i]
         if resolution[i] > 0.0:
             raw = np.round(raw / resolution[i]) * resolution[i]
         reading[i] = raw - offset[1, i]
-    compensated = np.empty(12)
+    compensated = empty_12()
     angular_velocity = sensordata[SENSOR_TOOL_ANGVEL : SENSOR_TOOL_ANGVEL + 3]
     angular_acceleration = sensordata[SENSOR_TOOL_ANGACC : SENSOR_TOOL_ANGACC + 3]
     payload_wrench(

@@ -60,11 +60,12 @@ from drill_env.sim.hand import hand_wrench
 from drill_env.sim.ik import resolved_rate_step
 from drill_env.sim.kernel_cache import drop_stale_kernel_cache
 from drill_env.sim.layout import Layout
-from drill_env.sim.linalg import N_JOINTS, cross
+from drill_env.sim.linalg import cross
 from drill_env.sim.oscillation import WINDOW_SUM, oscillation_tick
 from drill_env.sim.recording import record_tick
 from drill_env.sim.robot import delay_twist, tool_kinematics
 from drill_env.sim.safety import NO_STOP, STOP_NAMES, first_limit_passed
+from drill_env.sim.scratch import empty_3, empty_6, empty_12, empty_jacobian
 from drill_env.sim.sensors import SENSOR_CONTACTS, SENSOR_HUMAN_ACC, filtered_wrenches
 from drill_env.sim.state import (
     APPLIED_HAND_WRENCH,
@@ -119,8 +120,8 @@ def _apply_wrench(
     torque: np.ndarray,
 ) -> None:
     """A wrench acting at ``point`` (world), as MuJoCo takes it: about the body's centre of mass."""
-    arm = np.empty(3)
-    moment = np.empty(3)
+    arm = empty_3()
+    moment = empty_3()
     for i in range(3):
         arm[i] = point[i] - xipos[body, i]
     cross(arm, force, moment)
@@ -201,24 +202,24 @@ def control_tick(
     handle = site_xpos[indices[HANDLE_SITE]]
 
     # 1. Kinematics: the tip Jacobian (world axes) and the tool's twists.
-    jacobian = np.empty((6, N_JOINTS))
+    jacobian = empty_jacobian()
     tool_kinematics(qvel, site_xpos, xanchor, xaxis, indices, jacobian, state)
     tip_twist = state[TIP_TWIST]
     tip_rotation = site_xmat[indices[TIP_SITE]]
-    bit_axis = np.empty(3)
+    bit_axis = empty_3()
     for i in range(3):
         bit_axis[i] = tip_rotation[3 * i + 2]
         state[TIP_AXIS.start + i] = bit_axis[i]
 
     # 2. Contact and drilling: the sheet on the bit.
-    contact_force = np.empty(3)
-    contact_torque = np.empty(3)
+    contact_force = empty_3()
+    contact_torque = empty_3()
     depth = drilling_force(
         surface, contact, drill, hole, tip, tip_twist[:3], bit_axis, time, dt, contact_force, contact_torque
     )
 
     # 3. The hand on the handle; then both forces applied for this step.
-    applied = np.empty(6)
+    applied = empty_6()
     previous_force = np.sqrt(
         state[APPLIED_HAND_WRENCH.start] ** 2
         + state[APPLIED_HAND_WRENCH.start + 1] ** 2
@@ -246,7 +247,7 @@ def control_tick(
     state[PENETRATION] = depth
 
     # 4. Sensors: the readings of the previous step, as the controller gets them.
-    filtered = np.empty(12)
+    filtered = empty_12()
     interaction_site = indices[INTERACTION_SITE]
     human_site = indices[HUMAN_SITE]
     counters[FILTER_SLOT] = filtered_wrenches(
@@ -276,14 +277,14 @@ def control_tick(
     added = guard_state[GUARD_ADDED] if guarded else 0.0
     rotational_added = added * guard_parameters[ROTATIONAL_SHARE]
     admittance_tick(admittance, filtered[0:6], modes[ADMITTANCE_ON] != 0, dt, added, rotational_added)
-    reference = np.empty(6)
+    reference = empty_6()
     for i in range(6):
         reference[i] = admittance[VELOCITY_ROW, i] + commanded_twist[i]
         if not np.isfinite(reference[i]):
             return BAD_STATE
 
     # 6. Latency, then resolved-rate IK at the tip with a null-space posture task.
-    delayed = np.empty(6)
+    delayed = empty_6()
     counters[LATENCY_SLOT] = delay_twist(latency_ring, counters[LATENCY_SLOT], reference, delayed)
     for i in range(6):
         state[REFERENCE_TWIST.start + i] = delayed[i]

@@ -68,6 +68,7 @@ from drill_env.sim.guard.packed import (
     TOUCH_FLOOR,
 )
 from drill_env.sim.oscillation import BAND_AVERAGE, BAND_POWER, RUN_TICKS
+from drill_env.sim.scratch import empty_3
 
 
 # Inlined into guard_cell_tick, and so into the tick (``drill_env.sim.tick`` says why).
@@ -187,7 +188,7 @@ def guard_cell_tick(
     distance to the sheet and its speed toward it, the push along the normal, the policy's
     translational damping (the least of the three) and the virtual mass, the hole's state.
     ``force`` is the filtered interaction force, ``tip_twist`` the tip's (world axes)."""
-    normal = np.empty(3)
+    normal = empty_3()
     distance = surface_distance(surface, tip, normal)
     approach = 0.0
     pressing = 0.0
