@@ -52,7 +52,7 @@ SENSOR_TOOL_ANGVEL = SENSORDATA.offset("tool_angvel")
 SENSOR_TOOL_ANGACC = SENSORDATA.offset("tool_angacc")
 SENSOR_CONTACTS = SENSORDATA.index("contacts")
 """Number of contacts of robot or tool with the environment (a ``contact`` sensor, position stage:
-current at the tick, since the tick runs after ``mj_step1``)."""
+current at the tick, which runs after the position stage of its ``mj_step``)."""
 
 
 @dataclass(frozen=True)

@@ -1,12 +1,16 @@
 """One 1 kHz control tick of the cell, compiled: the cell's kernels composed in one call.
 
-``DrillingCell.step`` calls, per tick: ``mj_step1`` (kinematics at the current state),
-:func:`control_tick` (everything below, in one ``numba`` call), then ``mj_step2`` (actuation,
-force sensors, integration); every operator period it first asks the operator (Python) for a hand
-command, which the tick turns into the hand's wrench. Keeping the per-tick work inside one compiled
-call, with arguments bound once, is what lets the loop run at a sizeable fraction of raw
-``mj_step``: each call from Python into numpy or MuJoCo costs about a microsecond, whatever it
-computes, while a compiled kernel calls another without returning to Python.
+The tick runs inside ``mj_step``, as MuJoCo's control callback (``drill_env.sim.control_callback``):
+MuJoCo calls it after the position and velocity stages (kinematics at the current state, the
+sensors of the previous step already in ``sensordata``) and before the actuation, so that what it
+writes into ``ctrl`` and ``xfrc_applied`` acts in the same step, exactly as the loop of
+``mj_step1``, :func:`control_tick` and ``mj_step2`` it replaced. ``DrillingCell.step`` runs
+``mj_step(model, data, nstep=k)`` for the ticks between the operator's decisions (Python), which
+the tick turns into the hand's wrench; no Python runs per tick. Keeping the per-tick work inside
+compiled code is what lets the loop run near raw ``mj_step``: each call from Python into numpy or
+MuJoCo costs about a microsecond, whatever it computes, while a compiled kernel calls another
+without returning to Python, and the kernels' temporaries live on the stack
+(``drill_env.sim.scratch``), not the heap.
 
 Each step is a kernel beside the model it computes; in order, with the data it reads:
 
@@ -37,12 +41,12 @@ All vectors are world axes; the admittance and the IK act at the drill tip; the 
 tick leaves is laid out in ``drill_env.sim.state``.
 
 Speed decided two things here. The arguments are flat, grouped by subsystem in the order of the
-steps (the signature's comments; ``drill_env.sim.tick_arrays`` binds them): a tuple per subsystem
-would read better, but made the tick 1-2.5 us slower (of the ~10 us it takes, the mj_step pair
-aside). And the kernels that exist only to give a step of the tick a name (the sensors' reading,
-the admittance's packed tick, the latency ring, the sums, the safety check, :func:`_apply_wrench`)
-are compiled inline into it (``inline="always"``): as calls, with their dozen array arguments, they
-cost the tick 0.5 us.
+steps (the signature's comments; ``drill_env.sim.tick_arrays`` binds them, and the callback's
+context holds their addresses in that order): a tuple per subsystem would read better, but made
+the tick 1-2.5 us slower when it was called from Python. And the kernels that exist only to give a
+step of the tick a name (the sensors' reading, the admittance's packed tick, the latency ring, the
+sums, the safety check, :func:`_apply_wrench`) are compiled inline into it (``inline="always"``):
+as calls, with their dozen array arguments, they cost the tick 0.5 us.
 """
 
 from __future__ import annotations
@@ -132,7 +136,7 @@ def _apply_wrench(
 
 @numba.njit(cache=True)
 def control_tick(
-    # MuJoCo's arrays after mj_step1; the tick writes ctrl and xfrc_applied for mj_step2.
+    # MuJoCo's arrays at the callback (after the velocity stage); the tick writes ctrl and xfrc_applied.
     qpos: np.ndarray,
     qvel: np.ndarray,
     ctrl: np.ndarray,
