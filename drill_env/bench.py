@@ -9,12 +9,12 @@ ticks per second:
 * the guarded core loop: the same with the stability guard on (``drill_env.sim.guard``), and its
   rate against the unguarded loop's;
 * the task loop: the simulated operator, the guidance and drilling physics on top (a guided trial);
-* raw ``mj_step`` on the same model, one per tick (the loop makes one ``mj_step1``/``mj_step2``
-  pair per tick);
+* raw ``mj_step`` on the same model: one call of ``--ticks`` steps with no control callback,
+  physics alone (the cell's ticks run inside ``mj_step`` too, as its callback);
 
 their ratios to raw, and the real-time factors (the process pinned to one core); then the
 Gymnasium environment's steps per second at its default 10 Hz, in one process and in two
-(SubprocVecEnv).
+(SubprocVecEnv), and the two processes' rate against one's.
 """
 
 from __future__ import annotations
@@ -149,8 +149,8 @@ def main(argv: list[str] | None = None) -> None:
     print(f"core 1 kHz loop  : {figures['loop_ticks_per_s']:10.0f} ticks/s  (scripted wrench)")
     print(f"guarded core loop: {figures['guarded_ticks_per_s']:10.0f} ticks/s  (the same, guard on)")
     print(f"task 1 kHz loop  : {figures['task_ticks_per_s']:10.0f} ticks/s  (operator, guidance, drilling)")
-    print(f"raw mj_step      : {figures['raw_steps_per_s']:10.0f} steps/s (same compiled scene, 1 per tick)")
-    print(f"ratio core/raw   : {figures['ratio']:10.2f}   (target >= 0.25)")
+    print(f"raw mj_step      : {figures['raw_steps_per_s']:10.0f} steps/s (same compiled scene, physics alone)")
+    print(f"ratio core/raw   : {figures['ratio']:10.2f}   (target >= 0.85)")
     print(f"ratio guarded/raw: {figures['guarded_raw_ratio']:10.2f}   (target >= 0.45)")
     print(f"ratio guarded/unguarded core: {figures['guarded_ratio']:.3f}")
     print(f"ratio task/raw   : {figures['task_ratio']:10.2f}   (target >= 0.25)")
@@ -169,6 +169,8 @@ def main(argv: list[str] | None = None) -> None:
                 f"{label} : {steps:10.1f} steps/s at 10 Hz = {ticks / 1000:.1f}x real time, "
                 f"physics {ticks / raw:.2f}x raw mj_step of one core"
             )
+        print(f"ratio env/raw    : {env['env_ticks_per_s'] / raw:10.2f}   (target >= 0.6, one process)")
+        print(f"ratio 2 processes/1: {env['vec_env_steps_per_s'] / env['env_steps_per_s']:8.2f}   (target >= 1.8)")
 
 
 if __name__ == "__main__":
