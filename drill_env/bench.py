@@ -149,7 +149,7 @@ def main(argv: list[str] | None = None) -> None:
     print(f"core 1 kHz loop  : {figures['loop_ticks_per_s']:10.0f} ticks/s  (scripted wrench)")
     print(f"guarded core loop: {figures['guarded_ticks_per_s']:10.0f} ticks/s  (the same, guard on)")
     print(f"task 1 kHz loop  : {figures['task_ticks_per_s']:10.0f} ticks/s  (operator, guidance, drilling)")
-    print(f"raw mj_step      : {figures['raw_steps_per_s']:10.0f} steps/s (same compiled scene, physics alone)")
+    print(f"raw mj_step      : {figures['raw_steps_per_s']:10.0f} steps/s (same scene, physics alone)")
     print(f"ratio core/raw   : {figures['ratio']:10.2f}   (target >= 0.85)")
     print(f"ratio guarded/raw: {figures['guarded_raw_ratio']:10.2f}   (target >= 0.45)")
     print(f"ratio guarded/unguarded core: {figures['guarded_ratio']:.3f}")
@@ -170,7 +170,8 @@ def main(argv: list[str] | None = None) -> None:
                 f"physics {ticks / raw:.2f}x raw mj_step of one core"
             )
         print(f"ratio env/raw    : {env['env_ticks_per_s'] / raw:10.2f}   (target >= 0.6, one process)")
-        print(f"ratio 2 processes/1: {env['vec_env_steps_per_s'] / env['env_steps_per_s']:8.2f}   (target >= 1.8)")
+        scaling = env["vec_env_steps_per_s"] / env["env_steps_per_s"]
+        print(f"ratio 2 processes/1: {scaling:8.2f}   (target >= 1.8)")
 
 
 if __name__ == "__main__":

@@ -35,7 +35,7 @@ from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
 
-from drill_env.errors import BadValueError
+from drill_env.errors import BadTypeError, BadValueError
 from drill_env.sim import tick
 from drill_env.sim.layout import Layout
 from drill_env.sim.state import DRILL_BODY, HANDLE_BODY
@@ -245,10 +245,18 @@ class TickContext:
         self._slot = _register(data._address, self.context.ctypes.data)
         weakref.finalize(self, _unregister, self._slot)
 
+    def __deepcopy__(self, memo: dict) -> TickContext:
+        raise BadTypeError(_NO_COPY)
+
+    def __reduce__(self) -> tuple:
+        raise BadTypeError(_NO_COPY)
+
     def run(self, ticks: int) -> tuple[int, int]:
         """Run ``ticks`` ticks in one ``mj_step``; return (the first status other than
         ``tick.OK``, or OK; the ticks done). On a safety stop the data is rewound to the end of
         the stopping tick; on an error it is left where ``mj_step`` left it."""
+        if not 0 < ticks <= self.log.shape[0]:
+            raise BadValueError(f"a chunk runs 1 to {self.log.shape[0]} ticks, got {ticks}")
         context, model, data = self.context, self.model, self.data
         mujoco.mj_getState(model, data, self._snapshot, self._snapshot_kind)
         context[TICKS] = 0
@@ -271,6 +279,13 @@ class TickContext:
             finally:
                 context[MODE] = IDLE
         return status, done
+
+
+_NO_COPY = (
+    "a DrillingCell (or an env or task holding one) cannot be copied or pickled: its compiled tick "
+    "holds the addresses of its own arrays and MuJoCo data; make a new one with the same arguments "
+    "and seed instead"
+)
 
 
 def _register(data_address: int, context_address: int) -> int:

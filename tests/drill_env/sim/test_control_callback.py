@@ -4,10 +4,14 @@ inside its own ``mj_step``, and a safety stop ends the cell at the tick that pas
 
 from __future__ import annotations
 
+import copy
+import pickle
+
 import mujoco
 import numpy as np
 import pytest
 
+from drill_env.errors import BadTypeError
 from drill_env.sim import tick
 from drill_env.sim.admittance import AdmittanceConfig
 from drill_env.sim.cell import DrillingCell
@@ -151,3 +155,12 @@ def test_a_safety_stop_ends_the_cell_at_the_tick_that_passes_the_limit(chunk: in
     assert speed > 0.08  # the stopping tick is the first past the limit
     cell.step(100)
     assert cell.ticks == stop_tick  # a stopped cell does not move until reset
+
+
+def test_a_cell_refuses_to_be_copied_with_a_clear_error() -> None:
+    """A copy would keep the original's array addresses in its compiled tick."""
+    cell = _cell()
+    with pytest.raises(BadTypeError, match="cannot be copied or pickled"):
+        copy.deepcopy(cell)
+    with pytest.raises(BadTypeError, match="cannot be copied or pickled"):
+        pickle.dumps(cell)
