@@ -26,6 +26,7 @@ import numpy as np
 from drill_env.checks import check_array, check_bool, check_instance, require
 from drill_env.errors import BadValueError
 from drill_env.rotations import align_rotation, rotation_from_vector, rotation_vector
+from drill_env.task.pose_kernels import axis_hold_twist, distance, path_tracking_twist, turn_angle
 from drill_env.task.targets import Target
 
 
@@ -145,6 +146,9 @@ class _Alignment:
     goal_position: np.ndarray
     rotation_change: np.ndarray
     """Rotation vector (world) from the start to the goal orientation."""
+    goal_rotation: np.ndarray
+    """The orientation the alignment ends at, ``rotation_change`` applied to the start: the
+    alignment settles on it and the fixture holds it while drilling (worked out once)."""
 
 
 class Guidance:
@@ -161,6 +165,8 @@ class Guidance:
         self._alignment: _Alignment | None = None
         self.events: list[tuple[float, int, Phase]] = []
         """(time, target index, phase entered): the phase log of the episode."""
+        self._twist = np.zeros(6)
+        """The commanded twist being worked out (the cell copies it)."""
 
     @property
     def target(self) -> Target | None:
@@ -204,17 +210,17 @@ class Guidance:
         if target is None:
             return Display(Phase.DONE, config.haptic_guidance, self.target_index, None)
         tip = cell.tip_position
-        distance = float(np.linalg.norm(tip - target.point))
+        distance_to_target = distance(tip, target.point)
         guided = config.haptic_guidance
-        if self.phase == Phase.FREE and distance < config.near_radius:
+        if self.phase == Phase.FREE and distance_to_target < config.near_radius:
             self._enter(cell, Phase.NEAR)
             if not guided:
                 cell.set_spindle(True)
         elif self.phase == Phase.NEAR:
-            if distance > config.near_radius + config.hysteresis:
+            if distance_to_target > config.near_radius + config.hysteresis:
                 self._enter(cell, Phase.FREE)
                 cell.set_spindle(False)
-            elif guided and distance < config.lock_radius:
+            elif guided and distance_to_target < config.lock_radius:
                 self._start_alignment(cell, target)
             elif not guided and cell.hole_started:
                 self._enter(cell, Phase.DRILL)
@@ -229,10 +235,10 @@ class Guidance:
             cell.set_spindle(False)
             self._enter(cell, Phase.RETRACT)
         elif self.phase == Phase.RETRACT:
-            if distance >= config.retract_distance and cell.penetration == 0.0:
+            if distance_to_target >= config.retract_distance and cell.penetration == 0.0:
                 self._next_target(cell)
         if guided and self.phase in (Phase.DRILL, Phase.RETRACT):
-            self._hold_on_axis(cell, target)
+            self._hold_on_axis(cell, target, tip)
         target = self.target
         errors = None
         if not guided and target is not None:
@@ -247,22 +253,22 @@ class Guidance:
             hole_complete=self.phase == Phase.RETRACT,
         )
 
-    def _hold_on_axis(self, cell, target: Target) -> None:
+    def _hold_on_axis(self, cell, target: Target, tip: np.ndarray) -> None:
         """The virtual fixture: the admittance moves the tool along the axis only; this twist
         pulls it back onto the axis line and keeps the aligned orientation, so that a sideways push
         does not walk the bit off the axis (the servo's compliance alone would let it)."""
-        offset = cell.tip_position - target.point
-        lateral = offset - (offset @ target.axis) * target.axis
-        goal_rotation = rotation_from_vector(self._alignment.rotation_change) @ self._alignment.start_rotation
-        orientation_error = rotation_vector(goal_rotation @ cell.tip_rotation.T)
-        cell.set_commanded_twist(
-            np.concatenate(
-                [
-                    -self.config.alignment_position_gain * lateral,
-                    self.config.alignment_orientation_gain * orientation_error,
-                ]
-            )
+        config = self.config
+        axis_hold_twist(
+            tip,
+            target.point,
+            target.axis,
+            self._alignment.goal_rotation,
+            cell.tip_rotation,
+            config.alignment_position_gain,
+            config.alignment_orientation_gain,
+            self._twist,
         )
+        cell.set_commanded_twist(self._twist)
 
     def _next_target(self, cell) -> None:
         cell.set_commanded_twist(np.zeros(6))
@@ -275,12 +281,14 @@ class Guidance:
         cell.set_admittance_enabled(False)
         start_rotation = cell.tip_rotation
         goal_rotation = align_rotation(start_rotation, -target.axis)
+        rotation_change = rotation_vector(goal_rotation @ start_rotation.T)
         self._alignment = _Alignment(
             start_time=cell.time,
             start_position=cell.tip_position,
             start_rotation=start_rotation,
             goal_position=target.point_on_axis(self.config.standoff),
-            rotation_change=rotation_vector(goal_rotation @ start_rotation.T),
+            rotation_change=rotation_change,
+            goal_rotation=rotation_from_vector(rotation_change) @ start_rotation,
         )
         self._enter(cell, Phase.ALIGN)
 
@@ -290,10 +298,9 @@ class Guidance:
         duration = self.config.alignment_time
         elapsed = cell.time - plan.start_time
         if elapsed >= duration:
-            goal_rotation = rotation_from_vector(plan.rotation_change) @ plan.start_rotation
             settled = (
-                np.linalg.norm(plan.goal_position - cell.tip_position) < 2e-4
-                and np.linalg.norm(rotation_vector(goal_rotation @ cell.tip_rotation.T)) < 1e-3
+                distance(plan.goal_position, cell.tip_position) < 2e-4
+                and turn_angle(plan.goal_rotation, cell.tip_rotation) < 1e-3
             )
             if settled or elapsed >= duration + self.config.settle_time:
                 return True
@@ -304,17 +311,19 @@ class Guidance:
             rate /= duration
         else:
             s, rate = 1.0, 0.0
-        reference_position = plan.start_position + s * (plan.goal_position - plan.start_position)
-        reference_rotation = rotation_from_vector(s * plan.rotation_change) @ plan.start_rotation
-        velocity = rate * (plan.goal_position - plan.start_position)
-        angular_velocity = rate * plan.rotation_change
-        position_error = reference_position - cell.tip_position
-        orientation_error = rotation_vector(reference_rotation @ cell.tip_rotation.T)
-        twist = np.concatenate(
-            [
-                velocity + self.config.alignment_position_gain * position_error,
-                angular_velocity + self.config.alignment_orientation_gain * orientation_error,
-            ]
+        # The reference pose s along the path and its rate, with feedback of the error from it.
+        path_tracking_twist(
+            plan.start_position,
+            plan.goal_position,
+            plan.start_rotation,
+            plan.rotation_change,
+            s,
+            rate,
+            cell.tip_position,
+            cell.tip_rotation,
+            self.config.alignment_position_gain,
+            self.config.alignment_orientation_gain,
+            self._twist,
         )
-        cell.set_commanded_twist(twist)
+        cell.set_commanded_twist(self._twist)
         return False

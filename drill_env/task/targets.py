@@ -19,6 +19,7 @@ negative. The paper's Table II angles are the defaults, at three points of the w
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -28,6 +29,7 @@ from drill_env.checks import check_angles, check_choice, check_instance, check_l
 from drill_env.errors import BadValueError
 from drill_env.rotations import cross, unit
 from drill_env.sim.workpiece import Workpiece
+from drill_env.task.pose_kernels import axis_angles, bit_axis_error
 
 PAPER_ANGLES = ((5.0, 0.0), (30.0, 10.0), (45.0, 10.0))
 """(phi, theta) of the paper's Table II, degrees."""
@@ -148,22 +150,19 @@ class Target:
 
     def angles_of(self, outward_axis: np.ndarray) -> tuple[float, float]:
         """(phi, theta) [rad] of an axis pointing out of the surface, in this target's frame."""
-        a = unit(np.asarray(outward_axis, dtype=float))
-        local = self._frame.T @ a
-        return float(np.arctan2(np.hypot(local[0], local[1]), local[2])), float(
-            np.arctan2(local[1], local[0])
-        )
+        return axis_angles(self._frame, np.asarray(outward_axis, dtype=float))
 
     def angle_errors(self, bit_axis: np.ndarray) -> tuple[float, float]:
         """(eps_phi, eps_theta) [rad] of the bit (pointing into the sheet) against the target's
-        axis, the errors the AR display shows; eps_theta is wrapped to (-pi, pi]."""
+        axis, the errors the AR display shows; eps_theta is wrapped to (-pi, pi] (the angle of
+        exp(i (theta - theta_d)))."""
         phi, theta = self.angles_of(-np.asarray(bit_axis, dtype=float))
-        return phi - self.phi, float(np.angle(np.exp(1j * (theta - self.theta))))
+        wrapped = theta - self.theta
+        return phi - self.phi, math.atan2(math.sin(wrapped), math.cos(wrapped))
 
     def axis_error(self, bit_axis: np.ndarray) -> float:
         """Angle between the bit and the drilling axis [rad]."""
-        outward = -np.asarray(bit_axis, dtype=float)
-        return float(np.arctan2(np.linalg.norm(cross(outward, self.axis)), outward @ self.axis))
+        return bit_axis_error(np.asarray(bit_axis, dtype=float), self.axis)
 
     def point_on_axis(self, distance: float) -> np.ndarray:
         """The point ``distance`` out from the target along the axis (the pre-drill point)."""
