@@ -9,6 +9,7 @@ session so that scoring a hole is read in one place, and the session is only its
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -49,7 +50,7 @@ class HoleRecord:
 
     @property
     def complete(self) -> bool:
-        return bool(np.isfinite(self.completed_at))
+        return math.isfinite(self.completed_at)
 
     def note_drill_start(self, target: Target, hole: dict) -> None:
         """The bit entered the sheet (``hole`` is the cell's read-out): the paper's alignment
@@ -68,7 +69,7 @@ class HoleRecord:
 
     def note_plunge(self, depth: float) -> None:
         """The tip is ``depth`` [mm] past the completion depth now; the record keeps the deepest."""
-        self.plunge = depth if not np.isfinite(self.plunge) else max(self.plunge, depth)
+        self.plunge = depth if not math.isfinite(self.plunge) else max(self.plunge, depth)
 
     def close(self, change: np.ndarray, dt: float, time: float) -> None:
         """Retracted at ``time`` [s]: the hole's time and effort are the metric sums' ``change``

@@ -60,6 +60,25 @@ def damping_matrix(params: OperatorParameters, extra: float = 0.0) -> np.ndarray
     return (rotation * damping) @ rotation.T
 
 
+class ArmImpedance:
+    """One person's arm stiffness and damping matrices, kept for the co-contraction last asked
+    for: the person decides every operator period, and the level changes only while pushing builds
+    up or aiming starts or stops. The matrices are read-only (commands share them)."""
+
+    def __init__(self, params: OperatorParameters) -> None:
+        self.params = params
+        self._extra: float | None = None
+        self._matrices = (np.zeros((3, 3)), np.zeros((3, 3)))
+
+    def matrices(self, extra: float) -> tuple[np.ndarray, np.ndarray]:
+        """:func:`stiffness_matrix` and :func:`damping_matrix` with ``extra``."""
+        if extra != self._extra:
+            stiffness, damping = stiffness_matrix(self.params, extra), damping_matrix(self.params, extra)
+            stiffness.flags.writeable = damping.flags.writeable = False
+            self._extra, self._matrices = extra, (stiffness, damping)
+        return self._matrices
+
+
 def cocontraction_level(params: OperatorParameters, pushing: float, aiming: bool) -> float:
     """How hard the arm co-contracts: as much as pushing has built up, and, while the person aims
     by hand, at least their precision level (people stiffen the arm for accuracy)."""
@@ -67,13 +86,22 @@ def cocontraction_level(params: OperatorParameters, pushing: float, aiming: bool
 
 
 def hand_command(
-    params: OperatorParameters, target: HandTarget, cocontraction: float, now: float, tremor: np.ndarray
+    params: OperatorParameters,
+    target: HandTarget,
+    cocontraction: float,
+    now: float,
+    tremor: np.ndarray,
+    impedance: ArmImpedance | None = None,
 ) -> HandCommand:
     """The hand's command: the arm's impedance, stiffened by ``cocontraction``, around ``target``,
-    with the ``tremor`` force for each tick it is held."""
+    with the ``tremor`` force for each tick it is held; ``impedance`` keeps the person's matrices
+    from one command to the next."""
     p = params
     u = cocontraction
     extra = p.cocontraction_stiffness * u
+    if impedance is None or impedance.params is not p:
+        impedance = ArmImpedance(p)
+    stiffness, damping = impedance.matrices(extra)
     feedforward = np.zeros(6)
     if target.push is not None:
         feedforward[:3] = target.push
@@ -85,8 +113,8 @@ def hand_command(
         velocity=np.zeros(3) if target.velocity is None else target.velocity,
         orientation=target.orientation,
         angular_velocity=np.zeros(3) if target.angular_velocity is None else target.angular_velocity,
-        stiffness=stiffness_matrix(p, extra),
-        damping=damping_matrix(p, extra),
+        stiffness=stiffness,
+        damping=damping,
         rotational_stiffness=p.rotational_stiffness * (1.0 + 2.0 * u),
         rotational_damping=p.rotational_damping * (1.0 + 2.0 * u),
         mass=p.hand_mass,

@@ -21,10 +21,12 @@ and which way they push sideways while drilling.
 
 from __future__ import annotations
 
+import math
 from enum import Enum, auto
 
 import numpy as np
 
+from drill_env.errors import BadValueError
 from drill_env.human.arm import HandTarget, holding_still
 from drill_env.human.movement import (
     ON_GOAL,
@@ -42,7 +44,8 @@ from drill_env.human.push import Push
 from drill_env.rotations import align_rotation, rotation_from_vector
 from drill_env.sim.operator_protocol import ToolState
 from drill_env.task.guidance import Display, Phase
-from drill_env.task.targets import drilling_axis
+from drill_env.task.pose_kernels import alignment_cosine, distance
+from drill_env.task.targets import Target, drilling_axis
 
 PATIENCE = 20.0
 """Aligning by hand, the tolerance a person accepts grows by its initial value every this many
@@ -88,6 +91,9 @@ class Intentions:
         self._lateral = np.zeros(3)
         self._aligning_since = np.inf
         self._approached = False
+        self._reach_goal: tuple[Target | None, np.ndarray, np.ndarray] = (None, np.zeros(3), np.zeros(3))
+        """The target the reach's goal was worked out for, the goal tip and the way the bit
+        must point there (both fixed by the target: worked out once, not every decision)."""
 
     @property
     def aiming(self) -> bool:
@@ -145,15 +151,23 @@ class Intentions:
 
     def _reach(self, seen: Perceived, shown: Display, now: float, period: float) -> None:
         target = shown.target
-        goal_tip = target.point_on_axis(REACH_STANDOFF)
-        rough_rotation = self._rough_rotation @ align_rotation(seen.tip_rotation, -target.axis)
+        goal_tip, pointing = self._reach_goal_of(target)
+        if alignment_cosine(seen.tip_rotation, pointing) < -1.0 + 1e-9:
+            # What align_rotation refuses (the bit pointing straight out of the sheet), refused
+            # every decision, whether or not a sub-movement is planned in it.
+            raise BadValueError("cannot align a frame to the opposite of its axis by a smallest rotation")
+
+        def rough_rotation() -> np.ndarray:
+            # Worked out only for a sub-movement, the few decisions that plan one.
+            return self._rough_rotation @ align_rotation(seen.tip_rotation, pointing)
+
         if shown.haptic_guidance:
             # The robot will align the drill: a rough reach will do.
             if self.intent != Intent.REACH:
                 self.intent = Intent.REACH
-                self._move(seen, goal_tip, rough_rotation, now)
+                self._move(seen, goal_tip, rough_rotation(), now)
             elif self._stalled_off_goal(seen, goal_tip, now):
-                self._move(seen, goal_tip, rough_rotation, now, from_intent=True)
+                self._move(seen, goal_tip, rough_rotation(), now, from_intent=True)
             return
         # Without guidance: reach, then align finely from the display, then approach the surface.
         if self.intent == Intent.PUSH and shown.phase == Phase.NEAR:
@@ -168,21 +182,31 @@ class Intentions:
         if self.intent in (Intent.IDLE, Intent.HANDS_OFF, Intent.RETRACT, Intent.PUSH):
             self.intent = Intent.REACH
             self._approached = False
-            self._move(seen, goal_tip, rough_rotation, now)
+            self._move(seen, goal_tip, rough_rotation(), now)
             return
         if not movement_done(self.movement, now):
             return
         if self.intent == Intent.REACH:
             if self._stalled_off_goal(seen, goal_tip, now):
-                self._move(seen, goal_tip, rough_rotation, now, from_intent=True)
+                self._move(seen, goal_tip, rough_rotation(), now, from_intent=True)
                 return
-            if np.linalg.norm(seen.tip - goal_tip) > ON_GOAL:
+            if distance(seen.tip, goal_tip) > ON_GOAL:
                 return  # still on its way
             self.intent = Intent.FINE_ALIGN
         if self.intent == Intent.FINE_ALIGN and shown.angle_errors is not None:
             self._align_by_eye(seen, shown, now)
         if self.intent == Intent.APPROACH:
             self._approach(seen, shown, now, period)
+
+    def _reach_goal_of(self, target: Target) -> tuple[np.ndarray, np.ndarray]:
+        """Where a reach to ``target`` aims the tip (:data:`REACH_STANDOFF` out on its axis), and
+        the way the bit points there (into the sheet, along the axis)."""
+        known, goal_tip, pointing = self._reach_goal
+        if target is not known:
+            goal_tip, pointing = target.point_on_axis(REACH_STANDOFF), -target.axis
+            goal_tip.flags.writeable = pointing.flags.writeable = False  # kept: never changed
+            self._reach_goal = (target, goal_tip, pointing)
+        return goal_tip, pointing
 
     def _align_by_eye(self, seen: Perceived, shown: Display, now: float) -> None:
         """Turn the bit about its tip by part of the errors the bars seem to show, or, when they
@@ -221,7 +245,7 @@ class Intentions:
                 duration=max(0.6 * p.movement_time, 0.5),
             )
         elif self._stalled(seen, now):
-            if float(np.linalg.norm(seen.tip - target.point)) < APPROACH_TOLERANCE:
+            if distance(seen.tip, target.point) < APPROACH_TOLERANCE:
                 self._push_on(seen, shown, now, period)  # on the mark: push to drill
             else:
                 self._move(seen, goal_tip, seen.tip_rotation.copy(), now, from_intent=True)
@@ -230,13 +254,13 @@ class Intentions:
         """The alignment error the person accepts now. Patience: the longer aligning this target
         takes, the less exact they insist on being (the tolerance grows linearly, by its initial
         value every PATIENCE s)."""
-        if not np.isfinite(self._aligning_since):
+        if not math.isfinite(self._aligning_since):
             self._aligning_since = now
         return self.params.alignment_tolerance * (1.0 + (now - self._aligning_since) / PATIENCE)
 
     def _wandered(self, seen: Perceived, shown: Display) -> bool:
         """Without guidance, before the bit bites: has it skidded or tilted visibly off the mark?"""
-        off_mark = float(np.linalg.norm(seen.tip - shown.target.point)) > 2.0 * APPROACH_TOLERANCE
+        off_mark = distance(seen.tip, shown.target.point) > 2.0 * APPROACH_TOLERANCE
         tilted = shown.angle_errors is not None and bar_error(shown.angle_errors) > 2.0 * self._tolerance(
             seen.time
         )

@@ -15,9 +15,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from drill_env.human.arm import HandTarget
-from drill_env.rotations import cross, rotation_from_vector, rotation_vector
+from drill_env.rotations import rotation_from_vector, rotation_vector
 from drill_env.sim.operator_protocol import ToolState
 from drill_env.task.guidance import minimum_jerk
+from drill_env.task.pose_kernels import distance, handle_on_path, norm
 
 REFERENCE_DISTANCE = 0.2
 """A sub-movement this long takes the person's ``movement_time`` [m]."""
@@ -50,24 +51,26 @@ class Movement:
 
     def handle_target(self, tool: ToolState, now: float) -> HandTarget:
         """Where the handle should be now for the tip to be on its path, and how it should move:
-        the tool's tip-to-handle offset carried along the tip's pose."""
-        tip_to_handle = tool.tip_rotation.T @ (tool.handle_position - tool.tip_position)
-        tip_to_handle_rotation = tool.tip_rotation.T @ tool.handle_rotation
+        the tool's tip-to-handle offset carried along the tip's pose (one compiled call, every
+        operator period: ``drill_env.task.pose_kernels.handle_on_path``)."""
         tau = (now - self.start_time) / self.duration
         s, rate = minimum_jerk(tau)
         rate /= self.duration
-        tip = self.start_tip + s * (self.goal_tip - self.start_tip)
-        rotation = rotation_from_vector(s * self.rotation_change) @ self.start_rotation
-        tip_velocity = rate * (self.goal_tip - self.start_tip)
-        angular_velocity = rate * self.rotation_change
-        handle = tip + rotation @ tip_to_handle
-        handle_velocity = tip_velocity + cross(angular_velocity, rotation @ tip_to_handle)
-        return HandTarget(
-            handle,
-            rotation @ tip_to_handle_rotation,
-            velocity=handle_velocity,
-            angular_velocity=angular_velocity,
+        out = np.empty(18)
+        handle_on_path(
+            tool.tip_position,
+            tool.tip_rotation,
+            tool.handle_position,
+            tool.handle_rotation,
+            self.start_tip,
+            self.goal_tip,
+            self.start_rotation,
+            self.rotation_change,
+            s,
+            rate,
+            out,
         )
+        return HandTarget(out[0:3], out[3:12].reshape(3, 3), velocity=out[12:15], angular_velocity=out[15:18])
 
 
 def movement_done(movement: Movement | None, now: float) -> bool:
@@ -77,14 +80,14 @@ def movement_done(movement: Movement | None, now: float) -> bool:
 
 def stalled(movement: Movement | None, tip_velocity: np.ndarray, now: float) -> bool:
     """The sub-movement is over and the tool has come to rest."""
-    return movement_done(movement, now) and float(np.linalg.norm(tip_velocity)) < AT_REST
+    return movement_done(movement, now) and norm(tip_velocity) < AT_REST
 
 
 def stalled_off_goal(
     movement: Movement | None, tip: np.ndarray, tip_velocity: np.ndarray, goal_tip: np.ndarray, now: float
 ) -> bool:
     """The sub-movement is over, the tool has come to rest, and not where it should be."""
-    return stalled(movement, tip_velocity, now) and float(np.linalg.norm(tip - goal_tip)) > ON_GOAL
+    return stalled(movement, tip_velocity, now) and distance(tip, goal_tip) > ON_GOAL
 
 
 def aim_with_noise(

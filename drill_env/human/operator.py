@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from drill_env.checks import check_seed
-from drill_env.human.arm import HandTarget, cocontraction_level, hand_command, holding_still
+from drill_env.human.arm import ArmImpedance, HandTarget, cocontraction_level, hand_command, holding_still
 from drill_env.human.intents import Intent, Intentions
 from drill_env.human.perception import DelayedPerception
 from drill_env.human.population import OperatorParameters, sample_parameters
@@ -41,6 +41,7 @@ class HumanOperator:
         """A new episode: nothing seen yet, no intent, and a fresh tremor drawn from ``rng`` first
         (the intent's random draws follow it, in the order the person decides)."""
         p = self.params
+        self._impedance = ArmImpedance(p)
         self._perception = DelayedPerception(p.reaction_delay)
         self._intentions = Intentions(p, rng)
         self._last_time = 0.0
@@ -65,7 +66,7 @@ class HumanOperator:
         intentions = self._intentions
         cocontraction = cocontraction_level(self.params, intentions.push.cocontraction, intentions.aiming)
         tremor = self._tremor.take(tool.decision_ticks)
-        return hand_command(self.params, target, cocontraction, now, tremor)
+        return hand_command(self.params, target, cocontraction, now, tremor, self._impedance)
 
 
 def sample_operator(seed: int) -> HumanOperator:

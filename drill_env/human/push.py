@@ -12,12 +12,13 @@ it feed along the bit.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from drill_env.human.arm import HandTarget
 from drill_env.human.perception import Perceived
 from drill_env.human.population import OperatorParameters
-from drill_env.rotations import cross
 from drill_env.sim.operator_protocol import ToolState
 
 APPROACH_SPEED = (0.004, 0.025)
@@ -75,7 +76,7 @@ class Push:
             self._plunge_felt_at = None
             self._contact_felt_at = now
             self.force = 0.0
-        feed = float(seen.tip_velocity @ seen.tip_rotation[:, 2])
+        feed = _dot(seen.tip_velocity.tolist(), _bit(seen.tip_rotation))
         if not self.felt_contact:
             self._bring_onto_sheet(seen, target_point, feed, now, period)
         else:
@@ -86,14 +87,14 @@ class Push:
     ) -> None:
         """Bring the bit onto the sheet: push as hard as it takes to move at a speed that slows
         as the gap to the target closes (seen on the display), then lean in."""
-        bit = seen.tip_rotation[:, 2]
-        gap = max(float((target_point - seen.tip) @ bit), 0.0)
-        wanted = float(np.clip(gap / APPROACH_TIME, APPROACH_SPEED[0], APPROACH_SPEED[1]))
-        self.force = float(
-            np.clip(self.force + APPROACH_GAIN * (wanted - feed) * period, 0.0, self.params.drilling_push)
+        bit = _bit(seen.tip_rotation)
+        gap = max(_dot(_difference(target_point, seen.tip), bit), 0.0)
+        wanted = _clip(gap / APPROACH_TIME, APPROACH_SPEED[0], APPROACH_SPEED[1])
+        self.force = _clip(
+            self.force + APPROACH_GAIN * (wanted - feed) * period, 0.0, self.params.drilling_push
         )
         if (abs(feed) < 0.002 and self.force > 3.0) or gap < 0.001:
-            if not np.isfinite(self._slow_since):
+            if not math.isfinite(self._slow_since):
                 self._slow_since = now
             elif now - self._slow_since > CONTACT_TIME:
                 # Pushing and the bit has stopped: it is on the sheet.
@@ -107,7 +108,7 @@ class Push:
         p = self.params
         base = p.drilling_push * min(1.0, (now - self._contact_felt_at) / p.push_ramp)
         if feed < 0.0005:
-            if not np.isfinite(self._slow_since):
+            if not math.isfinite(self._slow_since):
                 self._slow_since = now
             elif now - self._slow_since > STUCK_TIME:
                 # The bit hardly advances: push harder, up to what the arm can give.
@@ -129,18 +130,64 @@ class Push:
         the feed (a reaction delay ahead of what is felt) and keeps its place sideways. Push along
         the bit, a little sideways (along ``lateral``) if this person does."""
         p = self.params
-        bit = tool.tip_rotation[:, 2]
+        bit = _bit(tool.tip_rotation)
         if self._anchor is None:
             self._anchor = (tool.handle_position.copy(), tool.handle_rotation.copy())
         anchor, anchor_rotation = self._anchor
-        along = float((tool.handle_position - anchor) @ bit)
-        feed_velocity = float(tool.handle_twist[:3] @ bit)
-        intent = anchor + (along + feed_velocity * p.reaction_delay) * bit
-        push = self.force * (bit + p.lateral_push_fraction * lateral)
+        handle = tool.handle_position.tolist()
+        along = _dot(_difference(handle, anchor), bit)
+        feed_velocity = _dot(tool.handle_twist[:3].tolist(), bit)
+        reach = along + feed_velocity * p.reaction_delay
+        intent = [a + reach * b for a, b in zip(anchor.tolist(), bit, strict=True)]
+        fraction = p.lateral_push_fraction
+        push = [self.force * (b + fraction * side) for b, side in zip(bit, lateral.tolist(), strict=True)]
         # Push through the bit: the wrist cancels the moment the side handle's offset gives the
         # push about the tip, as people learn to with a side-handle drill; not when the robot
         # holds the bit's orientation (with guidance), where that moment goes to the robot.
-        counter_moment = None if guided else -cross(tool.handle_position - tool.tip_position, push)
+        counter_moment = None
+        if not guided:
+            lever = _difference(handle, tool.tip_position)
+            counter_moment = np.array(
+                [
+                    -(lever[1] * push[2] - lever[2] * push[1]),
+                    -(lever[2] * push[0] - lever[0] * push[2]),
+                    -(lever[0] * push[1] - lever[1] * push[0]),
+                ]
+            )
         return HandTarget(
-            intent, anchor_rotation, velocity=feed_velocity * bit, push=push, push_torque=counter_moment
+            np.array(intent),
+            anchor_rotation,
+            velocity=np.array([feed_velocity * b for b in bit]),
+            push=np.array(push),
+            push_torque=counter_moment,
         )
+
+
+# The push's arithmetic on plain floats: a handful of operations on 3-vectors every operator
+# period, where each numpy call would cost more than the numbers it computes. Each is numpy's
+# operation in numpy's order (a dot product sums from zero, as numpy's does), to the bit.
+
+
+def _bit(rotation: np.ndarray) -> list[float]:
+    """The z column of a rotation: the bit's direction."""
+    return rotation[:, 2].tolist()
+
+
+def _difference(a: np.ndarray | list[float], b: np.ndarray | list[float]) -> list[float]:
+    """``a - b`` of 3-vectors."""
+    a = a.tolist() if isinstance(a, np.ndarray) else a
+    b = b.tolist() if isinstance(b, np.ndarray) else b
+    return [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+
+
+def _dot(a: list[float], b: list[float]) -> float:
+    """``a @ b`` of 3-vectors, summed from zero as numpy sums it."""
+    return ((0.0 + a[0] * b[0]) + a[1] * b[1]) + a[2] * b[2]
+
+
+def _clip(value: float, low: float, high: float) -> float:
+    """``np.clip`` of a float: NaN passes, a bound replaces only a value beyond it."""
+    if value != value:
+        return value
+    value = value if value > low else low
+    return value if value < high else high

@@ -48,8 +48,13 @@ class Tremor:
         return cls(np.zeros((1, 3)))
 
     def take(self, ticks: int) -> np.ndarray:
-        """The tremor force for the next ``ticks`` ticks, ``(ticks, 3)``."""
+        """The tremor force for the next ``ticks`` ticks, ``(ticks, 3)`` (read-only: a view of
+        the samples, unless it wraps round their end)."""
         start = self._next
-        indices = (start + np.arange(ticks)) % self.samples.shape[0]
-        self._next = (start + ticks) % self.samples.shape[0]
-        return self.samples[indices]
+        count = self.samples.shape[0]
+        self._next = (start + ticks) % count
+        if start + ticks <= count:
+            piece = self.samples[start : start + ticks]
+            piece.flags.writeable = False
+            return piece
+        return self.samples[(start + np.arange(ticks)) % count]

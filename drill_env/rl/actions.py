@@ -7,6 +7,8 @@ passivity allows (:func:`passive_mass`).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from drill_env.checks import check_number
@@ -51,19 +53,27 @@ def checked_action(action: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
     action = np.asarray(action, dtype=float)
     if action.shape != shape:
         raise BadValueError(f"action must have shape {shape}, got {action.shape}")
-    if not np.all(np.isfinite(action)):
+    if not np.isfinite(action).all():
         raise BadValueError(f"action must be finite, got {action}")
-    return np.clip(action, -1.0, 1.0)
+    # np.clip's values (finite here), without its Python wrapper: this runs every step.
+    return np.minimum(np.maximum(action, -1.0), 1.0)
+
+
+_DAMPING_LOGS = tuple(
+    (math.log(low), math.log(high) - math.log(low))
+    for low, high in (TRANSLATIONAL_DAMPING_BOUNDS, ROTATIONAL_DAMPING_BOUNDS)
+)
+"""The damping's log-uniform ranges: the logarithm of each lower bound and the span to the upper
+(libm's, as numpy's ``log`` and ``exp`` here)."""
 
 
 def damping_from_action(action: np.ndarray) -> tuple[float, float]:
     """The damping an action in [-1, 1]^2 asks for (log-uniform within the bounds)."""
-    a = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
     values = []
-    for value, (low, high) in zip(
-        a[:2], (TRANSLATIONAL_DAMPING_BOUNDS, ROTATIONAL_DAMPING_BOUNDS), strict=True
-    ):
-        values.append(float(np.exp(np.log(low) + 0.5 * (value + 1.0) * (np.log(high) - np.log(low)))))
+    wanted = np.asarray(action, dtype=float)[:2].tolist()
+    for value, (log_low, span) in zip(wanted, _DAMPING_LOGS, strict=True):
+        value = value if value != value else min(max(value, -1.0), 1.0)  # np.clip: NaN stays
+        values.append(math.exp(log_low + 0.5 * (value + 1.0) * span))
     return values[0], values[1]
 
 

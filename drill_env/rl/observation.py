@@ -7,10 +7,13 @@ drift apart. :func:`observe` reads a :class:`~drill_env.session.DrillingTask` in
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from drill_env.session import DrillingTask
 from drill_env.task.guidance import Phase
+from drill_env.task.pose_kernels import tip_in_frame
 
 _REACH = 3.0
 """Bound of positions relative to the target [m]: the iiwa 7 reaches 0.8 m from its base."""
@@ -68,6 +71,14 @@ from it). Observations are clipped to the bounds, as a saturated sensor reads it
 OBSERVATION_NAMES = tuple(entry[0] for entry in OBSERVATION)
 OBSERVATION_LOW = np.array([entry[3] for entry in OBSERVATION], dtype=np.float32)
 OBSERVATION_HIGH = np.array([entry[4] for entry in OBSERVATION], dtype=np.float32)
+OBSERVATION_SIZE = len(OBSERVATION)
+_LOW, _HIGH = OBSERVATION_LOW.astype(float), OBSERVATION_HIGH.astype(float)
+"""The bounds as the float64 observation is clipped to them (numpy casts them so every step)."""
+_TWIST, _INTERACTION, _HUMAN, _PHASE, _DAMPING, _GUIDANCE = (
+    OBSERVATION_NAMES.index(name)
+    for name in ("tip_vx", "interaction_fx", "human_fx", "phase_free", "log_damping", "haptic_guidance")
+)
+"""Where the observation's parts start, in :data:`OBSERVATION`'s order."""
 
 
 def observation_table(indent: str = "    ") -> str:
@@ -94,27 +105,24 @@ def observe(task: DrillingTask) -> np.ndarray:
     """The observation of ``task`` as it is now (a fresh float32 array, clipped to the bounds)."""
     cell = task.cell
     target = task.current_target
-    frame = target.frame()
-    tip = cell.tip_position
-    bit = cell.tip_axis
-    phase = np.zeros(len(Phase))
-    phase[int(task.phase)] = 1.0
-    damping = task.damping
-    observation = np.concatenate(
-        [
-            frame.T @ (tip - target.point),
-            frame.T @ bit,
-            [np.linalg.norm(tip - target.point), target.axis_error(bit)],
-            cell.tip_twist,
-            cell.interaction_wrench,
-            cell.human_wrench,
-            phase,
-            np.log10([damping[0], damping[3]]),
-            [
-                1.0 if task.config.haptic_guidance else 0.0,
-                hole_progress(task),
-                task.holes_drilled / len(task.targets),
-            ],
-        ]
+    observation = np.empty(OBSERVATION_SIZE)
+    tip_in_frame(
+        target.frame(), target.point, target.axis, cell.tip_position, cell.tip_axis, observation[:_TWIST]
     )
-    return np.clip(observation, OBSERVATION_LOW, OBSERVATION_HIGH).astype(np.float32)
+    observation[_TWIST:_INTERACTION] = cell.tip_twist
+    observation[_INTERACTION:_HUMAN] = cell.interaction_wrench
+    observation[_HUMAN:_PHASE] = cell.human_wrench
+    observation[_PHASE:_DAMPING] = 0.0
+    observation[_PHASE + int(task.phase)] = 1.0
+    damping = task.damping
+    observation[_DAMPING] = _log10(damping[0])
+    observation[_DAMPING + 1] = _log10(damping[3])
+    observation[_GUIDANCE] = 1.0 if task.config.haptic_guidance else 0.0
+    observation[_GUIDANCE + 1] = hole_progress(task)
+    observation[_GUIDANCE + 2] = task.holes_drilled / len(task.targets)
+    return np.clip(observation, _LOW, _HIGH).astype(np.float32)
+
+
+def _log10(value: float) -> float:
+    """``np.log10`` of a float (libm's, as numpy's here), -inf or NaN for what is not positive."""
+    return math.log10(value) if value > 0.0 else float(np.log10(value))

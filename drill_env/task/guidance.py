@@ -26,6 +26,7 @@ import numpy as np
 from drill_env.checks import check_array, check_bool, check_instance, require
 from drill_env.errors import BadValueError
 from drill_env.rotations import align_rotation, rotation_from_vector, rotation_vector
+from drill_env.sim.operator_protocol import ToolState
 from drill_env.task.pose_kernels import axis_hold_twist, distance, path_tracking_twist, turn_angle
 from drill_env.task.targets import Target
 
@@ -209,7 +210,10 @@ class Guidance:
         target = self.target
         if target is None:
             return Display(Phase.DONE, config.haptic_guidance, self.target_index, None)
-        tip = cell.tip_position
+        # The tip's pose as the operator's tool state shows it: views, not the read-outs' copies
+        # (read here only, before anything moves).
+        tool = cell.tool
+        tip = tool.tip_position
         distance_to_target = distance(tip, target.point)
         guided = config.haptic_guidance
         if self.phase == Phase.FREE and distance_to_target < config.near_radius:
@@ -225,7 +229,7 @@ class Guidance:
             elif not guided and cell.hole_started:
                 self._enter(cell, Phase.DRILL)
         elif self.phase == Phase.ALIGN:
-            if self._align(cell):
+            if self._align(cell, tool):
                 cell.set_commanded_twist(np.zeros(6))
                 cell.set_admittance_enabled(True)
                 cell.admittance.constrain_to_axis(target.axis)
@@ -238,11 +242,11 @@ class Guidance:
             if distance_to_target >= config.retract_distance and cell.penetration == 0.0:
                 self._next_target(cell)
         if guided and self.phase in (Phase.DRILL, Phase.RETRACT):
-            self._hold_on_axis(cell, target, tip)
+            self._hold_on_axis(cell, target, tool)
         target = self.target
         errors = None
         if not guided and target is not None:
-            errors = target.angle_errors(cell.tip_axis)
+            errors = target.angle_errors(tool.tip_axis)
         return Display(
             self.phase,
             guided,
@@ -253,17 +257,17 @@ class Guidance:
             hole_complete=self.phase == Phase.RETRACT,
         )
 
-    def _hold_on_axis(self, cell, target: Target, tip: np.ndarray) -> None:
+    def _hold_on_axis(self, cell, target: Target, tool: ToolState) -> None:
         """The virtual fixture: the admittance moves the tool along the axis only; this twist
         pulls it back onto the axis line and keeps the aligned orientation, so that a sideways push
         does not walk the bit off the axis (the servo's compliance alone would let it)."""
         config = self.config
         axis_hold_twist(
-            tip,
+            tool.tip_position,
             target.point,
             target.axis,
             self._alignment.goal_rotation,
-            cell.tip_rotation,
+            tool.tip_rotation,
             config.alignment_position_gain,
             config.alignment_orientation_gain,
             self._twist,
@@ -292,15 +296,15 @@ class Guidance:
         )
         self._enter(cell, Phase.ALIGN)
 
-    def _align(self, cell) -> bool:
+    def _align(self, cell, tool: ToolState) -> bool:
         """Command the alignment's twist; True once it is over."""
         plan = self._alignment
         duration = self.config.alignment_time
         elapsed = cell.time - plan.start_time
         if elapsed >= duration:
             settled = (
-                distance(plan.goal_position, cell.tip_position) < 2e-4
-                and turn_angle(plan.goal_rotation, cell.tip_rotation) < 1e-3
+                distance(plan.goal_position, tool.tip_position) < 2e-4
+                and turn_angle(plan.goal_rotation, tool.tip_rotation) < 1e-3
             )
             if settled or elapsed >= duration + self.config.settle_time:
                 return True
@@ -319,8 +323,8 @@ class Guidance:
             plan.rotation_change,
             s,
             rate,
-            cell.tip_position,
-            cell.tip_rotation,
+            tool.tip_position,
+            tool.tip_rotation,
             self.config.alignment_position_gain,
             self.config.alignment_orientation_gain,
             self._twist,

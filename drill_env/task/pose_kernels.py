@@ -323,3 +323,24 @@ def bit_axis_error(bit: np.ndarray, axis: np.ndarray) -> float:
     c2 = o0 * axis[1] - o1 * axis[0]
     size = math.sqrt(((0.0 + c0 * c0) + c1 * c1) + c2 * c2)
     return math.atan2(size, ((0.0 + o0 * axis[0]) + o1 * axis[1]) + o2 * axis[2])
+
+
+@_kernel
+def tip_in_frame(
+    frame: np.ndarray, point: np.ndarray, axis: np.ndarray, tip: np.ndarray, bit: np.ndarray, out: np.ndarray
+) -> None:
+    """The tip and the bit seen from a target (``frame``'s columns at ``point``, drilling
+    ``axis``), into ``out`` (8): the tip's coordinates, the bit's, the tip's distance from the
+    point and the bit's angle from the axis (the environment's observation reads them)."""
+    offset = np.empty(3)
+    for i in range(3):
+        offset[i] = tip[i] - point[i]
+    position = np.empty(3)
+    _matvec_t(frame, offset, position)
+    direction = np.empty(3)
+    _matvec_t(frame, bit, direction)
+    for i in range(3):
+        out[i] = position[i]
+        out[3 + i] = direction[i]
+    out[6] = math.sqrt(_dot(offset, offset))
+    out[7] = bit_axis_error(bit, axis)
