@@ -18,7 +18,7 @@ from drill_env.sim.hand import HandCommand
 from drill_env.sim.operator_protocol import ToolState
 
 
-@dataclass
+@dataclass(slots=True)
 class HandTarget:
     """What the hand means to do until the next decision: where the handle should be and move
     (world axes), and the wrench it applies regardless of motion. ``None`` is none."""

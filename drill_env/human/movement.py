@@ -30,7 +30,7 @@ ON_GOAL = 0.015
 """A movement that comes to rest this close to its goal has arrived [m]."""
 
 
-@dataclass
+@dataclass(slots=True)
 class Movement:
     """One sub-movement of the tip: from a pose to a goal in ``duration`` [s] from ``start_time``;
     the turn is ``rotation_change`` (a rotation vector, world axes) applied to ``start_rotation``."""

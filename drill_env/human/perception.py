@@ -17,7 +17,7 @@ from drill_env.sim.operator_protocol import ToolState
 from drill_env.task.guidance import Display
 
 
-@dataclass
+@dataclass(slots=True)
 class Perceived:
     """The tool and the display as sensed at ``time`` (copies: the tool's state moves on)."""
 
@@ -49,10 +49,12 @@ class DelayedPerception:
             tool.handle_rotation.copy(),
             display,
         )
-        self._history.append(now)
-        while len(self._history) > 1 and self._history[1].time <= now.time - self.delay:
-            self._history.popleft()
-        return self._history[0]
+        history = self._history
+        history.append(now)
+        seen_by = now.time - self.delay
+        while len(history) > 1 and history[1].time <= seen_by:
+            history.popleft()
+        return history[0]
 
 
 def read_bars(angle_errors: tuple[float, float], noise: float, rng: np.random.Generator) -> np.ndarray:

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
 from drill_env.human.arm import HandTarget
@@ -130,37 +131,66 @@ class Push:
         the feed (a reaction delay ahead of what is felt) and keeps its place sideways. Push along
         the bit, a little sideways (along ``lateral``) if this person does."""
         p = self.params
-        bit = _bit(tool.tip_rotation)
         if self._anchor is None:
             self._anchor = (tool.handle_position.copy(), tool.handle_rotation.copy())
         anchor, anchor_rotation = self._anchor
-        handle = tool.handle_position.tolist()
-        along = _dot(_difference(handle, anchor), bit)
-        feed_velocity = _dot(tool.handle_twist[:3].tolist(), bit)
-        reach = along + feed_velocity * p.reaction_delay
-        intent = [a + reach * b for a, b in zip(anchor.tolist(), bit, strict=True)]
-        fraction = p.lateral_push_fraction
-        push = [self.force * (b + fraction * side) for b, side in zip(bit, lateral.tolist(), strict=True)]
+        out = np.empty(12)
         # Push through the bit: the wrist cancels the moment the side handle's offset gives the
         # push about the tip, as people learn to with a side-handle drill; not when the robot
         # holds the bit's orientation (with guidance), where that moment goes to the robot.
-        counter_moment = None
-        if not guided:
-            lever = _difference(handle, tool.tip_position)
-            counter_moment = np.array(
-                [
-                    -(lever[1] * push[2] - lever[2] * push[1]),
-                    -(lever[2] * push[0] - lever[0] * push[2]),
-                    -(lever[0] * push[1] - lever[1] * push[0]),
-                ]
-            )
-        return HandTarget(
-            np.array(intent),
-            anchor_rotation,
-            velocity=np.array([feed_velocity * b for b in bit]),
-            push=np.array(push),
-            push_torque=counter_moment,
+        _push_target(
+            tool.tip_position,
+            tool.tip_rotation,
+            tool.handle_position,
+            tool.handle_twist,
+            anchor,
+            lateral,
+            self.force,
+            p.lateral_push_fraction,
+            p.reaction_delay,
+            out,
         )
+        return HandTarget(
+            out[0:3],
+            anchor_rotation,
+            velocity=out[3:6],
+            push=out[6:9],
+            push_torque=None if guided else out[9:12],
+        )
+
+
+@numba.njit(cache=True)
+def _push_target(
+    tip: np.ndarray,
+    tip_rotation: np.ndarray,
+    handle: np.ndarray,
+    handle_twist: np.ndarray,
+    anchor: np.ndarray,
+    lateral: np.ndarray,
+    force: float,
+    lateral_fraction: float,
+    delay: float,
+    out: np.ndarray,
+) -> None:
+    """:meth:`Push.hand_target`'s numbers, compiled (it runs every operator period while
+    drilling), into ``out`` (12): the intent, its velocity, the push and the wrist's counter
+    moment. Each operation numpy's in numpy's order (dot products summed from zero), to the bit."""
+    along, feed_velocity = 0.0, 0.0
+    for i in range(3):
+        along += (handle[i] - anchor[i]) * tip_rotation[i, 2]
+    for i in range(3):
+        feed_velocity += handle_twist[i] * tip_rotation[i, 2]
+    reach = along + feed_velocity * delay
+    lever = np.empty(3)
+    for i in range(3):
+        bit = tip_rotation[i, 2]
+        out[i] = anchor[i] + reach * bit
+        out[3 + i] = feed_velocity * bit
+        out[6 + i] = force * (bit + lateral_fraction * lateral[i])
+        lever[i] = handle[i] - tip[i]
+    out[9] = -(lever[1] * out[8] - lever[2] * out[7])
+    out[10] = -(lever[2] * out[6] - lever[0] * out[8])
+    out[11] = -(lever[0] * out[7] - lever[1] * out[6])
 
 
 # The push's arithmetic on plain floats: a handful of operations on 3-vectors every operator

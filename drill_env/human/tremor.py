@@ -37,7 +37,8 @@ class Tremor:
     runs out (``samples``: ``(n, 3)`` force per tick [N, world axes])."""
 
     def __init__(self, samples: np.ndarray) -> None:
-        self.samples = samples
+        self.samples = samples.view()
+        self.samples.flags.writeable = False  # handed out as views, which must not change it
         self._next = 0
 
     @classmethod
@@ -54,7 +55,5 @@ class Tremor:
         count = self.samples.shape[0]
         self._next = (start + ticks) % count
         if start + ticks <= count:
-            piece = self.samples[start : start + ticks]
-            piece.flags.writeable = False
-            return piece
+            return self.samples[start : start + ticks]
         return self.samples[(start + np.arange(ticks)) % count]

@@ -117,7 +117,7 @@ class GuidanceConfig:
             )
 
 
-@dataclass
+@dataclass(slots=True)
 class Display:
     """What the AR interface shows the operator (paper II-G): the only task information the
     simulated person gets."""
@@ -139,7 +139,7 @@ def minimum_jerk(tau: float) -> tuple[float, float]:
     return (10 * tau**3 - 15 * tau**4 + 6 * tau**5, 30 * tau**2 - 60 * tau**3 + 30 * tau**4)
 
 
-@dataclass
+@dataclass(slots=True)
 class _Alignment:
     start_time: float
     start_position: np.ndarray
