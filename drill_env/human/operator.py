@@ -27,7 +27,11 @@ class HumanOperator:
 
     def __init__(self, params: OperatorParameters | None = None) -> None:
         self.params = params or OperatorParameters()
-        self.reset(np.random.default_rng(0))
+        self._reset_due = True
+        """Not reset yet: used so, the person is reset with ``default_rng(0)`` first, as if at
+        construction. Deferred because a cell resets its operator before asking it anything, and
+        the tremor drawn in a reset is its dearest part (an environment meets a new person at
+        every reset)."""
 
     def __repr__(self) -> str:
         return f"HumanOperator({self.params})"
@@ -35,12 +39,15 @@ class HumanOperator:
     @property
     def intent(self) -> Intent:
         """What the person means to do now (for tests and logs)."""
+        if self._reset_due:
+            self.reset(np.random.default_rng(0))
         return self._intentions.intent
 
     def reset(self, rng: np.random.Generator) -> None:
         """A new episode: nothing seen yet, no intent, and a fresh tremor drawn from ``rng`` first
         (the intent's random draws follow it, in the order the person decides)."""
         p = self.params
+        self._reset_due = False
         self._impedance = ArmImpedance(p)
         self._perception = DelayedPerception(p.reaction_delay)
         self._intentions = Intentions(p, rng)
@@ -49,6 +56,8 @@ class HumanOperator:
 
     def act(self, tool: ToolState, display: object | None) -> HandCommand:
         """The hand's command for the next operator period (``drill_env.sim.operator_protocol``)."""
+        if self._reset_due:
+            self.reset(np.random.default_rng(0))
         display = display if isinstance(display, Display) else None
         seen = self._perception.sense(tool, display)
         now = tool.time

@@ -282,6 +282,19 @@ def axis_angles(frame: np.ndarray, outward: np.ndarray) -> tuple[float, float]:
 
 
 @_kernel
+def bit_angle_errors(frame: np.ndarray, bit: np.ndarray, phi: float, theta: float) -> tuple[float, float]:
+    """(eps_phi, eps_theta) [rad] of the bit against the axis at (``phi``, ``theta``) in the frame
+    whose columns are ``frame``, eps_theta wrapped to (-pi, pi] as the angle of
+    exp(i (theta_bit - theta)) (``Target.angle_errors``)."""
+    outward = np.empty(3)
+    for i in range(3):
+        outward[i] = -bit[i]
+    bit_phi, bit_theta = axis_angles(frame, outward)
+    wrapped = bit_theta - theta
+    return bit_phi - phi, math.atan2(math.sin(wrapped), math.cos(wrapped))
+
+
+@_kernel
 def norm(vector: np.ndarray) -> float:
     """``np.linalg.norm(vector)`` of a 3-vector."""
     return math.sqrt(_dot(vector, vector))

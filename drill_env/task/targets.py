@@ -19,7 +19,6 @@ negative. The paper's Table II angles are the defaults, at three points of the w
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -29,7 +28,7 @@ from drill_env.checks import check_angles, check_choice, check_instance, check_l
 from drill_env.errors import BadValueError
 from drill_env.rotations import cross, unit
 from drill_env.sim.workpiece import Workpiece
-from drill_env.task.pose_kernels import axis_angles, bit_axis_error
+from drill_env.task.pose_kernels import axis_angles, bit_angle_errors, bit_axis_error
 
 PAPER_ANGLES = ((5.0, 0.0), (30.0, 10.0), (45.0, 10.0))
 """(phi, theta) of the paper's Table II, degrees."""
@@ -156,9 +155,7 @@ class Target:
         """(eps_phi, eps_theta) [rad] of the bit (pointing into the sheet) against the target's
         axis, the errors the AR display shows; eps_theta is wrapped to (-pi, pi] (the angle of
         exp(i (theta - theta_d)))."""
-        phi, theta = self.angles_of(-np.asarray(bit_axis, dtype=float))
-        wrapped = theta - self.theta
-        return phi - self.phi, math.atan2(math.sin(wrapped), math.cos(wrapped))
+        return bit_angle_errors(self._frame, np.asarray(bit_axis, dtype=float), self.phi, self.theta)
 
     def axis_error(self, bit_axis: np.ndarray) -> float:
         """Angle between the bit and the drilling axis [rad]."""
