@@ -33,6 +33,13 @@ class HandTarget:
     """Feed-forward torque [N m], e.g. the wrist cancelling the push's moment about the tip."""
 
 
+_AT_REST = np.zeros(3)
+_AT_REST.flags.writeable = False
+_NO_WRENCH = np.zeros(6)
+_NO_WRENCH.flags.writeable = False
+"""No motion, no feed-forward wrench: shared by the commands that have none (read-only)."""
+
+
 def holding_still(tool: ToolState) -> HandTarget:
     """The hand keeping the handle where it is."""
     return HandTarget(tool.handle_position.copy(), tool.handle_rotation.copy())
@@ -102,17 +109,19 @@ def hand_command(
     if impedance is None or impedance.params is not p:
         impedance = ArmImpedance(p)
     stiffness, damping = impedance.matrices(extra)
-    feedforward = np.zeros(6)
-    if target.push is not None:
-        feedforward[:3] = target.push
-    if target.push_torque is not None:
-        feedforward[3:] = target.push_torque
+    feedforward = _NO_WRENCH
+    if target.push is not None or target.push_torque is not None:
+        feedforward = np.zeros(6)
+        if target.push is not None:
+            feedforward[:3] = target.push
+        if target.push_torque is not None:
+            feedforward[3:] = target.push_torque
     return HandCommand(
         grasp=True,
         position=target.position,
-        velocity=np.zeros(3) if target.velocity is None else target.velocity,
+        velocity=_AT_REST if target.velocity is None else target.velocity,
         orientation=target.orientation,
-        angular_velocity=np.zeros(3) if target.angular_velocity is None else target.angular_velocity,
+        angular_velocity=_AT_REST if target.angular_velocity is None else target.angular_velocity,
         stiffness=stiffness,
         damping=damping,
         rotational_stiffness=p.rotational_stiffness * (1.0 + 2.0 * u),

@@ -53,10 +53,11 @@ def checked_action(action: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
     action = np.asarray(action, dtype=float)
     if action.shape != shape:
         raise BadValueError(f"action must have shape {shape}, got {action.shape}")
-    if not np.isfinite(action).all():
+    # On plain floats (a handful, every step): np.clip's values, without numpy's calls.
+    values = action.reshape(-1).tolist()
+    if not all(map(math.isfinite, values)):
         raise BadValueError(f"action must be finite, got {action}")
-    # np.clip's values (finite here), without its Python wrapper: this runs every step.
-    return np.minimum(np.maximum(action, -1.0), 1.0)
+    return np.array([min(max(value, -1.0), 1.0) for value in values]).reshape(shape)
 
 
 _DAMPING_LOGS = tuple(

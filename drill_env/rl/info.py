@@ -8,6 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from drill_env.session import DrillingTask
+from drill_env.task.guidance import PHASE_NAMES
 
 
 def step_info(task: DrillingTask, operator_seed: int | None) -> dict:
@@ -16,7 +17,7 @@ def step_info(task: DrillingTask, operator_seed: int | None) -> dict:
     cell = task.cell
     damping = task.damping
     return {
-        "phase": task.phase.name.lower(),
+        "phase": PHASE_NAMES[task.phase],
         "target_index": task.target_index,
         "damping": np.array([damping[0], damping[3]]),
         "human_wrench": cell.human_wrench,

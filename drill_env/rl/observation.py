@@ -104,14 +104,15 @@ def hole_progress(task: DrillingTask) -> float:
 def observe(task: DrillingTask) -> np.ndarray:
     """The observation of ``task`` as it is now (a fresh float32 array, clipped to the bounds)."""
     cell = task.cell
+    tool = cell.tool  # the tool's state as views (copied into the observation here)
     target = task.current_target
     observation = np.empty(OBSERVATION_SIZE)
     tip_in_frame(
-        target.frame(), target.point, target.axis, cell.tip_position, cell.tip_axis, observation[:_TWIST]
+        target.frame(), target.point, target.axis, tool.tip_position, tool.tip_axis, observation[:_TWIST]
     )
-    observation[_TWIST:_INTERACTION] = cell.tip_twist
+    observation[_TWIST:_INTERACTION] = tool.tip_twist
     observation[_INTERACTION:_HUMAN] = cell.interaction_wrench
-    observation[_HUMAN:_PHASE] = cell.human_wrench
+    observation[_HUMAN:_PHASE] = tool.human_wrench
     observation[_PHASE:_DAMPING] = 0.0
     observation[_PHASE + int(task.phase)] = 1.0
     damping = task.damping
