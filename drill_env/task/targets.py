@@ -139,6 +139,12 @@ class Target:
         """Unit drilling axis out of the surface; the bit moves along ``-axis`` to drill."""
         return drilling_axis(self.normal, self.tangent, self.phi, self.theta)
 
+    def __post_init__(self) -> None:
+        # The compiled pose kernels read them as 3-vectors: refuse anything else.
+        for name in ("point", "normal", "tangent"):
+            if np.shape(getattr(self, name)) != (3,):
+                raise BadValueError(f"a target's {name} must be a 3-vector, got {getattr(self, name)!r}")
+
     @cached_property
     def _frame(self) -> np.ndarray:
         return np.stack([self.tangent, self.bitangent, self.normal], axis=1)
@@ -149,21 +155,29 @@ class Target:
 
     def angles_of(self, outward_axis: np.ndarray) -> tuple[float, float]:
         """(phi, theta) [rad] of an axis pointing out of the surface, in this target's frame."""
-        return axis_angles(self._frame, np.asarray(outward_axis, dtype=float))
+        return axis_angles(self._frame, _direction("outward_axis", outward_axis))
 
     def angle_errors(self, bit_axis: np.ndarray) -> tuple[float, float]:
         """(eps_phi, eps_theta) [rad] of the bit (pointing into the sheet) against the target's
         axis, the errors the AR display shows; eps_theta is wrapped to (-pi, pi] (the angle of
         exp(i (theta - theta_d)))."""
-        return bit_angle_errors(self._frame, np.asarray(bit_axis, dtype=float), self.phi, self.theta)
+        return bit_angle_errors(self._frame, _direction("bit_axis", bit_axis), self.phi, self.theta)
 
     def axis_error(self, bit_axis: np.ndarray) -> float:
         """Angle between the bit and the drilling axis [rad]."""
-        return bit_axis_error(np.asarray(bit_axis, dtype=float), self.axis)
+        return bit_axis_error(_direction("bit_axis", bit_axis), self.axis)
 
     def point_on_axis(self, distance: float) -> np.ndarray:
         """The point ``distance`` out from the target along the axis (the pre-drill point)."""
         return self.point + distance * self.axis
+
+
+def _direction(name: str, value: np.ndarray) -> np.ndarray:
+    """``value`` as a float 3-vector, as the compiled kernels read it (anything else refused)."""
+    array = np.asarray(value, dtype=float)
+    if array.shape != (3,):
+        raise BadValueError(f"{name} must be a 3-vector, got shape {array.shape}")
+    return array
 
 
 def make_target(

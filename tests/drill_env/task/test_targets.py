@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from drill_env.errors import BadValueError
 from drill_env.sim.workpiece import CylinderSection, Saddle, Workpiece
 from drill_env.task.targets import (
     PAPER_ANGLES,
@@ -100,3 +101,14 @@ def test_bad_targets_are_refused_by_name() -> None:
         make_targets(Workpiece(CylinderSection()), locations=((0.0, 0.0), (0.5, 0.0), (0.0, 0.1)))
     with pytest.raises(ValueError, match="method"):
         make_targets(Workpiece(CylinderSection()), method="laser")
+
+
+def test_a_target_and_the_axes_it_measures_are_3_vectors() -> None:
+    """The compiled kernels behind a target's angles read 3-vectors: anything else is refused."""
+    target = make_target(np.zeros(3), [0.0, 0.0, 1.0], 30.0, 10.0)
+    with pytest.raises(BadValueError, match="3-vector"):
+        target.angle_errors(np.zeros(2))
+    with pytest.raises(BadValueError, match="3-vector"):
+        target.axis_error([0.0, 0.0, -1.0, 0.0])
+    with pytest.raises(BadValueError, match="point"):
+        make_target(np.zeros(2), [0.0, 0.0, 1.0], 30.0, 10.0)
