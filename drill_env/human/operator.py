@@ -28,10 +28,10 @@ class HumanOperator:
     def __init__(self, params: OperatorParameters | None = None) -> None:
         self.params = params or OperatorParameters()
         self._reset_due = True
-        """Not reset yet: used so, the person is reset with ``default_rng(0)`` first, as if at
-        construction. Deferred because a cell resets its operator before asking it anything, and
-        the tremor drawn in a reset is its dearest part (an environment meets a new person at
-        every reset)."""
+        """Until the first reset: a person asked to act before any reset is first reset with
+        ``default_rng(0)``, as if at construction. Deferred, not done here, because a cell resets
+        its operator before it asks anything, and the tremor a reset draws is its dearest part (an
+        environment meets a new person at every reset)."""
 
     def __repr__(self) -> str:
         return f"HumanOperator({self.params})"
