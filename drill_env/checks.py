@@ -65,6 +65,22 @@ def _within(x: float, low, high, above, below) -> bool:
     )
 
 
+_SMALL = 64
+"""Arrays up to this size take :func:`check_array`'s fast path."""
+
+
+_FLOAT64 = np.dtype(np.float64)
+
+
+def _all_within(values: list[float], low, high, above, below) -> bool:
+    """Every value finite (NaN fails every comparison) and within the bounds."""
+    if not all(-math.inf < x < math.inf for x in values):
+        return False
+    if low is None and high is None and above is None and below is None:
+        return True
+    return all(_within(x, low, high, above, below) for x in values)
+
+
 def check_number(
     name: str,
     value: object,
@@ -187,6 +203,17 @@ def check_array(
             wanted = f"an array ({dims}) of {numbers}"
         return error(f"{name} must be {wanted}, got {detail}{shown(value)}")
 
+    if (
+        type(value) is np.ndarray
+        and value.dtype is _FLOAT64
+        and value.shape == shape
+        and value.size <= _SMALL
+        and _all_within(value.ravel().tolist(), low, high, above, below)
+    ):
+        # The common case, a small float array of the right shape, checked on plain floats
+        # (the tick's inputs are checked so every operator period: numpy's calls cost more
+        # than the check).
+        return value.copy()
     if isinstance(value, str | bytes | Mapping):
         raise refuse(BadTypeError)
     try:

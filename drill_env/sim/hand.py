@@ -65,6 +65,7 @@ FEEDFORWARD = COMMAND.part("feedforward")
 START_TIME = COMMAND.index("start_time")
 COCONTRACTION = COMMAND.index("cocontraction")
 COMMAND_SIZE = COMMAND.size
+_FLOAT64 = np.dtype(np.float64)
 
 
 @dataclass
@@ -133,7 +134,34 @@ class HandCommand:
 
     def pack(self, out: np.ndarray) -> None:
         """Write the command in the tick's layout, checking it on the way (one finiteness check
-        for all of it: this runs every operator period)."""
+        for all of it: this runs every operator period). A command of float64 arrays of the right
+        shapes is written by one compiled call; anything else, or a command the call finds
+        non-finite or negative, takes the path that names what is wrong."""
+        arrays = (self.position, self.velocity, self.orientation, self.angular_velocity)
+        matrices = (self.stiffness, self.damping)
+        if (
+            all(type(a) is np.ndarray and a.dtype is _FLOAT64 for a in (*arrays, *matrices, self.feedforward))
+            and _pack_fields(
+                out,
+                *arrays,
+                *matrices,
+                self.feedforward,
+                1.0 if self.grasp else 0.0,
+                float(self.rotational_stiffness),
+                float(self.rotational_damping),
+                float(self.mass),
+                float(self.force_slope),
+                float(self.force_cap),
+                float(self.torque_cap),
+                float(self.start_time),
+                float(self.cocontraction),
+            )
+        ):
+            return
+        self._pack_checked(out)
+
+    def _pack_checked(self, out: np.ndarray) -> None:
+        """``pack`` field by field, raising on the first field that is wrong, by name."""
         fields = (
             ("position", POSITION, self.position),
             ("velocity", VELOCITY, self.velocity),
@@ -177,13 +205,97 @@ class HandCommand:
         if self.tremor is None:
             out[:] = 0.0
             return
-        tremor = np.asarray(self.tremor, dtype=float)
+        tremor = self.tremor
+        if type(tremor) is np.ndarray and tremor.dtype is _FLOAT64 and tremor.shape == out.shape:
+            if _copy_finite(tremor, out):
+                return
+        tremor = np.asarray(tremor, dtype=float)
         if tremor.ndim != 2 or tremor.shape[1] != 3 or not np.all(np.isfinite(tremor)):
             raise BadValueError(f"hand command tremor must be a finite (ticks, 3) array, got {tremor.shape}")
         if tremor.shape[0] == out.shape[0]:
             out[:] = tremor
         else:
             out[:] = np.resize(tremor, out.shape)
+
+
+@numba.njit(cache=True, inline="always")
+def _put_vector(out: np.ndarray, start: int, vector: np.ndarray, size: int) -> bool:
+    if vector.ndim != 1 or vector.shape[0] != size:
+        return False
+    for i in range(size):
+        out[start + i] = vector[i]
+    return True
+
+
+@numba.njit(cache=True, inline="always")
+def _put_matrix(out: np.ndarray, start: int, matrix: np.ndarray) -> bool:
+    """A 3 x 3 matrix, row by row (as ``reshape(-1)`` of it)."""
+    if matrix.ndim != 2 or matrix.shape[0] != 3 or matrix.shape[1] != 3:
+        return False
+    for i in range(3):
+        for j in range(3):
+            out[start + 3 * i + j] = matrix[i, j]
+    return True
+
+
+@numba.njit(cache=True)
+def _pack_fields(
+    out: np.ndarray,
+    position: np.ndarray,
+    velocity: np.ndarray,
+    orientation: np.ndarray,
+    angular_velocity: np.ndarray,
+    stiffness: np.ndarray,
+    damping: np.ndarray,
+    feedforward: np.ndarray,
+    grasp: float,
+    rotational_stiffness: float,
+    rotational_damping: float,
+    mass: float,
+    force_slope: float,
+    force_cap: float,
+    torque_cap: float,
+    start_time: float,
+    cocontraction: float,
+) -> bool:
+    """:meth:`HandCommand.pack`'s writes, in one call; False (and ``out`` not to be used) where a
+    shape is wrong, a scalar negative or NaN, or a number not finite (the caps may be inf)."""
+    if not (
+        _put_vector(out, POSITION.start, position, 3)
+        and _put_vector(out, VELOCITY.start, velocity, 3)
+        and _put_matrix(out, ORIENTATION.start, orientation)
+        and _put_vector(out, ANGULAR_VELOCITY.start, angular_velocity, 3)
+        and _put_matrix(out, STIFFNESS.start, stiffness)
+        and _put_matrix(out, DAMPING.start, damping)
+        and _put_vector(out, FEEDFORWARD.start, feedforward, 6)
+    ):
+        return False
+    out[GRASP] = grasp
+    scalars = (rotational_stiffness, rotational_damping, mass, force_slope, force_cap, torque_cap)
+    places = (ROTATIONAL_STIFFNESS, ROTATIONAL_DAMPING, MASS, FORCE_SLOPE, FORCE_CAP, TORQUE_CAP)
+    for k in range(6):
+        if not scalars[k] >= 0.0:
+            return False
+        out[places[k]] = scalars[k]
+    out[START_TIME] = start_time
+    out[COCONTRACTION] = min(max(cocontraction, 0.0), 1.0)
+    for i in range(out.shape[0]):
+        if i != FORCE_CAP and i != TORQUE_CAP and not np.isfinite(out[i]):
+            return False
+    return True
+
+
+@numba.njit(cache=True)
+def _copy_finite(source: np.ndarray, out: np.ndarray) -> bool:
+    """``out[:] = source`` (same shape) if every number is finite; False, ``out`` untouched, if not."""
+    for i in range(source.shape[0]):
+        for j in range(source.shape[1]):
+            if not np.isfinite(source[i, j]):
+                return False
+    for i in range(source.shape[0]):
+        for j in range(source.shape[1]):
+            out[i, j] = source[i, j]
+    return True
 
 
 _ARRAY_FIELDS = (
