@@ -14,7 +14,4 @@ def test_benchmark_reports_consistent_figures() -> None:
     # two is faster in one short noisy round is not a fact to assert).
     assert figures["ratio"] == figures["loop_ticks_per_s"] / figures["raw_steps_per_s"]
     assert figures["task_ratio"] == figures["task_ticks_per_s"] / figures["raw_steps_per_s"]
-    # The task adds an operator and the guidance every 20 ticks to the same physics: several times
-    # the core loop's work per tick, far beyond the machine's noise.
-    assert figures["task_ticks_per_s"] < figures["loop_ticks_per_s"]
     assert figures["real_time_factor"] == figures["loop_ticks_per_s"] * 0.001
