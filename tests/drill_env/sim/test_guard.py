@@ -241,16 +241,16 @@ def _marched_lock_first(tip, direction, center, radius) -> bool:
     """Walk the straight path in 0.01 mm steps over a sheet z = 0: is the sphere entered before
     the sheet? (Brute force, independent of the closed form under test.)"""
     unit = direction / np.linalg.norm(direction)
-    for step in range(1, 40_000):
-        point = tip + 1e-5 * step * unit
-        if np.linalg.norm(point - center) < radius:
-            return True
-        if point[2] <= 0.0:
-            return False
+    # The steps 1 to 39 999 in blocks of points at once, in order, up to the first that meets one.
+    for first in range(1, 40_000, 2_000):
+        points = tip + (1e-5 * np.arange(first, min(first + 2_000, 40_000)))[:, None] * unit
+        inside = np.linalg.norm(points - center, axis=1) < radius
+        met = np.flatnonzero(inside | (points[:, 2] <= 0.0))
+        if met.size:
+            return bool(inside[met[0]])  # the first step that meets either (the sphere checked first)
     return bool(unit[2] >= 0.0)  # never met the sheet within 0.4 m: heading away from it
 
 
-@pytest.mark.slow
 def test_the_lock_comes_first_exactly_when_the_path_enters_the_sphere_before_the_sheet() -> None:
     """``lock_comes_first`` against the path walked step by step, for a sheet z = 0 and the lock
     sphere of the paper's 50 mm radius around a target on it, from many tips and directions."""
