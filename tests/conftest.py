@@ -1,4 +1,6 @@
-"""Shared fixtures: cells are costly to build (scene compile), so tests share them where they can."""
+"""Shared fixtures: cells are costly to build (scene compile), so tests share them where they can;
+results that several tests on several pytest-xdist workers need are computed once (``shared``);
+the slow tests run first."""
 
 from __future__ import annotations
 
@@ -11,6 +13,40 @@ import pytest
 
 from drill_env.sim.cell import DrillingCell
 from drill_env.sim.operator_protocol import ScriptedWrench
+from tests.shared import SharedResults
+
+
+@pytest.hookimpl(trylast=True)
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """The tests marked ``slow`` first, the rest after in their collected order.
+
+    pytest-xdist hands the workers one test at a time (``--maxschedchunk=1`` in
+    ``pyproject.toml``), so the long tests spread over the workers from the start and the short
+    ones fill the end, instead of one worker finishing a long test alone. The slow tests take
+    turns by file (the first of each file, then the second of each, ...): the tests of a file that
+    share an expensive set-up (``shared``) do not start together, one worker waiting while the
+    other builds it. A split test's chunks keep their order in their file, so the test of their
+    aggregate, after them, finds their episodes computed."""
+    by_file: dict[str, list[pytest.Item]] = {}
+    rest = []
+    for item in items:
+        if item.get_closest_marker("slow") is None:
+            rest.append(item)
+        else:
+            by_file.setdefault(item.nodeid.split("::")[0], []).append(item)
+    longest = max(map(len, by_file.values()), default=0)
+    turns = [group[turn] for turn in range(longest) for group in by_file.values() if turn < len(group)]
+    items[:] = turns + rest
+
+
+@pytest.fixture(scope="session")
+def shared(tmp_path_factory: pytest.TempPathFactory) -> SharedResults:
+    """Results computed once for the whole run, by whichever worker asks first (``tests/shared.py``):
+    in the run's temporary folder, which pytest-xdist's workers each have a folder under."""
+    root = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        root = root.parent
+    return SharedResults(root / "shared")
 
 
 @pytest.fixture(scope="session")
