@@ -111,16 +111,22 @@ def episode_fingerprint(spec: str, env_kwargs: dict, operator_seed: int, reset_s
     return out
 
 
+RUNS = (*SESSIONS, *EPISODES)
+"""Every run's name, the first part of each of its keys."""
+
+
+def run_fingerprint(name: str) -> dict[str, np.ndarray]:
+    """One run's numbers, keyed ``run/quantity`` (the test checks the runs in parallel)."""
+    if name in SESSIONS:
+        numbers = session_fingerprint(*SESSIONS[name])
+    else:
+        numbers = episode_fingerprint(*EPISODES[name])
+    return {f"{name}/{key}": value for key, value in numbers.items()}
+
+
 def fingerprint() -> dict[str, np.ndarray]:
     """Every run's numbers, keyed ``run/quantity``."""
-    out: dict[str, np.ndarray] = {}
-    for name, arguments in SESSIONS.items():
-        for key, value in session_fingerprint(*arguments).items():
-            out[f"{name}/{key}"] = value
-    for name, arguments in EPISODES.items():
-        for key, value in episode_fingerprint(*arguments).items():
-            out[f"{name}/{key}"] = value
-    return out
+    return {key: value for name in RUNS for key, value in run_fingerprint(name).items()}
 
 
 def differences(stored: dict[str, np.ndarray], now: dict[str, np.ndarray], rtol: float) -> list[str]:

@@ -8,7 +8,8 @@ tick, and the scores against runs of the paper's schedule that crash and runs th
 from __future__ import annotations
 
 import os
-from functools import cache
+from collections.abc import Callable
+from functools import partial
 
 import numpy as np
 import pytest
@@ -23,6 +24,7 @@ from drill_env.sim.cell import DrillingCell
 from drill_env.sim.operator_protocol import ScriptedWrench
 from drill_env.sim.oscillation import OscillationMeasure, oscillation_power
 from drill_env.sim.safety import SafetyLimits
+from tests.shared import SharedResults
 
 DT = 0.001
 
@@ -122,10 +124,7 @@ def test_oscillation_stop_fires_in_stiff_contact_at_low_damping() -> None:
     assert trace[-1] > limits.oscillation_power >= max(trace[:-1])
 
 
-@cache
-def _episode(guidance: bool, operator: int, drill_damping: float | None, policy_hz: float = 10.0) -> dict:
-    """One episode on a held-out operator: the paper's schedule with this drilling damping, or
-    (``None``) the constant minimum-damping action."""
+def _play(guidance: bool, operator: int, drill_damping: float | None, policy_hz: float) -> dict:
     env = CurvedSurfaceDrillingEnv(guidance=guidance, operator=operator, policy_hz=policy_hz)
     observation, _ = env.reset(seed=operator)
     policy = None
@@ -146,25 +145,39 @@ def _episode(guidance: bool, operator: int, drill_damping: float | None, policy_
     return {"return": total, "metrics": info["metrics"], "termination": info["termination"], "force": force}
 
 
+def _wanted(
+    guidance: bool, operator: int, drill_damping: float | None, policy_hz: float = 10.0
+) -> tuple[str, Callable[[], dict]]:
+    """One episode on a held-out operator: the paper's schedule with this drilling damping, or
+    (``None``) the constant minimum-damping action; as a key and how to play it, for ``shared``
+    (the tests below share their episodes, each played once in a run)."""
+    key = f"safety-{'WH' if guidance else 'WOH'}-{operator}-{drill_damping}-{policy_hz}"
+    return key, partial(_play, guidance, operator, drill_damping, policy_hz)
+
+
+def _episode(shared: SharedResults, *arguments) -> dict:
+    return shared.get(*_wanted(*arguments))
+
+
 OPERATORS = tuple(HELD_OUT_SEED_START + i for i in range(5))
 DAMPINGS = (100.0, 300.0, 600.0, 1000.0, 2000.0)
+GUIDANCE = pytest.mark.parametrize("guidance", [True, False], ids=["WH", "WOH"])
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("guidance", [True, False], ids=["WH", "WOH"])
-def test_a_safety_stop_scores_less_stable_and_lower_than_any_completed_run(guidance: bool) -> None:
-    runs = [_episode(guidance, operator, damping) for operator in OPERATORS for damping in DAMPINGS]
-    stopped = [run for run in runs if run["termination"] not in ("done", "time_limit")]
-    completed = [run for run in runs if run["termination"] == "done"]
-    assert stopped and completed  # the sweep crosses the stability boundary both ways
-    for run in stopped:
-        assert run["termination"] in ("force", "speed", "oscillation", "collision")
-        assert run["metrics"]["termination"] == run["termination"]
-    least_stable_completed = max(r["metrics"]["instability"] for r in completed)
-    assert min(r["metrics"]["instability"] for r in stopped) > least_stable_completed
-    assert max(r["return"] for r in stopped) < min(r["return"] for r in completed)
+@GUIDANCE
+@pytest.mark.parametrize("operator", OPERATORS)
+def test_a_safety_stop_comes_at_the_tick_that_passes_its_limit(
+    shared: SharedResults, guidance: bool, operator: int
+) -> None:
+    """The sweep of the test below, one operator at a time (the chunks run in parallel): every
+    run ends done, on its time limit or on a named stop, and never pushes past the force limit."""
     limit = SafetyLimits().max_force
-    for run in runs:
+    for damping in DAMPINGS:
+        run = _episode(shared, guidance, operator, damping)
+        if run["termination"] not in ("done", "time_limit"):
+            assert run["termination"] in ("force", "speed", "oscillation", "collision")
+            assert run["metrics"]["termination"] == run["termination"]
         force = run["force"]
         growth = np.max(np.diff(force)) if force.size > 1 else 0.0
         # The stop comes at the tick that passes the limit: at most one tick's growth beyond it.
@@ -174,23 +187,41 @@ def test_a_safety_stop_scores_less_stable_and_lower_than_any_completed_run(guida
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("guidance", [True, False], ids=["WH", "WOH"])
-def test_constant_minimum_damping_never_beats_the_papers_schedule(guidance: bool) -> None:
-    for operator in (HELD_OUT_SEED_START + i for i in range(10)):
-        crash = _episode(guidance, operator, None)
-        paper = _episode(guidance, operator, 1000.0)
-        assert crash["return"] < paper["return"], (operator, crash["termination"], paper["termination"])
+@GUIDANCE
+def test_a_safety_stop_scores_less_stable_and_lower_than_any_completed_run(
+    shared: SharedResults, guidance: bool
+) -> None:
+    """Over the whole sweep (its episodes played by the test above, or here if they were not)."""
+    sweep = [(operator, damping) for operator in OPERATORS for damping in DAMPINGS]
+    runs = shared.get_all(_wanted(guidance, operator, damping) for operator, damping in sweep)
+    stopped = [run for run in runs if run["termination"] not in ("done", "time_limit")]
+    completed = [run for run in runs if run["termination"] == "done"]
+    assert stopped and completed  # the sweep crosses the stability boundary both ways
+    least_stable_completed = max(r["metrics"]["instability"] for r in completed)
+    assert min(r["metrics"]["instability"] for r in stopped) > least_stable_completed
+    assert max(r["return"] for r in stopped) < min(r["return"] for r in completed)
 
 
-def test_the_same_stop_at_any_policy_rate() -> None:
+@pytest.mark.slow
+@GUIDANCE
+@pytest.mark.parametrize("operator", [HELD_OUT_SEED_START + i for i in range(10)])
+def test_constant_minimum_damping_never_beats_the_papers_schedule(
+    shared: SharedResults, guidance: bool, operator: int
+) -> None:
+    crash = _episode(shared, guidance, operator, None)
+    paper = _episode(shared, guidance, operator, 1000.0)
+    assert crash["return"] < paper["return"], (operator, crash["termination"], paper["termination"])
+
+
+def test_the_same_stop_at_any_policy_rate(shared: SharedResults) -> None:
     """A constant action gives the same damping at every rate: the run, and its stop, are the
     same to the tick; the paper's schedule acts on phases seen later at 10 Hz, yet stops on the
     same limit."""
     operator = HELD_OUT_SEED_START + 1
-    slow, fast = _episode(True, operator, None, 10.0), _episode(True, operator, None, 100.0)
+    slow, fast = _episode(shared, True, operator, None, 10.0), _episode(shared, True, operator, None, 100.0)
     assert slow["termination"] == fast["termination"] != "done"
     assert slow["metrics"]["t_tot"] == fast["metrics"]["t_tot"]
-    slow, fast = _episode(True, operator, 100.0, 10.0), _episode(True, operator, 100.0, 100.0)
+    slow, fast = _episode(shared, True, operator, 100.0, 10.0), _episode(shared, True, operator, 100.0, 100.0)
     assert slow["termination"] == fast["termination"] != "done"
 
 

@@ -9,6 +9,8 @@ random policy, independent facts the calibration never saw.
 
 from __future__ import annotations
 
+from functools import partial
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -22,6 +24,7 @@ from drill_env.errors import BadValueError
 from drill_env.human import HELD_OUT_SEED_START, sample_operator
 from drill_env.session import DrillingTask
 from drill_env.sim.guard import StabilityGuard
+from tests.shared import SharedResults
 
 HELD_OUT = [HELD_OUT_SEED_START + i for i in range(3)]
 """Three held-out operators, each with its evaluation's episode seed (operator x 100)."""
@@ -32,8 +35,13 @@ few counted ticks of the measure's slow average (at most 0.008 N^2 on the traini
 the oscillation stop is at 100 N^2, the first guard left 1-5 N^2)."""
 
 
-def _episode(policy, operator: int, **env_kwargs) -> dict:
-    return run_episode(policy, Episode(operator, operator * 100), {"guidance": True, **env_kwargs})
+def _episode(shared: SharedResults, drill_damping: float | None, operator: int, guard: bool = False) -> dict:
+    """The paper's schedule (``None``), or it with this drilling damping, on a held-out operator,
+    guarded or not; played once in a run, however many tests ask for it (``shared``)."""
+    policy = PaperSchedule() if drill_damping is None else PaperSchedule(drill_damping=drill_damping)
+    env_kwargs = {"guidance": True, "stability_guard": True} if guard else {"guidance": True}
+    key = f"guard-{drill_damping}-{operator}-{'guarded' if guard else 'bare'}"
+    return shared.get(key, partial(run_episode, policy, Episode(operator, operator * 100), env_kwargs))
 
 
 # -- the keyword ---------------------------------------------------------------------------------
@@ -79,21 +87,20 @@ def test_guard_off_is_the_cell_without_it() -> None:
 
 
 @pytest.mark.slow
-def test_the_paper_schedule_never_triggers_the_guard() -> None:
+@pytest.mark.parametrize("operator", HELD_OUT)
+def test_the_paper_schedule_never_triggers_the_guard(shared: SharedResults, operator: int) -> None:
     """On held-out operators the paper's schedule drills stably: guarded, the guard never acts,
     and the effort is the same.
 
     Met by laws v6 and v7 (one held-out run each, 2026-12-14). Laws v4 and v5 acted on operator
     1000000 for 5.5 s; v6 and v7 were set on training operators alone (``StabilityGuard``'s
     docstring)."""
-    paper = PaperSchedule()
-    for operator in HELD_OUT:
-        bare = _episode(paper, operator)
-        guarded = _episode(paper, operator, stability_guard=True)
-        assert bare["termination"] == "done"
-        assert guarded["termination"] == "done"
-        assert guarded["guard_time"] == 0.0
-        assert guarded["E_tot"] == pytest.approx(bare["E_tot"], rel=0.01)
+    bare = _episode(shared, None, operator)
+    guarded = _episode(shared, None, operator, guard=True)
+    assert bare["termination"] == "done"
+    assert guarded["termination"] == "done"
+    assert guarded["guard_time"] == 0.0
+    assert guarded["E_tot"] == pytest.approx(bare["E_tot"], rel=0.01)
 
 
 # -- on: the schedules below the boundary ---------------------------------------------------------
@@ -101,19 +108,21 @@ def test_the_paper_schedule_never_triggers_the_guard() -> None:
 
 @pytest.mark.slow
 @pytest.mark.parametrize("drill_damping", [600.0, 300.0])
-def test_the_guard_rescues_a_schedule_below_the_boundary(drill_damping: float) -> None:
+@pytest.mark.parametrize("operator", HELD_OUT)
+def test_the_guard_rescues_a_schedule_below_the_boundary(
+    shared: SharedResults, drill_damping: float, operator: int
+) -> None:
     """Unguarded, the paper's schedule with its drilling damping below the sheet's boundary
     (784 N s/m) ends on a safety stop; guarded, it drills every hole without one, no less stable
     than the paper's schedule on the same operators and seeds."""
-    low, paper = PaperSchedule(drill_damping=drill_damping), PaperSchedule()
-    for operator in HELD_OUT:
-        bare = _episode(low, operator)
-        assert bare["termination"] in ("force", "speed", "oscillation", "collision")
-        guarded = _episode(low, operator, stability_guard=True)
-        assert guarded["termination"] == "done", f"operator {operator}"
-        assert guarded["holes_drilled"] == guarded["holes_total"]
-        assert guarded["guard_time"] > 0.0
-        assert guarded["instability"] <= _episode(paper, operator)["instability"] + INSTABILITY_TOLERANCE
+    bare = _episode(shared, drill_damping, operator)
+    assert bare["termination"] in ("force", "speed", "oscillation", "collision")
+    guarded = _episode(shared, drill_damping, operator, guard=True)
+    assert guarded["termination"] == "done", f"operator {operator}"
+    assert guarded["holes_drilled"] == guarded["holes_total"]
+    assert guarded["guard_time"] > 0.0
+    paper = _episode(shared, None, operator)
+    assert guarded["instability"] <= paper["instability"] + INSTABILITY_TOLERANCE
 
 
 @pytest.mark.slow
