@@ -24,6 +24,7 @@ from agents.policies.paper import PaperSchedule
 from agents.policies.tuned import ScheduleParameters, save_schedule
 from agents.reporting.tables import summarize
 from tests.failing_policy import FailsInOneEpisode, second_observation
+from tests.shared import SharedResults
 
 ROOT = Path(__file__).resolve().parents[2]
 OPERATORS = ["--operators", "2", "--trials", "1"]
@@ -36,14 +37,23 @@ def _tuned(folder: Path) -> Path:
     )
 
 
-@pytest.fixture(scope="module")
-def evaluated(tmp_path_factory) -> tuple[Path, list[str]]:
-    """Two policies on two held-out operators, in two worker processes, with short videos."""
-    folder = tmp_path_factory.mktemp("evaluation")
-    policies = ["baseline", f"tuned:{_tuned(folder)}"]
-    args = ["--policies", *policies, *OPERATORS, "--jobs", "2", "--video", "--video-seconds", "3"]
+def _policies(folder: Path) -> list[str]:
+    return ["baseline", f"tuned:{folder / 'tuned.json'}"]
+
+
+def _evaluate(folder: Path) -> None:
+    folder.mkdir()
+    _tuned(folder)
+    args = ["--policies", *_policies(folder), *OPERATORS, "--jobs", "2", "--video", "--video-seconds", "3"]
     assert evaluate.main([*args, "--out", str(folder / "out")]) == 0
-    return folder / "out", policies
+
+
+@pytest.fixture(scope="session")
+def evaluated(shared: SharedResults) -> tuple[Path, list[str]]:
+    """Two policies on two held-out operators, in two worker processes, with short videos; run
+    once for the run whatever the workers its tests land on (the tests only read it)."""
+    folder = shared.folder_for("evaluation", _evaluate)
+    return folder / "out", _policies(folder)
 
 
 def _rows(path: Path) -> list[dict]:

@@ -30,6 +30,7 @@ from agents.train import main
 from agents.training.config import load_hyperparams
 from agents.training.envs import EnvFactory, training_env_kwargs, validation_env_kwargs
 from drill_env.human import HELD_OUT_SEED_START, VALIDATION_SEED_START
+from tests.shared import SharedResults
 
 ROOT = Path(__file__).resolve().parents[2]
 SHORT_EPISODES = ["--env-kwargs", "time_limit=20"]
@@ -60,15 +61,18 @@ def small_run(folder: Path, algo: str, out: Path, timesteps: int, *extra: str) -
     ]  # fmt: skip
 
 
-@pytest.fixture(scope="module")
-def ppo_run(tmp_path_factory) -> Path:
-    """A 2k-step residual PPO run that also sets the virtual mass."""
-    folder = tmp_path_factory.mktemp("ppo")
-    out = folder / "run"
+def _train_ppo(folder: Path) -> None:
+    folder.mkdir()
     env_kwargs = ["--env-kwargs", "time_limit=20", "control_mass=true"]
-    argv = small_run(folder, "ppo", out, 2048, "--residual", *env_kwargs)
+    argv = small_run(folder, "ppo", folder / "run", 2048, "--residual", *env_kwargs)
     assert main(argv) == 0
-    return out
+
+
+@pytest.fixture(scope="session")
+def ppo_run(shared: SharedResults) -> Path:
+    """A 2k-step residual PPO run that also sets the virtual mass, trained once for the run
+    whatever the workers its tests land on (the tests only read it)."""
+    return shared.folder_for("ppo-run", _train_ppo) / "run"
 
 
 @pytest.mark.slow
@@ -116,21 +120,6 @@ def test_the_held_out_table_pairs_the_learned_policy_with_the_papers(ppo_run: Pa
     assert [r["seed"] for r in rows[:2]] == [r["seed"] for r in rows[2:]]  # the same episodes
     table = (tmp_path / "held_out.md").read_text()
     assert "| paper |" in table and "| learned |" in table and "E_tot vs paper" in table
-
-
-@pytest.mark.slow
-def test_the_held_out_table_in_two_workers_matches_one_process(ppo_run: Path, tmp_path: Path) -> None:
-    # The parent holds the learned policy's torch before the workers start: forked workers once
-    # inherited its thread pool locked and never finished. A subprocess, so a hang fails the test.
-    tables = {}
-    for jobs in ("1", "2"):
-        out = tmp_path / f"jobs{jobs}"
-        out.mkdir()
-        command = [sys.executable, "-m", "agents.held_out", "--policy", f"ppo:{ppo_run / 'model.zip'}"]
-        command += ["--operators", "1", "--jobs", jobs, "--env-kwargs", "time_limit=20", "--out", str(out)]
-        subprocess.run(command, check=True, timeout=240, capture_output=True)
-        tables[jobs] = (out / "held_out.csv").read_text()
-    assert tables["1"] == tables["2"]
 
 
 @pytest.mark.slow
@@ -357,3 +346,18 @@ def test_optimize_runs_a_two_trial_search(tmp_path: Path) -> None:
     best = load_hyperparams("ppo", out / "best_hyperparams.yml")  # usable as --hyperparams
     assert best["n_steps"] == study.best_trial.params["n_steps"]
     assert (out / "trials" / f"{study.best_trial.number:04d}" / "evaluations.npz").is_file()
+
+
+@pytest.mark.slow
+def test_the_held_out_table_in_two_workers_matches_one_process(ppo_run: Path, tmp_path: Path) -> None:
+    # The parent holds the learned policy's torch before the workers start: forked workers once
+    # inherited its thread pool locked and never finished. A subprocess, so a hang fails the test.
+    tables = {}
+    for jobs in ("1", "2"):
+        out = tmp_path / f"jobs{jobs}"
+        out.mkdir()
+        command = [sys.executable, "-m", "agents.held_out", "--policy", f"ppo:{ppo_run / 'model.zip'}"]
+        command += ["--operators", "1", "--jobs", jobs, "--env-kwargs", "time_limit=20", "--out", str(out)]
+        subprocess.run(command, check=True, timeout=240, capture_output=True)
+        tables[jobs] = (out / "held_out.csv").read_text()
+    assert tables["1"] == tables["2"]

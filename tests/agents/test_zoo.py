@@ -25,6 +25,7 @@ from agents.training.config import HYPERPARAMS_DIR, algorithm_kwargs
 from agents.training.envs import ENV_KEYWORDS
 from drill_env.human import HELD_OUT_SEED_START, VALIDATION_SEED_START
 from drill_env.rl.observation import OBSERVATION_NAMES
+from tests.shared import SharedResults
 
 pytest.importorskip("rl_zoo3")
 
@@ -54,9 +55,14 @@ def small_callbacks() -> list:
     return callbacks
 
 
-@pytest.fixture(scope="module")
-def zoo_run(tmp_path_factory) -> Path:
-    folder = tmp_path_factory.mktemp("zoo")
+@pytest.fixture(scope="session")
+def zoo_run(shared: SharedResults) -> Path:
+    """One short run of the zoo's command line, once for the run (the tests only read it)."""
+    return shared.folder_for("zoo", _train_with_the_zoo) / "logs" / "ppo" / f"{RUN_NAME}_1"
+
+
+def _train_with_the_zoo(folder: Path) -> None:
+    folder.mkdir()
     overrides = [f"{key}:{value!r}" for key, value in SMALL.items()] + [f"callback:{small_callbacks()!r}"]
     command = [
         sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", drill_env.ENV_ID,
@@ -68,7 +74,6 @@ def zoo_run(tmp_path_factory) -> Path:
     environment = {**os.environ, "PYTHONPATH": str(ROOT)}
     done = subprocess.run(command, cwd=folder, env=environment, capture_output=True, text=True, timeout=240)
     assert done.returncode == 0, done.stderr[-3000:]
-    return folder / "logs" / "ppo" / f"{RUN_NAME}_1"
 
 
 def test_the_zoo_file_holds_the_projects_ppo_hyperparameters() -> None:
