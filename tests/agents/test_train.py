@@ -303,19 +303,33 @@ def test_the_same_seed_gives_the_same_first_thousand_steps(tmp_path: Path) -> No
         "held-out",
     ],
 )
-def test_bad_input_names_itself_and_exits_with_code_2(tmp_path: Path, flags: list[str], message: str) -> None:
+def test_bad_input_names_itself_and_exits_with_code_2(
+    tmp_path: Path, capsys, flags: list[str], message: str
+) -> None:
+    """In this process, as the command runs ``main`` (the test below runs the command itself)."""
     files = {"BAD_YAML": "n_steps: [256\nbatch_size: 64\n", "UNKNOWN_KEY": "n_stepz: 256\n"}
     for i, flag in enumerate(flags):
         if flag in files:
             path = tmp_path / f"{flag.lower()}.yml"
             path.write_text(files[flag])
             flags[i] = str(path)
+    try:
+        code = main(["--out", str(tmp_path / "run"), *flags, *QUIET])
+    except SystemExit as exited:  # argparse's refusals
+        code = exited.code
+    assert code == 2  # not an exception: the command would have printed its traceback
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "run" / "model.zip").exists()
+
+
+def test_the_command_line_refuses_bad_input_with_code_2_and_no_traceback(tmp_path: Path) -> None:
+    flags = ["--env-kwargs", "guidance=false", "tiem_limit=20"]
     result = subprocess.run(
         [sys.executable, "-m", "agents.train", "--out", str(tmp_path / "run"), *flags, *QUIET],
         cwd=ROOT, capture_output=True, text=True, timeout=300,
     )  # fmt: skip
     assert result.returncode == 2, result.stderr
-    assert message in result.stderr
+    assert "unknown env keyword 'tiem_limit'" in result.stderr
     assert "Traceback" not in result.stderr
     assert not (tmp_path / "run" / "model.zip").exists()
 

@@ -215,19 +215,20 @@ def test_a_worker_killed_mid_trial_leaves_a_usable_study(tmp_path: Path) -> None
         (["--storage", "study.db"], "neither an Optuna database URL"),
     ],
 )
-def test_bad_flags_exit_with_code_2_and_say_why(tmp_path: Path, flags: list[str], message: str) -> None:
-    result = subprocess.run(
-        [sys.executable, "-m", "tuning.study", "--out", str(tmp_path / "run"), *flags],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    assert result.returncode == 2
-    assert message in result.stderr
+def test_bad_flags_exit_with_code_2_and_say_why(
+    tmp_path: Path, capsys, flags: list[str], message: str
+) -> None:
+    """In this process, as the command runs ``main`` (the test below runs the command itself)."""
+    try:
+        code = study_main(["--out", str(tmp_path / "run"), *flags])
+    except SystemExit as exited:  # argparse's refusals
+        code = exited.code
+    assert code == 2
+    assert message in capsys.readouterr().err
 
 
 def test_a_folder_holding_another_study_is_refused(tmp_path: Path) -> None:
+    """The command line itself: its exit code and message."""
     out = tmp_path / "run"
     out.mkdir()
     (out / "study.yml").write_text("study_name: other\nstorage: elsewhere\n")
