@@ -166,24 +166,24 @@ GUIDANCE = pytest.mark.parametrize("guidance", [True, False], ids=["WH", "WOH"])
 
 @pytest.mark.slow
 @GUIDANCE
+@pytest.mark.parametrize("damping", DAMPINGS)
 @pytest.mark.parametrize("operator", OPERATORS)
 def test_a_safety_stop_comes_at_the_tick_that_passes_its_limit(
-    shared: SharedResults, guidance: bool, operator: int
+    shared: SharedResults, guidance: bool, operator: int, damping: float
 ) -> None:
-    """The sweep of the test below, one operator at a time (the chunks run in parallel): every
-    run ends done, on its time limit or on a named stop, and never pushes past the force limit."""
+    """The sweep of the test below, one episode a test (they run in parallel): every run ends
+    done, on its time limit or on a named stop, and never pushes past the force limit."""
     limit = SafetyLimits().max_force
-    for damping in DAMPINGS:
-        run = _episode(shared, guidance, operator, damping)
-        if run["termination"] not in ("done", "time_limit"):
-            assert run["termination"] in ("force", "speed", "oscillation", "collision")
-            assert run["metrics"]["termination"] == run["termination"]
-        force = run["force"]
-        growth = np.max(np.diff(force)) if force.size > 1 else 0.0
-        # The stop comes at the tick that passes the limit: at most one tick's growth beyond it.
-        assert force.max() <= limit + max(growth, 0.0) + 1e-9
-        if run["termination"] == "force":
-            assert force[-1] > limit >= np.max(force[:-1])
+    run = _episode(shared, guidance, operator, damping)
+    if run["termination"] not in ("done", "time_limit"):
+        assert run["termination"] in ("force", "speed", "oscillation", "collision")
+        assert run["metrics"]["termination"] == run["termination"]
+    force = run["force"]
+    growth = np.max(np.diff(force)) if force.size > 1 else 0.0
+    # The stop comes at the tick that passes the limit: at most one tick's growth beyond it.
+    assert force.max() <= limit + max(growth, 0.0) + 1e-9
+    if run["termination"] == "force":
+        assert force[-1] > limit >= np.max(force[:-1])
 
 
 @pytest.mark.slow
