@@ -164,20 +164,12 @@ DAMPINGS = (100.0, 300.0, 600.0, 1000.0, 2000.0)
 GUIDANCE = pytest.mark.parametrize("guidance", [True, False], ids=["WH", "WOH"])
 
 
-@pytest.mark.slow
-@GUIDANCE
-@pytest.mark.parametrize("damping", DAMPINGS)
-@pytest.mark.parametrize("operator", OPERATORS)
-def test_a_safety_stop_comes_at_the_tick_that_passes_its_limit(
-    shared: SharedResults, guidance: bool, operator: int, damping: float
-) -> None:
-    """The sweep of the test below, one episode a test (they run in parallel): every run ends
-    done, on its time limit or on a named stop, and never pushes past the force limit."""
-    limit = SafetyLimits().max_force
-    run = _episode(shared, guidance, operator, damping)
+def _assert_ends_well(run: dict) -> None:
+    """A run ends done, on its time limit or on a named stop, and never pushes past the force limit."""
     if run["termination"] not in ("done", "time_limit"):
         assert run["termination"] in ("force", "speed", "oscillation", "collision")
         assert run["metrics"]["termination"] == run["termination"]
+    limit = SafetyLimits().max_force
     force = run["force"]
     growth = np.max(np.diff(force)) if force.size > 1 else 0.0
     # The stop comes at the tick that passes the limit: at most one tick's growth beyond it.
@@ -188,10 +180,22 @@ def test_a_safety_stop_comes_at_the_tick_that_passes_its_limit(
 
 @pytest.mark.slow
 @GUIDANCE
+@pytest.mark.parametrize("damping", DAMPINGS)
+@pytest.mark.parametrize("operator", OPERATORS)
+def test_a_safety_stop_comes_at_the_tick_that_passes_its_limit(
+    shared: SharedResults, guidance: bool, operator: int, damping: float
+) -> None:
+    """The sweep of the test below one episode a test, so that its episodes are played in
+    parallel; each run's own checks here, the whole sweep's there."""
+    _assert_ends_well(_episode(shared, guidance, operator, damping))
+
+
+@pytest.mark.slow
+@GUIDANCE
 def test_a_safety_stop_scores_less_stable_and_lower_than_any_completed_run(
     shared: SharedResults, guidance: bool
 ) -> None:
-    """Over the whole sweep (its episodes played by the test above, or here if they were not)."""
+    """The whole sweep, its 25 episodes played by the test above (or here, if it has not run)."""
     sweep = [(operator, damping) for operator in OPERATORS for damping in DAMPINGS]
     runs = shared.get_all(_wanted(guidance, operator, damping) for operator, damping in sweep)
     stopped = [run for run in runs if run["termination"] not in ("done", "time_limit")]
@@ -200,6 +204,8 @@ def test_a_safety_stop_scores_less_stable_and_lower_than_any_completed_run(
     least_stable_completed = max(r["metrics"]["instability"] for r in completed)
     assert min(r["metrics"]["instability"] for r in stopped) > least_stable_completed
     assert max(r["return"] for r in stopped) < min(r["return"] for r in completed)
+    for run in runs:
+        _assert_ends_well(run)
 
 
 @pytest.mark.slow
