@@ -1,6 +1,12 @@
 """Shared fixtures: cells are costly to build (scene compile), so tests share them where they can;
 results that several tests on several pytest-xdist workers need are computed once (``shared``);
-the slow tests run first."""
+the slow tests run first.
+
+Under pytest-xdist this file is imported by the controller before it starts the workers, and its
+import of the cell compiles the tick's kernels into numba's on-disk cache in a fresh clone (about
+70 s on one core here): the workers, and the commands the tests start, then read the cache
+instead of compiling the same kernels at once.
+"""
 
 from __future__ import annotations
 
