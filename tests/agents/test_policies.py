@@ -39,13 +39,13 @@ def run_episode(policy, seed: int = 0, **env_options) -> dict:
 
 
 @pytest.mark.parametrize("guidance", [True, False], ids=["WH", "WOH"])
-def test_paper_schedule_drills_all_holes_for_several_operators(guidance: bool) -> None:
-    """Three held-out operators. Not every simulated person manages: without guidance some hit
-    the oscillation safety stop."""
-    for operator in (HELD_OUT_SEED_START + 1, HELD_OUT_SEED_START + 3, HELD_OUT_SEED_START + 4):
-        result = run_episode(PaperSchedule(), seed=operator, guidance=guidance, operator=operator)
-        assert result["info"]["metrics"]["holes_drilled"] == 3, (guidance, operator)
-        assert result["info"]["termination"] == "done"
+@pytest.mark.parametrize("operator", [HELD_OUT_SEED_START + i for i in (1, 3, 4)])
+def test_paper_schedule_drills_all_holes_for_several_operators(guidance: bool, operator: int) -> None:
+    """Three held-out operators, one a test. Not every simulated person manages: without guidance
+    some hit the oscillation safety stop."""
+    result = run_episode(PaperSchedule(), seed=operator, guidance=guidance, operator=operator)
+    assert result["info"]["metrics"]["holes_drilled"] == 3, (guidance, operator)
+    assert result["info"]["termination"] == "done"
 
 
 def test_damping_trace_shows_the_table_and_one_second_ramps() -> None:
