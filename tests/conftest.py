@@ -4,8 +4,9 @@ the slow tests run first.
 
 Under pytest-xdist this file is imported by the controller before it starts the workers, and its
 import of the cell compiles the tick's kernels into numba's on-disk cache in a fresh clone (about
-70 s on one core here): the workers, and the commands the tests start, then read the cache
-instead of compiling the same kernels at once.
+80 s on one core here); ``pytest_configure`` adds the kernels a session's first step calls from
+Python (the person's and the guidance's, 9 s more). The workers, and the commands the tests
+start, then read the cache instead of each compiling the same kernels at once.
 """
 
 from __future__ import annotations
@@ -17,9 +18,17 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering, set before MuJ
 import numpy as np
 import pytest
 
+from drill_env.session import DrillingTask
 from drill_env.sim.cell import DrillingCell
 from drill_env.sim.operator_protocol import ScriptedWrench
 from tests.shared import SharedResults
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    """In the controller, or a run without workers: a session's first step, whose kernels then
+    wait in numba's cache (0.2 s once they are there)."""
+    if not hasattr(config, "workerinput"):
+        DrillingTask(seed=0).step(1)
 
 
 @pytest.hookimpl(trylast=True)
