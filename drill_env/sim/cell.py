@@ -162,7 +162,9 @@ class DrillingCell(CellReadout, CellControls):
         """The safety limit that stopped the cell (``drill_env.sim.safety.STOP_NAMES``), or None."""
         self._command: HandCommand | None = None
         self._tick = 0
-        self._context = TickContext(self.model, self.data, self._arrays.arguments(), self.operator_period)
+        self._context = TickContext(
+            self.model, self.data, self._arrays.arguments(), self.operator_period, can_stop=safety is not None
+        )
         self.reset(seed)
 
     # -- episode ---------------------------------------------------------------------------------

@@ -219,10 +219,17 @@ class TickContext:
         arguments: ``control_tick``'s arrays (``TickArrays.arguments``), which must keep their
             identity for the context's life: the callback holds their addresses.
         longest_chunk: the most ticks one :meth:`run` may be asked for (the operator period).
+        can_stop: whether the tick has safety limits to stop at; without, no chunk is ever
+            rewound, and the physics state is not saved at each chunk's start.
     """
 
     def __init__(
-        self, model: mujoco.MjModel, data: mujoco.MjData, arguments: list[np.ndarray], longest_chunk: int
+        self,
+        model: mujoco.MjModel,
+        data: mujoco.MjData,
+        arguments: list[np.ndarray],
+        longest_chunk: int,
+        can_stop: bool = True,
     ) -> None:
         if len(arguments) != N_ARGUMENTS - 1:
             raise BadValueError(f"the tick takes {N_ARGUMENTS - 1} arrays, got {len(arguments)}")
@@ -240,6 +247,7 @@ class TickContext:
             at = FIRST_ARRAY + SLOT * k
             self.context[at] = array.ctypes.data
             self.context[at + 1 : at + 1 + array.ndim] = array.shape
+        self.can_stop = can_stop
         self._snapshot_kind = mujoco.mjtState.mjSTATE_INTEGRATION
         self._snapshot = np.empty(mujoco.mj_stateSize(model, self._snapshot_kind))
         self._slot = _register(data._address, self.context.ctypes.data)
@@ -258,7 +266,8 @@ class TickContext:
         if not 0 < ticks <= self.log.shape[0]:
             raise BadValueError(f"a chunk runs 1 to {self.log.shape[0]} ticks, got {ticks}")
         context, model, data = self.context, self.model, self.data
-        mujoco.mj_getState(model, data, self._snapshot, self._snapshot_kind)
+        if self.can_stop:
+            mujoco.mj_getState(model, data, self._snapshot, self._snapshot_kind)
         context[TICKS] = 0
         context[STATUS] = tick.OK
         context[MODE] = RUN
@@ -271,6 +280,8 @@ class TickContext:
             return status, ticks
         done = int(context[TICKS])
         if status in tick.STOPS and done < ticks:
+            if not self.can_stop:
+                raise RuntimeError(f"a cell without safety limits stopped on {tick.STOPS[status]!r}")
             mujoco.mj_setState(model, data, self._snapshot, self._snapshot_kind)
             context[TICKS] = 0
             context[MODE] = REPLAY
