@@ -49,13 +49,12 @@ _registry = np.zeros(1 + 2 * REGISTRY_SLOTS, dtype=np.int64)
 llvm.add_symbol(REGISTRY_SYMBOL, _registry.ctypes.data)
 _registry_lock = threading.Lock()
 
-HEADER = Layout("callback context header", "mode", "ticks", "status", "arguments")
+HEADER = Layout("callback context header", "mode", "ticks", "status")
 """The context's first entries: what the callback does (``IDLE``, ``RUN``, ``REPLAY``), the ticks
-it ran since the cell armed it, the first status other than ``tick.OK``, the number of arrays."""
+it ran since the cell armed it, the first status other than ``tick.OK``."""
 MODE = HEADER.index("mode")
 TICKS = HEADER.index("ticks")
 STATUS = HEADER.index("status")
-ARGUMENTS = HEADER.index("arguments")
 IDLE, RUN, REPLAY = 0, 1, 2
 FIRST_ARRAY = HEADER.size
 """Where the arrays' entries start (a plain int: the kernels read it as a constant)."""
@@ -240,7 +239,6 @@ class TickContext:
         self.log = np.zeros((longest_chunk, LOG_WIDTH))
         self._arrays = [*arguments, self.log]  # held: the context points into them
         self.context = np.zeros(CONTEXT_SIZE, dtype=np.int64)
-        self.context[ARGUMENTS] = N_ARGUMENTS
         for k, array in enumerate(self._arrays):
             if not array.flags["C_CONTIGUOUS"] or array.dtype not in (np.float64, np.int64) or array.ndim > 3:
                 raise BadValueError(f"tick array {k} must be C-contiguous float64 or int64 of at most 3 dims")
