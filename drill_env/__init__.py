@@ -3,8 +3,9 @@
 The KUKA LBR iiwa 7 R800 carrying a drill, guided by a person's hand through a 6-DoF admittance
 controller, in MuJoCo. ``drill_env.sim.cell.DrillingCell`` is the simulation,
 :class:`~drill_env.session.DrillingTask` the paper's drilling session with a simulated person, and
-``gymnasium.make("drill_env/CurvedSurfaceDrilling-v0")`` the environment in which an agent sets the
-admittance damping (registered on import).
+``gymnasium.make("drill_env/CurvedSurfaceDrilling-v1")`` the environment in which an agent sets the
+admittance damping (registered on import, with ``-v0``: the same environment with the earlier,
+fixed-pace person, for the results made with it).
 """
 
 import os
@@ -22,15 +23,25 @@ from drill_env.sim.cell import DrillingCell
 from drill_env.sim.guard import StabilityGuard
 from drill_env.sim.operator_protocol import Operator, ScriptedWrench
 
-ENV_ID = "drill_env/CurvedSurfaceDrilling-v0"
+ENV_ID = "drill_env/CurvedSurfaceDrilling-v1"
+"""The environment: the person who answers the controller (``drill_env.human``, docs/human.md)."""
+ENV_ID_V0 = "drill_env/CurvedSurfaceDrilling-v0"
+"""The environment before it: the fixed-pace person, with whom the results marked v0 were made."""
 
+# The time limit is the env's own (``time_limit`` seconds, whatever ``policy_hz``), so no
+# step-count TimeLimit wrapper is registered.
 if ENV_ID not in gymnasium.registry:
-    # The time limit is the env's own (``time_limit`` seconds, whatever ``policy_hz``), so no
-    # step-count TimeLimit wrapper is registered.
     gymnasium.register(id=ENV_ID, entry_point="drill_env.env:CurvedSurfaceDrillingEnv")
+if ENV_ID_V0 not in gymnasium.registry:
+    gymnasium.register(
+        id=ENV_ID_V0,
+        entry_point="drill_env.env:CurvedSurfaceDrillingEnv",
+        kwargs={"operator_model": "fixed"},
+    )
 
 __all__ = [
     "ENV_ID",
+    "ENV_ID_V0",
     "AdmittanceController",
     "BadTypeError",
     "BadValueError",

@@ -22,7 +22,7 @@ from drill_env.checks import (
     check_integer,
     check_number,
 )
-from drill_env.human import OPERATOR_MODELS, sample_operator
+from drill_env.human import DEFAULT_OPERATOR_MODEL, OPERATOR_MODELS, sample_operator
 from drill_env.rendering import TaskRenderer, check_display, check_frame_size
 from drill_env.rl.actions import action_size, apply_action, checked_action, ticks_per_action
 from drill_env.rl.episode_start import (
@@ -134,7 +134,7 @@ class CurvedSurfaceDrillingEnv(gym.Env):
     | `guidance` | bool | True | haptic guidance (WH) or not (WOH) |
     | `operator` | None, int, Operator | None | None: drawn anew at each reset (reset seed); int: that one |
     | `population` | str | "training" | whom `operator=None` draws: "training", "validation", "held_out" |
-    | `operator_model` | str | "fixed" | who a seed gives: "fixed" (v0's) or "adaptive" (docs/human.md) |
+    | `operator_model` | str | "adaptive" | who a seed gives: "adaptive" (docs/human.md) or "fixed" (v0's) |
     | `targets` | sequence of (phi, theta) | the paper's three | drilling angles [deg] |
     | `randomize_targets` | bool | False | draw target places and azimuths at each reset (for training) |
     | `workpiece` | str | "cylinder" | "cylinder" or "saddle" |
@@ -160,6 +160,11 @@ class CurvedSurfaceDrillingEnv(gym.Env):
     * v0, ``safety_limits`` also takes a dict of some of the limits' names (the rest at their
       defaults), so that a command line can train under a margin below the real limits.
     * v0, stability guard laws v4-v7: see CHANGELOG.md and docs/guard.md.
+    * v1: the person who answers the controller (``operator_model="adaptive"``, docs/human.md):
+      a pace chosen for the load expected, learnt from what is felt; force where a movement needs
+      it; an arm stiffening along an instability felt; without guidance, an alignment by eye
+      calibrated to Experiment I. Episodes, rewards and metrics differ from v0's for the same
+      seeds. ``-v0`` stays registered (``operator_model="fixed"``) for the results made with it.
     """
 
     metadata: ClassVar[dict] = {"render_modes": ["rgb_array", "human"], "render_fps": 30}
@@ -169,7 +174,7 @@ class CurvedSurfaceDrillingEnv(gym.Env):
         guidance: bool = True,
         operator: int | Operator | None = None,
         population: str = "training",
-        operator_model: str = "fixed",
+        operator_model: str = DEFAULT_OPERATOR_MODEL,
         targets: Sequence[tuple[float, float]] = PAPER_ANGLES,
         randomize_targets: bool = False,
         workpiece: str = "cylinder",

@@ -34,13 +34,23 @@ import numpy as np
 from tqdm import tqdm
 
 from drill_env.errors import BadValueError
-from drill_env.experiment1_report import CONDITIONS, METRICS, PAPER_PERCENT, per_target_table, plots, table
-from drill_env.human import HELD_OUT_SEED_START, OPERATOR_MODELS, sample_operator
+from drill_env.experiment1_report import (
+    CONDITIONS,
+    METRICS,
+    PAPER_PERCENT,
+    per_target_table,
+    plots,
+    stops_line,
+    table,
+)
+from drill_env.human import DEFAULT_OPERATOR_MODEL, HELD_OUT_SEED_START, OPERATOR_MODELS, sample_operator
 from drill_env.runinfo import write_run_info
 from drill_env.session import DrillingTask
 
 
-def run_session(operator_seed: int, condition: str, trial: int, workpiece: str, model: str = "fixed") -> dict:
+def run_session(
+    operator_seed: int, condition: str, trial: int, workpiece: str, model: str = DEFAULT_OPERATOR_MODEL
+) -> dict:
     """One session: the operator of ``operator_seed`` (the person ``model``, ``drill_env.human``)
     drills the three targets."""
     task = DrillingTask(
@@ -71,7 +81,12 @@ def _session_path(folder: Path, operator: int, condition: str, trial: int) -> Pa
 
 
 def run_sessions(
-    seeds: list[int], trials: int, workpiece: str, folder: Path, jobs: int, model: str = "fixed"
+    seeds: list[int],
+    trials: int,
+    workpiece: str,
+    folder: Path,
+    jobs: int,
+    model: str = DEFAULT_OPERATOR_MODEL,
 ) -> list[dict]:
     """All sessions, resuming from the files already in ``folder`` (which must hold sessions of
     the same person ``model``)."""
@@ -128,7 +143,7 @@ def _store(
     future,
     failures: list,
     workpiece: str = "",
-    model: str = "fixed",
+    model: str = DEFAULT_OPERATOR_MODEL,
 ) -> None:
     try:
         record = future.result() if future is not None else run_session(*plan, workpiece, model)
@@ -142,7 +157,11 @@ def _store(
 
 
 def summarize(records: list[dict]) -> list[dict]:
-    """Per metric: condition means and 95 % CIs over operators, percent difference, ANOVA."""
+    """Per metric: condition means and 95 % CIs over operators, percent difference, ANOVA; over
+    the operators whose every session finished (all holes) in both conditions. A session cut
+    short by a safety stop spends less time and effort, and compared would look like a saving of
+    the other condition's (a stop at 7 s against a 48 s session is +560 %): the stops are counted
+    apart (:func:`~drill_env.experiment1_report.stops_line`)."""
     import pandas as pd
     from scipy import stats
     from statsmodels.stats.anova import AnovaRM
@@ -152,6 +171,10 @@ def summarize(records: list[dict]) -> list[dict]:
         for r in records
     ]
     frame = pd.DataFrame(rows)
+    finished = frame.groupby("operator")["completed"].transform("all").astype(bool)
+    frame = frame[finished]
+    if frame.empty:
+        raise BadValueError("no operator finished every session in both conditions: nothing to compare")
     per_operator = frame.groupby(["operator", "condition"])[METRICS].mean().reset_index()
     summary = []
     for metric in METRICS:
@@ -257,7 +280,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--workpiece", default="cylinder", choices=["cylinder", "saddle"])
     parser.add_argument(
         "--operator-model",
-        default="fixed",
+        default=DEFAULT_OPERATOR_MODEL,
         choices=OPERATOR_MODELS,
         help="the simulated person (docs/human.md)",
     )
@@ -288,7 +311,9 @@ def main(argv: list[str] | None = None) -> None:
         writer.writeheader()
         writer.writerows(targets)
     plots(summary, args.out)
-    text = table(summary, args.operators, args.trials) + "\n" + per_target_table(targets)
+    text = (
+        table(summary, args.operators, args.trials) + stops_line(records) + "\n" + per_target_table(targets)
+    )
     (args.out / "table.md").write_text(text)
     write_run_info(args.out, "drill_env.experiment1", args, sys.argv[1:] if argv is None else argv)
     print(text)

@@ -101,9 +101,27 @@ def plots(summary: list[dict], out: Path) -> None:
     plt.close(figure)
 
 
+def stops_line(records: list[dict]) -> str:
+    """The sessions that did not finish, per condition, with how they ended, and the one-sided 95 %
+    upper bound on the rate of such sessions (Clopper-Pearson; 3/n for none of n)."""
+    from scipy import stats
+
+    parts = []
+    for condition in CONDITIONS:
+        mine = [r for r in records if r["condition"] == condition]
+        ended = [r["metrics"]["termination"] for r in mine if not r["metrics"]["completed"]]
+        finished = len(mine) - len(ended)
+        bound = float(stats.beta.ppf(0.95, len(ended) + 1, finished)) if finished else 1.0
+        how = f" ({', '.join(sorted(set(ended)))})" if ended else ""
+        parts.append(f"{condition} {len(ended)} of {len(mine)}{how}, rate below {100 * bound:.1f} % at 95 %")
+    return "\nSessions not finished: " + "; ".join(parts) + ".\n"
+
+
 def table(summary: list[dict], n_operators: int, trials: int) -> str:
+    compared = summary[0]["operators_compared"]
     lines = [
-        f"Simulated Experiment I: {n_operators} operators, {trials} sessions per condition each.",
+        f"Simulated Experiment I: {n_operators} operators, {trials} sessions per condition each; "
+        f"means and differences over the {compared} whose every session finished in both conditions.",
         "",
         "| metric | WH mean +- 95% CI | WOH mean +- 95% CI | WH vs WOH | paper | ANOVA p |",
         "|---|---|---|---|---|---|",

@@ -13,6 +13,8 @@ from pathlib import Path
 
 import yaml
 
+import drill_env
+
 PACKAGE_ROOT = Path(__file__).resolve().parent.parent
 
 
@@ -58,5 +60,11 @@ def write_run_info(out: Path, command: str, arguments: argparse.Namespace | dict
             versions[package] = metadata.version(package)
         except metadata.PackageNotFoundError:
             versions[package] = None
-    info = {"command": command, **git_commit(), "python": platform.python_version(), "versions": versions}
+    info = {
+        "command": command,
+        "env_id": drill_env.ENV_ID,
+        **git_commit(),
+        "python": platform.python_version(),
+        "versions": versions,
+    }
     (out / "run.yml").write_text(yaml.safe_dump(info, sort_keys=True))

@@ -1,10 +1,12 @@
-"""The behaviour fingerprint: every metric, reward and observation of 4 sessions and 3 env episodes.
+"""The behaviour fingerprint: every metric, reward and observation of 5 sessions and 4 env episodes.
 
 A refactor must leave the simulation's behaviour as it was. This module plays a fixed set of runs
 (validation operators, fixed seeds) and collects, per run, every number it produced: the task's
 metrics and hole records for a session; every observation, reward and reward part, and the final
 metrics, for an env episode. ``tests/data/fingerprint.npz`` holds what the code produced when it
-was written; ``test_fingerprint`` compares against it.
+was written; ``test_fingerprint`` compares against it. The runs first recorded are the fixed-pace
+person's (environment v0), and still are: the runs with the adaptive person (v1) were added beside
+them, so that neither person changes unnoticed.
 
     python -m tests.fingerprint --write     # record the current code's fingerprint
     python -m tests.fingerprint             # compare, bit for bit, and print any difference
@@ -34,26 +36,33 @@ STORED = Path(__file__).parent / "data" / "fingerprint.npz"
 ROOT = Path(__file__).resolve().parents[1]
 
 SESSIONS = {
-    # name: (operator seed, guidance, stability guard, task seed)
-    "session_WH_900001": (900_001, True, False, 1),
-    "session_WOH_900002": (900_002, False, False, 2),
-    "session_WH_900003_guarded": (900_003, True, True, 3),
-    "session_WOH_900004_guarded": (900_004, False, True, 4),
+    # name: (operator seed, guidance, stability guard, task seed, operator model)
+    "session_WH_900001": (900_001, True, False, 1, "fixed"),
+    "session_WOH_900002": (900_002, False, False, 2, "fixed"),
+    "session_WH_900003_guarded": (900_003, True, True, 3, "fixed"),
+    "session_WOH_900004_guarded": (900_004, False, True, 4, "fixed"),
+    "session_WOH_900005_adaptive": (900_005, False, False, 5, "adaptive"),
 }
 EPISODES = {
     # name: (policy spec, env keywords, operator seed, reset seed)
-    "episode_baseline_WH": ("baseline", {"guidance": True}, 900_011, 11),
+    "episode_baseline_WH": ("baseline", {"guidance": True, "operator_model": "fixed"}, 900_011, 11),
     "episode_tuned_WOH_guarded": (
         f"tuned:{ROOT / 'results/tuned/best_schedule.json'}",
-        {"guidance": False, "stability_guard": True},
+        {"guidance": False, "stability_guard": True, "operator_model": "fixed"},
         900_012,
         12,
     ),
     "episode_ppo_WH": (
         f"ppo:{ROOT / 'results/learned/best/best_model.zip'}",
-        {"guidance": True},
+        {"guidance": True, "operator_model": "fixed"},
         900_013,
         13,
+    ),
+    "episode_baseline_WOH_adaptive": (
+        "baseline",
+        {"guidance": False, "operator_model": "adaptive"},
+        900_014,
+        14,
     ),
 }
 
@@ -74,9 +83,9 @@ def _numbers(prefix: str, value, out: dict[str, np.ndarray]) -> None:
         out[prefix] = np.asarray(value, dtype=float).ravel()
 
 
-def session_fingerprint(operator_seed: int, guidance: bool, guard: bool, seed: int) -> dict:
+def session_fingerprint(operator_seed: int, guidance: bool, guard: bool, seed: int, model: str) -> dict:
     task = DrillingTask(
-        operator=sample_operator(operator_seed), guidance=guidance, seed=seed, stability_guard=guard
+        operator=sample_operator(operator_seed, model), guidance=guidance, seed=seed, stability_guard=guard
     )
     result = task.run()
     out: dict[str, np.ndarray] = {}

@@ -17,4 +17,6 @@ class HeldTool:
     handle_position: np.ndarray = field(default_factory=lambda: np.zeros(3))
     handle_rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
     handle_twist: np.ndarray = field(default_factory=lambda: np.zeros(6))
+    human_wrench: np.ndarray = field(default_factory=lambda: np.zeros(6))
+    """What the hand feels it applies (the adaptive person learns its load from it)."""
     decision_ticks: int = 20

@@ -1,4 +1,4 @@
-"""Behaviour is unchanged: 4 sessions and 3 env episodes give the numbers recorded in
+"""Behaviour is unchanged: 5 sessions and 4 env episodes give the numbers recorded in
 ``tests/data/fingerprint.npz`` (``tests/fingerprint.py`` says how they were made), each run in a
 test of its own so that they run in parallel; together they check every stored number."""
 

@@ -116,8 +116,11 @@ class Objective:
         objectives: str,
         max_time_increase: float,
         holes_per_episode: int = 3,
+        env_options: dict | None = None,
     ) -> None:
         self.episodes = list(episodes)
+        self.env_options = dict(env_options or {})
+        """Env keywords every trial's episodes take besides the schedule's (e.g. ``operator_model``)."""
         self.paper = paper
         self.space = space
         self.guidance = guidance
@@ -131,7 +134,7 @@ class Objective:
         parameters = suggest(trial, self.space, self.guidance)
         trial.set_user_attr("schedule", parameters.to_dict())
         policy = TunedSchedule(parameters)
-        env_kwargs = {"guidance": self.guidance, **policy.env_kwargs}
+        env_kwargs = {**self.env_options, "guidance": self.guidance, **policy.env_kwargs}
         single = len(OBJECTIVES[self.objectives]) == 1
         records: list[dict] = []
         for step, episode in enumerate(self.episodes):

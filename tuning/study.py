@@ -33,6 +33,7 @@ from pathlib import Path
 import optuna
 import yaml
 
+import drill_env
 from agents.evaluation.episodes import run_episodes, training_episodes
 from agents.optuna_backend import PRUNERS, SAMPLERS, StorageError, describe, recover_dead_trials
 from agents.policies.paper import PaperSchedule
@@ -122,6 +123,7 @@ def _check(args: argparse.Namespace) -> None:
 def _identity(args: argparse.Namespace) -> dict:
     values = {name: getattr(args, name) for name in IDENTITY}
     values["storage"] = describe(args.storage, args.out)
+    values["env_id"] = drill_env.ENV_ID  # a study's trials are of one person (v0's are not v1's)
     return values
 
 
@@ -137,7 +139,7 @@ def _check_folder(args: argparse.Namespace) -> None:
     mine = _identity(args)
     if not isinstance(recorded, dict):
         raise UsageError(f"{path} does not describe a study; remove it or choose another --out")
-    different = [k for k in IDENTITY if recorded.get(k) != mine[k]]
+    different = [k for k in (*IDENTITY, "env_id") if recorded.get(k) != mine[k]]
     if different:
         details = ", ".join(f"{k}: {recorded.get(k)!r} there, {mine[k]!r} now" for k in different)
         raise UsageError(f"{args.out} holds another study ({details}); choose another --out")

@@ -4,9 +4,11 @@ An evaluation is a list of jobs (each policy's episodes, and its video) run in w
 Each job writes its own file when it is done, atomically; a re-run skips a job whose file is there
 and was made by the same policy (its spec and the hash of its files, ``PolicySource.fingerprint``),
 so an interrupted run resumes where it stopped, and a changed policy file is never mixed with the
-old one's episodes. A job that raises is caught inside its worker and stored as a failure (the
-exception and its traceback) in place of its result, so the other episodes finish; a failure is
-run again on the next run, since it may have been the machine's and not the policy's.
+old one's episodes; nor is an episode of another version of the environment (``drill_env.ENV_ID``:
+v1's person is not v0's), which runs again. A job that raises is caught inside its worker and
+stored as a failure (the exception and its traceback) in place of its result, so the other
+episodes finish; a failure is run again on the next run, since it may have been the machine's and
+not the policy's.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from typing import Protocol
 
 import numpy as np
 
+import drill_env
 from agents.evaluation.episodes import Episode, one_thread_per_worker
 from agents.evaluation.recorded import run_recorded_episode
 
@@ -105,6 +108,8 @@ class PlannedEpisode:
         document = read_document(self.path(folder))
         if document is None or document.get("fingerprint") != self.source.fingerprint:
             return False
+        if document.get("env_id") != drill_env.ENV_ID:
+            return False
         if document.get("error") is not None:
             return False
         return not self.keep_trace or self.trace_path(folder).is_file()
@@ -116,6 +121,7 @@ class PlannedEpisode:
             "policy": self.source.label,
             "spec": self.source.spec,
             "fingerprint": self.source.fingerprint,
+            "env_id": drill_env.ENV_ID,
             "guidance": self.guidance,
             "operator": self.operator,
             "trial": self.trial,

@@ -15,6 +15,7 @@ from pathlib import Path
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
+import drill_env
 from agents.training.callbacks import checkpoint_companion, checkpoints_newest_first
 from agents.training.config import UsageError, read_yaml_mapping
 
@@ -40,6 +41,7 @@ def newest_checkpoint(out: Path, args: argparse.Namespace, argv: list[str]) -> t
     recorded = out / "args.yml"
     if not recorded.is_file():
         raise UsageError(f"--resume: {out} holds no run (no args.yml)")
+    check_same_environment(out)
     given = {token.split("=", 1)[0] for token in argv if token.startswith("--")}
     for name, value in read_yaml_mapping(recorded, "recorded arguments").items():
         flag = f"--{name.replace('_', '-')}"
@@ -81,6 +83,21 @@ def load_checkpoint(
     if hasattr(model, "load_replay_buffer") and buffer.is_file():
         model.load_replay_buffer(buffer)
     return model
+
+
+def check_same_environment(out: Path) -> None:
+    """A run goes on only in the environment it started in: v1's person is not v0's, and a model
+    half trained on one and half on the other is neither's (a run.yml without ``env_id`` was
+    written before v1, so by v0)."""
+    info = out / "run.yml"
+    if not info.is_file():
+        return
+    started_in = read_yaml_mapping(info, "run information").get("env_id", drill_env.ENV_ID_V0)
+    if started_in != drill_env.ENV_ID:
+        raise UsageError(
+            f"--resume: the run in {out} was trained in {started_in}, this is {drill_env.ENV_ID}; "
+            "start a new run (another --out)"
+        )
 
 
 def check_resume_flags(argv: list[str]) -> None:

@@ -10,7 +10,8 @@ rises with force and co-contraction, damping at a fixed damping ratio, wrist sti
 torque caps, and band-limited tremor. :func:`sample_operator` draws a person from published
 ranges (PARAMETERS.md 7.2); the same seed is the same person.
 
-Two models of the person (:data:`OPERATOR_MODELS`): "fixed" moves at the pace of its
+Two models of the person (:data:`OPERATOR_MODELS`; "adaptive" unless asked otherwise, environment
+v1; "fixed" is environment v0's): "fixed" moves at the pace of its
 ``movement_time`` whatever the robot feels like and pulls harder on a tool that lags; "adaptive"
 answers the controller: it chooses each sub-movement's duration trading effort against time for
 the load it expects (``pace``), learns that load from what it felt (``load``), pushes with the
@@ -26,6 +27,7 @@ putting them together).
 
 from drill_env.human.operator import OPERATOR_MODELS, HumanOperator, sample_operator
 from drill_env.human.population import (
+    DEFAULT_OPERATOR_MODEL,
     HELD_OUT_SEED_START,
     VALIDATION_SEED_START,
     OperatorParameters,
@@ -33,6 +35,7 @@ from drill_env.human.population import (
 )
 
 __all__ = [
+    "DEFAULT_OPERATOR_MODEL",
     "HELD_OUT_SEED_START",
     "OPERATOR_MODELS",
     "VALIDATION_SEED_START",

@@ -101,7 +101,7 @@ class Intentions:
         self.phase: Phase | None = None  # the step of the task shown at the last decision
         self.intent = Intent.IDLE
         self.movement: Movement | None = None
-        self.push = Push(params)
+        self.push = Push(params, follows_seen=belief is not None)
         self.guided = True
         """The display says haptic guidance is on."""
         self._rng = rng
@@ -264,15 +264,10 @@ class Intentions:
         if not self._approached:
             # Bring the tip onto the target point (seen on the part), keeping the orientation.
             self._approached = True
-            noisy_goal = goal_tip + self._rng.normal(0.0, p.endpoint_noise / 2.0, 3)
-            self._move(
-                seen,
-                noisy_goal,
-                seen.tip_rotation.copy(),
-                now,
-                noisy=False,
-                duration=None if self.belief is not None else max(0.6 * p.movement_time, 0.5),
+            noisy_goal, held, duration = approach_plan(
+                p, self._rng, goal_tip, seen.tip_rotation, self_paced=self.belief is not None
             )
+            self._move(seen, noisy_goal, held, now, noisy=False, duration=duration)
         elif stalled(self.movement, seen.tip_velocity, now):
             if distance(seen.tip, target.point) < APPROACH_TOLERANCE:
                 self._push_on(seen, shown, now, period)  # on the mark: push to drill
@@ -354,6 +349,27 @@ def moving_freely(intentions: Intentions) -> bool:
         Intent.FINE_ALIGN,
         Intent.RETRACT,
     )
+
+
+def approach_plan(
+    params: OperatorParameters,
+    rng: np.random.Generator,
+    goal_tip: np.ndarray,
+    rotation: np.ndarray,
+    self_paced: bool,
+) -> tuple[np.ndarray, np.ndarray, float | None]:
+    """Where the approach onto the mark really ends (tip, rotation) and how long it takes (``None``:
+    the self-paced person chooses). The fixed-pace person keeps the bit's orientation exactly; for
+    the self-paced person it is a sub-movement like any other: the hand's motor noise turns the bit
+    as it moves it, and the person, watching the mark rather than the bars, aligns again only once
+    the bars look clearly off (:func:`wandered`)."""
+    if not self_paced:
+        noisy_goal = goal_tip + rng.normal(0.0, params.endpoint_noise / 2.0, 3)
+        return noisy_goal, rotation.copy(), max(0.6 * params.movement_time, 0.5)
+    noisy_goal, held = aim_with_noise(
+        goal_tip, rotation, rng, params.endpoint_noise / 2.0, params.orientation_noise
+    )
+    return noisy_goal, held, None
 
 
 def leave_short_bars(eps_phi: float, eps_theta: float, tolerance: float) -> tuple[float, float]:

@@ -18,7 +18,7 @@ from drill_env.human.intents import Intent, Intentions, moving_freely
 from drill_env.human.load import PAPER_PRACTICE, LoadBelief, Practice
 from drill_env.human.pace import Load
 from drill_env.human.perception import DelayedPerception
-from drill_env.human.population import OperatorParameters, sample_parameters
+from drill_env.human.population import DEFAULT_OPERATOR_MODEL, OperatorParameters, sample_parameters
 from drill_env.human.tremor import Tremor
 from drill_env.sim.hand import RELEASED, HandCommand
 from drill_env.sim.operator_protocol import ToolState
@@ -34,7 +34,7 @@ class HumanOperator:
     def __init__(
         self,
         params: OperatorParameters | None = None,
-        model: str = "fixed",
+        model: str = DEFAULT_OPERATOR_MODEL,
         practice: Practice = PAPER_PRACTICE,
     ) -> None:
         self.params = params or OperatorParameters()
@@ -129,12 +129,13 @@ class HumanOperator:
         return self._intentions.expected_load() if not self._reset_due else None
 
 
-def sample_operator(seed: int, model: str = "fixed") -> HumanOperator:
+def sample_operator(seed: int, model: str = DEFAULT_OPERATOR_MODEL) -> HumanOperator:
     """A simulated operator drawn from the population (see
-    :data:`~drill_env.human.population.POPULATION`); ``seed`` is a non-negative integer (seeds from
+    :data:`~drill_env.human.population.POPULATIONS`); ``seed`` is a non-negative integer (seeds from
     :data:`~drill_env.human.population.HELD_OUT_SEED_START` on are the held-out people), ``model``
     one of :data:`OPERATOR_MODELS`."""
-    return HumanOperator(sample_parameters(check_seed("seed", seed, optional=False)), model)
+    model = check_choice("operator model", model, OPERATOR_MODELS)
+    return HumanOperator(sample_parameters(check_seed("seed", seed, optional=False), model), model)
 
 
 def wrench_about_tip(tool: ToolState) -> np.ndarray:

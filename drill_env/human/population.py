@@ -188,11 +188,35 @@ tuning and learning never draw operators from it, so that no schedule is scored 
 was fitted to or chosen by."""
 
 
-def sample_parameters(seed: int) -> OperatorParameters:
-    """A person from the population; the same seed gives the same person."""
+ADAPTIVE_POPULATION: dict[str, tuple[float, float, str]] = {
+    **POPULATION,
+    # How the adaptive person aligns by eye, calibrated on validation people (900 400-900 449,
+    # docs/human.md) to the paper's Experiment I without guidance: errors at drill start of 3-16
+    # degrees, guidance saving 26 % of the time and 16 % of the effort. The fixed-pace person's
+    # ranges above gave the adaptive person 2.4 degrees of polar error (the paper's participants:
+    # 3 or more), and it aligned faster than the paper's participants did.
+    "perception_noise": (np.deg2rad(1.0), np.deg2rad(5.0), "linear"),
+    "alignment_tolerance": (np.deg2rad(4.0), np.deg2rad(14.0), "linear"),
+    "display_reading_time": (1.0, 3.0, "log"),
+}
+"""The population of the adaptive person (environment v1): :data:`POPULATION`'s, with the
+alignment by eye calibrated (above). The same draws in the same order: a seed is the same person
+in both, but for these."""
+POPULATIONS = {"fixed": POPULATION, "adaptive": ADAPTIVE_POPULATION}
+"""Each model of the person's population (``drill_env.human.operator.OPERATOR_MODELS``)."""
+DEFAULT_OPERATOR_MODEL = "adaptive"
+"""The person a seed gives unless asked otherwise: the one who answers the controller (environment
+v1); "fixed" is the person of environment v0 and of the results made with it."""
+
+
+def sample_parameters(seed: int, model: str = DEFAULT_OPERATOR_MODEL) -> OperatorParameters:
+    """A person from the population of ``model`` (:data:`POPULATIONS`); the same seed gives the
+    same person."""
+    if model not in POPULATIONS:
+        raise BadValueError(f"operator model must be one of {sorted(POPULATIONS)}, got {model!r}")
     rng = np.random.default_rng(np.random.SeedSequence([int(seed), 0x0DE7]))
     values: dict[str, float] = {}
-    for name, (low, high, scale) in POPULATION.items():
+    for name, (low, high, scale) in POPULATIONS[model].items():
         if scale == "log":
             values[name] = float(np.exp(rng.uniform(np.log(low), np.log(high))))
         else:

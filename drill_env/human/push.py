@@ -8,6 +8,16 @@ the bit's stopping under a push as contact. Then they build the feed-forward pus
 and stop on the sudden plunge of the breakthrough; they hold still a moment and lean in again if
 the display does not say the hole is through. The hand holds the tool where pushing began and lets
 it feed along the bit.
+
+How the hand's intent follows the feed differs between the two people. The fixed-pace person's
+intent leads the tool by the feed it has now times the reaction delay; through the arm's
+stiffness that is a force in phase with the feed's speed, K_h times the delay (some 100-600 N s/m
+for a co-contracted arm): negative damping, undelayed, which no voluntary correction can give. It
+fed the hand's own resonance (its mass on the co-contracted arm, 4-6 Hz) while the bit sat in the
+sheet, until the oscillation stop ended the session (validation people 900 412 and 900 490 of the
+adaptive person, before it followed what it saw). The adaptive person's intent follows the feed as
+it was seen, a reaction delay ago (``Push.follows_seen``): the arm then lags the tool, which
+damps it.
 """
 
 from __future__ import annotations
@@ -43,8 +53,12 @@ BREAKTHROUGH_SPEED = 0.01
 class Push:
     """The push along the bit and the co-contraction that comes with it, for one person."""
 
-    def __init__(self, params: OperatorParameters) -> None:
+    def __init__(self, params: OperatorParameters, follows_seen: bool = False) -> None:
         self.params = params
+        self.follows_seen = follows_seen
+        """The intent follows the feed as it was seen (the adaptive person), not a reaction
+        delay ahead of the feed felt now (the fixed-pace person): the module doc."""
+        self._seen: Perceived | None = None
         self.force = 0.0
         """The push along the bit [N]."""
         self.cocontraction = 0.0
@@ -59,6 +73,7 @@ class Push:
     def begin(self) -> None:
         """Start pushing anew: the bit is not yet felt on the sheet, the hand not yet anchored."""
         self._anchor = None
+        self._seen = None
         self._plunge_felt_at = None
         self._slow_since = np.inf
         self.felt_contact = False
@@ -70,6 +85,7 @@ class Push:
 
     def update(self, seen: Perceived, target_point: np.ndarray, now: float, period: float) -> None:
         """Adjust the push to what the person sees and feels, ``period`` [s] after the last time."""
+        self._seen = seen
         if self._plunge_felt_at is not None:
             if now - self._plunge_felt_at < PLUNGE_PAUSE:
                 return  # it gave way: hold still and look
@@ -135,6 +151,11 @@ class Push:
             self._anchor = (tool.handle_position.copy(), tool.handle_rotation.copy())
         anchor, anchor_rotation = self._anchor
         out = np.empty(12)
+        seen = self._seen
+        if self.follows_seen and seen is not None:
+            followed, followed_velocity, lead = seen.handle, seen.tip_velocity, 0.0
+        else:
+            followed, followed_velocity, lead = tool.handle_position, tool.handle_twist, p.reaction_delay
         # Push through the bit: the wrist cancels the moment the side handle's offset gives the
         # push about the tip, as people learn to with a side-handle drill; not when the robot
         # holds the bit's orientation (with guidance), where that moment goes to the robot.
@@ -142,12 +163,13 @@ class Push:
             tool.tip_position,
             tool.tip_rotation,
             tool.handle_position,
-            tool.handle_twist,
+            followed,
+            followed_velocity,
             anchor,
             lateral,
             self.force,
             p.lateral_push_fraction,
-            p.reaction_delay,
+            lead,
             out,
         )
         return HandTarget(
@@ -164,23 +186,26 @@ def _push_target(
     tip: np.ndarray,
     tip_rotation: np.ndarray,
     handle: np.ndarray,
-    handle_twist: np.ndarray,
+    followed: np.ndarray,
+    followed_velocity: np.ndarray,
     anchor: np.ndarray,
     lateral: np.ndarray,
     force: float,
     lateral_fraction: float,
-    delay: float,
+    lead: float,
     out: np.ndarray,
 ) -> None:
     """:meth:`Push.hand_target`'s numbers, compiled (it runs every operator period while
     drilling), into ``out`` (12): the intent, its velocity, the push and the wrist's counter
-    moment. Each operation numpy's in numpy's order (dot products summed from zero), to the bit."""
+    moment. The intent follows the handle position ``followed`` and its velocity
+    ``followed_velocity`` (linear first), led by them times ``lead`` [s] (the module doc). Each
+    operation numpy's in numpy's order (dot products summed from zero), to the bit."""
     along, feed_velocity = 0.0, 0.0
     for i in range(3):
-        along += (handle[i] - anchor[i]) * tip_rotation[i, 2]
+        along += (followed[i] - anchor[i]) * tip_rotation[i, 2]
     for i in range(3):
-        feed_velocity += handle_twist[i] * tip_rotation[i, 2]
-    reach = along + feed_velocity * delay
+        feed_velocity += followed_velocity[i] * tip_rotation[i, 2]
+    reach = along + feed_velocity * lead
     lever = np.empty(3)
     for i in range(3):
         bit = tip_rotation[i, 2]

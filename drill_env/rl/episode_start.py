@@ -10,7 +10,12 @@ import numpy as np
 
 from drill_env.checks import check_seed, shown
 from drill_env.errors import BadValueError
-from drill_env.human import HELD_OUT_SEED_START, VALIDATION_SEED_START, sample_operator
+from drill_env.human import (
+    DEFAULT_OPERATOR_MODEL,
+    HELD_OUT_SEED_START,
+    VALIDATION_SEED_START,
+    sample_operator,
+)
 from drill_env.sim.operator_protocol import Operator
 from drill_env.sim.workpiece import Workpiece
 from drill_env.task.targets import DEFAULT_LOCATIONS, Target, make_targets
@@ -39,7 +44,7 @@ def checked_operator(operator: object) -> int | Operator | None:
     return operator
 
 
-def first_operator(operator: int | Operator | None, model: str = "fixed") -> Operator:
+def first_operator(operator: int | Operator | None, model: str = DEFAULT_OPERATOR_MODEL) -> Operator:
     """Who holds the handle until the first reset: the operator given, or the person of the seed
     given, or seed 0's when each reset draws one."""
     if isinstance(operator, Operator):

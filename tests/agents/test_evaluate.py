@@ -106,6 +106,29 @@ def test_the_recorded_runner_scores_as_run_episode_does(evaluated) -> None:
     assert row["termination"] == record["termination"]
 
 
+def test_an_episode_of_another_environment_version_is_run_again(evaluated, tmp_path) -> None:
+    """A folder of v0 episodes (the earlier person) resumed under v1 must not mix them in: the
+    episode whose file names another environment runs again and is stored with this one's id."""
+    import json
+
+    import drill_env
+
+    reference, _ = evaluated
+    out = tmp_path / "out"
+    shutil.copytree(reference / "episodes", out / "episodes")
+    files = sorted(out.rglob("episodes/baseline/*/*.json"))
+    stale, kept = files[0], files[1:]
+    document = json.loads(stale.read_text())
+    assert document["env_id"] == drill_env.ENV_ID
+    document["env_id"] = drill_env.ENV_ID_V0
+    stale.write_text(json.dumps(document))
+    stamps = {path: path.stat().st_mtime_ns for path in kept}
+    args = ["--policies", "baseline", *OPERATORS, "--jobs", "1", "--no-video", "--out", str(out)]
+    assert evaluate.main(args) == 0
+    assert json.loads(stale.read_text())["env_id"] == drill_env.ENV_ID
+    assert {path: path.stat().st_mtime_ns for path in kept} == stamps  # the others not run again
+
+
 @pytest.mark.slow
 def test_an_interrupted_run_resumed_gives_the_same_csv(evaluated, tmp_path) -> None:
     """Killed after its first episode, the same command finishes the rest and writes the CSV of

@@ -49,7 +49,9 @@ def test_paper_schedule_drills_all_holes_for_several_operators(guidance: bool, o
 
 
 def test_damping_trace_shows_the_table_and_one_second_ramps() -> None:
-    result = run_episode(PaperSchedule(), seed=1, operator=HELD_OUT_SEED_START + 1)
+    # The fixed-pace person stays in each phase long enough for its ramp to reach Table I's value
+    # (the adaptive one may pass the near zone within the 1 s ramp): the schedule is tested here.
+    result = run_episode(PaperSchedule(), seed=1, operator=HELD_OUT_SEED_START + 1, operator_model="fixed")
     trace = np.array([row[:3] for row in result["trace"]], dtype=float)
     values = set(np.round(trace[:, 1]).astype(int))
     assert {100, 600, 1000} <= values

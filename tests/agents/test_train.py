@@ -22,6 +22,7 @@ import yaml
 from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.callbacks import BaseCallback
 
+import drill_env
 from agents import load_policy
 from agents.evaluation.episodes import Episode, run_episode
 from agents.policies.paper import PaperSchedule
@@ -161,7 +162,9 @@ def test_a_zero_residual_plays_exactly_the_papers_schedule(control_mass: bool) -
 
 
 def test_the_residual_moves_the_damping_by_its_bounded_factor() -> None:
-    env = ResidualAction(EnvFactory({"operator": 5, "time_limit": 5.0})(), ResidualSpec(damping_factor=2.0))
+    # The fixed-pace person: still in free motion after 1.5 s (the wrapper, not the person, is tested).
+    free_for_long = {"operator": 5, "time_limit": 5.0, "operator_model": "fixed"}
+    env = ResidualAction(EnvFactory(free_for_long)(), ResidualSpec(damping_factor=2.0))
     env.reset(seed=0)
     for _ in range(15):  # 1.5 s: the damping ramps reach the asked value within a step
         *_, info = env.step(np.array([1.0, -1.0]))
@@ -339,6 +342,24 @@ def test_a_folder_holding_a_run_is_not_overwritten(ppo_run: Path, capsys) -> Non
     assert "holds a run already" in capsys.readouterr().err
     assert main(["--out", str(ppo_run), "--resume", "--seed", "3", *QUIET]) == 2
     assert "--seed cannot change them" in capsys.readouterr().err
+
+
+def test_a_run_of_the_earlier_environment_is_not_resumed_in_this_one(
+    ppo_run: Path, tmp_path: Path, capsys
+) -> None:
+    """A run started with v0's person (its run.yml says so, or says nothing: written before v1)
+    is not continued with v1's: the model would be half trained on each."""
+    import shutil
+
+    old = tmp_path / "old"
+    shutil.copytree(ppo_run, old)
+    info = yaml.safe_load((old / "run.yml").read_text())
+    assert info["env_id"] == drill_env.ENV_ID
+    before_v1 = {key: value for key, value in info.items() if key != "env_id"}
+    for recorded in ({**info, "env_id": drill_env.ENV_ID_V0}, before_v1):
+        (old / "run.yml").write_text(yaml.safe_dump(recorded))
+        assert main(["--out", str(old), "--resume", *QUIET]) == 2
+        assert f"trained in {drill_env.ENV_ID_V0}" in capsys.readouterr().err
 
 
 def test_optimize_runs_a_two_trial_search(tmp_path: Path) -> None:

@@ -178,7 +178,7 @@ def test_the_zoo_command_line_is_the_one_the_docs_give() -> None:
     the zoo parses them (``key:python-literal``) and name keywords the env takes."""
 
     text = (ROOT / "docs" / "learning.md").read_text()
-    assert "python -m rl_zoo3.train --algo ppo --env drill_env/CurvedSurfaceDrilling-v0" in text
+    assert "python -m rl_zoo3.train --algo ppo --env drill_env/CurvedSurfaceDrilling-v1" in text
     assert "--conf-file agents/hyperparams/ppo_zoo.yml" in text
     for pair in ("control_mass:True", "policy_hz:10", "reward_weights:{'time': 0.5}"):
         key, _, value = pair.partition(":")

@@ -21,8 +21,19 @@ def env() -> CurvedSurfaceDrillingEnv:
 
 def test_registered_on_import_and_by_module_prefix() -> None:
     assert drill_env.ENV_ID in gym.registry
-    made = gym.make("drill_env:drill_env/CurvedSurfaceDrilling-v0", policy_hz=20)
+    made = gym.make("drill_env:drill_env/CurvedSurfaceDrilling-v1", policy_hz=20)
     assert made.unwrapped.dt == pytest.approx(0.05)
+    assert made.unwrapped.operator_model == "adaptive"
+    made.close()
+
+
+def test_v0_is_the_same_environment_with_the_fixed_pace_person() -> None:
+    """The results made before v1 name v0: it must still give the person they were made with."""
+    assert drill_env.ENV_ID_V0 in gym.registry
+    made = gym.make(drill_env.ENV_ID_V0, policy_hz=20)
+    assert made.unwrapped.operator_model == "fixed"
+    made.reset(seed=3)
+    assert made.unwrapped.cell.operator.model == "fixed"
     made.close()
 
 
@@ -242,15 +253,18 @@ def test_human_rendering_without_a_display_is_refused_plainly(monkeypatch) -> No
 
 
 def test_the_operator_model_picks_the_person_each_reset_draws() -> None:
-    """``operator_model`` chooses who a seed gives; the same seed is the same person either way,
+    """``operator_model`` chooses who a seed gives (the adaptive person by default, v1); the same
+    seed is the same person either way but for the alignment by eye calibrated for the adaptive one,
     and the same reset seed the same episode; an unknown model is refused by name."""
-    adaptive = CurvedSurfaceDrillingEnv(operator_model="adaptive")
-    fixed = CurvedSurfaceDrillingEnv()
+    adaptive = CurvedSurfaceDrillingEnv()
+    fixed = CurvedSurfaceDrillingEnv(operator_model="fixed")
     for env in (adaptive, fixed):
         env.reset(seed=3)
     assert adaptive.cell.operator.model == "adaptive" and fixed.cell.operator.model == "fixed"
     assert adaptive.operator_seed == fixed.operator_seed
-    assert adaptive.cell.operator.params == fixed.cell.operator.params
+    calibrated = ("perception_noise", "alignment_tolerance", "display_reading_time")
+    unchanged = {k: v for k, v in vars(fixed.cell.operator.params).items() if k not in calibrated}
+    assert unchanged == {k: v for k, v in vars(adaptive.cell.operator.params).items() if k not in calibrated}
     action = action_from_damping(100.0, 5.0)
     first = [adaptive.step(action)[0] for _ in range(30)]
     adaptive.reset(seed=3)

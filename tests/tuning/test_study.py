@@ -280,13 +280,16 @@ def test_the_unconstrained_studys_best_is_now_infeasible_by_its_speed_margin() -
     """The first reference study's best schedule passed its training operators and then stopped 7
     of 40 held-out episodes on the speed limit (``results/tuned_without_margins/NOTE.md``). On the
     training operator where it came past 90 % of the limit it must now be infeasible, though it
-    stops nowhere, while the paper's schedule on the same operator is feasible."""
+    stops nowhere, while the paper's schedule on the same operator is feasible. With the person it
+    was found with, v0's fixed-pace one: v1's adaptive person, who chooses the pace for the load,
+    does not speed up under it (0.20 m/s at most on this operator, when v1 came)."""
+    person = {"operator_model": "fixed"}
     episode = training_episodes(8, seed=0)[3]
     parameters = load_schedule(ROOT / "results/tuned_without_margins/best_schedule.json")
-    paper_record = run_episode(PaperSchedule(), episode, {"guidance": True})
+    paper_record = run_episode(PaperSchedule(), episode, {"guidance": True, **person})
     reference = PaperReference.from_records([paper_record])
     study = optuna.create_study()
-    objective = Objective([episode], reference, "full", True, "effort", 0.05)
+    objective = Objective([episode], reference, "full", True, "effort", 0.05, env_options=person)
     study.enqueue_trial(_full_space_point(parameters))
     study.enqueue_trial(paper_point("full", True))
     study.optimize(objective, n_trials=2)

@@ -1,5 +1,6 @@
 command: drill_env.experiment1
-commit: 7f6758d5f7a0cd93e86a077e62a52679e7de37b1
+commit: 31d04f8b28669e5056096dd0fa0eabfe6a04c623
+env_id: drill_env/CurvedSurfaceDrilling-v1
 python: 3.11.7
 uncommitted_changes: true
 versions:

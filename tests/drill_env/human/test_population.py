@@ -4,6 +4,8 @@ same seed the same person, and the held-out people apart from the training ones.
 
 from __future__ import annotations
 
+from dataclasses import asdict
+
 import numpy as np
 import pytest
 
@@ -88,3 +90,36 @@ def test_a_person_outside_the_physical_range_is_refused_by_name() -> None:
         sample_operator(-1)
     with pytest.raises(TypeError, match="seed"):
         sample_operator(True)
+
+
+def test_the_adaptive_person_is_the_same_draw_but_for_the_alignment_by_eye() -> None:
+    """docs/human.md: the adaptive person's population is the fixed-pace person's but for three
+    ranges calibrated to the paper's Experiment I (copied here from the doc, not the code), drawn
+    from the same numbers, so that a seed is the same person in both but for these."""
+    calibrated = {
+        "perception_noise": (np.deg2rad(1.0), np.deg2rad(5.0)),
+        "alignment_tolerance": (np.deg2rad(4.0), np.deg2rad(14.0)),
+        "display_reading_time": (1.0, 3.0),
+    }
+    fixed = [sample_parameters(seed, "fixed") for seed in range(300)]
+    adaptive = [sample_parameters(seed, "adaptive") for seed in range(300)]
+    for before, after in zip(fixed, adaptive, strict=True):
+        changed = {f for f in calibrated if getattr(before, f) != getattr(after, f)}
+        assert changed == set(calibrated)
+        assert before == OperatorParameters(**{**asdict(after), **{f: getattr(before, f) for f in changed}})
+    for name, (low, high) in calibrated.items():
+        values = np.array([getattr(person, name) for person in adaptive])
+        assert values.min() >= low and values.max() <= high
+        assert values.min() < low + 0.05 * (high - low) and values.max() > high - 0.05 * (high - low)
+    # Linear draws of one uniform number: the ranks of the two persons' tolerances agree.
+    ranks = [np.argsort([p.alignment_tolerance for p in people]) for people in (fixed, adaptive)]
+    assert np.array_equal(*ranks)
+
+
+def test_an_unknown_operator_model_is_refused_by_name() -> None:
+    from drill_env.errors import BadValueError
+
+    with pytest.raises(BadValueError, match=r"operator model.*'tired'"):
+        sample_parameters(3, "tired")
+    with pytest.raises(BadValueError, match=r"operator model.*'tired'"):
+        sample_operator(3, "tired")

@@ -111,3 +111,32 @@ def test_the_hand_keeps_its_place_sideways_and_follows_the_feed_a_reaction_delay
     ahead = 0.01 * PERSON.reaction_delay  # the intent is where the feed will be a reaction delay on
     np.testing.assert_allclose(feeding.position, handle + np.array([0.0, 0.0, -0.002 - ahead]), atol=1e-12)
     np.testing.assert_allclose(feeding.velocity, [0.0, 0.0, -0.01], atol=1e-15)
+
+
+def test_the_adaptive_person_follows_the_feed_as_seen_so_the_arm_damps_it() -> None:
+    """A voluntary intent can only follow what was seen a reaction delay ago: at a steady feed v the
+    adaptive person's intent lags the handle by v times the delay, so the arm's stiffness pulls
+    against the feed (K_h delay v, a damper). The fixed-pace person's leads it by as much, a force
+    with the feed: negative damping (push.py's module doc), which fed a 5 Hz hand resonance while
+    the bit sat in the sheet."""
+    feed, delay = 0.01, PERSON.reaction_delay
+    handle = MARK + np.array([0.0, 0.1, 0.05])
+    offsets = {}
+    for follows_seen in (True, False):
+        push = Push(PERSON, follows_seen=follows_seen)
+        push.begin()
+        tool = HeldTool(tip_position=MARK.copy(), tip_rotation=BIT_DOWN, handle_position=handle.copy())
+        push.hand_target(tool, np.array([1.0, 0.0, 0.0]), guided=True)  # anchored here
+        # One second of feeding along the bit (down), seen a reaction delay late.
+        bit = BIT_DOWN[:, 2]
+        now = 1.0
+        tool.handle_position = handle + feed * now * bit
+        tool.tip_position = MARK + feed * now * bit
+        tool.handle_twist = np.concatenate([feed * bit, np.zeros(3)])
+        was = seen(now - delay, feed, MARK + feed * (now - delay) * bit)
+        push.update(was, MARK, now, PERIOD)
+        target = push.hand_target(tool, np.array([1.0, 0.0, 0.0]), guided=True)
+        offsets[follows_seen] = float((target.position - tool.handle_position) @ bit)
+        np.testing.assert_allclose(target.velocity, feed * bit, atol=1e-15)  # the feed seen: steady
+    assert offsets[True] == pytest.approx(-feed * delay, rel=1e-9)  # behind the feed: resists it
+    assert offsets[False] == pytest.approx(feed * delay, rel=1e-9)  # ahead of it: pushes it on

@@ -5,6 +5,12 @@ below the stability boundary on held-out operators without touching the paper's,
 The guard's thresholds were calibrated on training operators 0-7 only (``StabilityGuard``'s
 docstring); every judgement here is on held-out operators (``HELD_OUT_SEED_START`` on) or on a
 random policy, independent facts the calibration never saw.
+
+The laws were set and judged with the fixed-pace person of environment v0, and these judgements
+keep that person (``PERSON``). With v1's adaptive person they do not all hold (measured when v1
+came: the paper's schedule woke the guard for 0.9 s on operator 1000001, and the guarded schedules
+below the boundary came out less stable than the paper's on two of three operators); the guard is
+off by default, and its laws are to be judged again with v1's person (docs/guard.md).
 """
 
 from __future__ import annotations
@@ -35,11 +41,17 @@ few counted ticks of the measure's slow average (at most 0.008 N^2 on the traini
 the oscillation stop is at 100 N^2, the first guard left 1-5 N^2)."""
 
 
+PERSON = "fixed"
+"""Whom the guard's laws were set and judged with (the module doc)."""
+
+
 def _episode(shared: SharedResults, drill_damping: float | None, operator: int, guard: bool = False) -> dict:
     """The paper's schedule (``None``), or it with this drilling damping, on a held-out operator,
     guarded or not; played once in a run, however many tests ask for it (``shared``)."""
     policy = PaperSchedule() if drill_damping is None else PaperSchedule(drill_damping=drill_damping)
-    env_kwargs = {"guidance": True, "stability_guard": True} if guard else {"guidance": True}
+    env_kwargs = {"guidance": True, "operator_model": PERSON}
+    if guard:
+        env_kwargs["stability_guard"] = True
     key = f"guard-{drill_damping}-{operator}-{'guarded' if guard else 'bare'}"
     return shared.get(key, partial(run_episode, policy, Episode(operator, operator * 100), env_kwargs))
 
@@ -73,7 +85,7 @@ def test_the_guard_is_a_frozen_typed_config() -> None:
 def _session(guard) -> dict:
     operator = HELD_OUT_SEED_START
     options = {} if guard == "default" else {"stability_guard": guard}
-    task = DrillingTask(operator=sample_operator(operator), guidance=True, seed=None, **options)
+    task = DrillingTask(operator=sample_operator(operator, PERSON), guidance=True, seed=None, **options)
     task.reset(seed=operator * 100)
     return task.run()["metrics"]
 

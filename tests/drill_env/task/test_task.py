@@ -18,7 +18,10 @@ from drill_env.task.guidance import DampingSchedule, GuidanceConfig, Phase
 
 @pytest.fixture(scope="module")
 def guided_trial() -> DrillingTask:
-    task = DrillingTask(operator=HumanOperator(OperatorParameters(lateral_push_fraction=0.3)), seed=0)
+    # The fixed-pace person: long enough in each phase for the ramps to reach Table I's values.
+    task = DrillingTask(
+        operator=HumanOperator(OperatorParameters(lateral_push_fraction=0.3), "fixed"), seed=0
+    )
     task.alignment_checks = []
     task.lateral_offsets = {0: [], 1: [], 2: []}
     task.damping_trace = []
