@@ -17,16 +17,12 @@ if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
 import gymnasium
 
 from drill_env.errors import BadTypeError, BadValueError, DrillEnvError, SimulationDivergedError
+from drill_env.runinfo import ENV_ID, ENV_ID_V0
 from drill_env.session import DrillingTask
 from drill_env.sim.admittance import AdmittanceController
 from drill_env.sim.cell import DrillingCell
 from drill_env.sim.guard import StabilityGuard
 from drill_env.sim.operator_protocol import Operator, ScriptedWrench
-
-ENV_ID = "drill_env/CurvedSurfaceDrilling-v1"
-"""The environment: the person who answers the controller (``drill_env.human``, docs/human.md)."""
-ENV_ID_V0 = "drill_env/CurvedSurfaceDrilling-v0"
-"""The environment before it: the fixed-pace person, with whom the results marked v0 were made."""
 
 # The time limit is the env's own (``time_limit`` seconds, whatever ``policy_hz``), so no
 # step-count TimeLimit wrapper is registered.

@@ -13,7 +13,11 @@ from pathlib import Path
 
 import yaml
 
-import drill_env
+ENV_ID = "drill_env/CurvedSurfaceDrilling-v1"
+"""The environment: the person who answers the controller (``drill_env.human``, docs/human.md).
+Kept here, at the bottom of the package, because every run records it (``run.yml``)."""
+ENV_ID_V0 = "drill_env/CurvedSurfaceDrilling-v0"
+"""The environment before it: the fixed-pace person, with whom the results marked v0 were made."""
 
 PACKAGE_ROOT = Path(__file__).resolve().parent.parent
 
@@ -62,7 +66,7 @@ def write_run_info(out: Path, command: str, arguments: argparse.Namespace | dict
             versions[package] = None
     info = {
         "command": command,
-        "env_id": drill_env.ENV_ID,
+        "env_id": ENV_ID,
         **git_commit(),
         "python": platform.python_version(),
         "versions": versions,
