@@ -47,7 +47,7 @@ def measure(ticks: int, rounds: int) -> dict[str, float]:
     cell.step(200)  # compile and warm up
     guarded = DrillingCell(ScriptedWrench([5.0, 0.0, 0.0, 0.0, 0.0, 0.0]), seed=0, stability_guard=True)
     guarded.step(200)
-    task = DrillingTask(seed=0)
+    task = DrillingTask(operator=HumanOperator(model="fixed"), seed=0)  # as the earlier figures
     adaptive = DrillingTask(operator=HumanOperator(model="adaptive"), seed=0)
     periods = max(ticks // task.cell.operator_period, 1)
     raw_data = mujoco.MjData(cell.model)

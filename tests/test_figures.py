@@ -57,7 +57,8 @@ def test_drift_without_a_wrench_is_the_tares_residual_through_the_damping() -> N
 def test_plunge_after_breakthrough_in_experiment_one() -> None:
     """docs/verification.md "plunge after breakthrough": the tip's depth past the complete hole in the holes'
     records of ``python -m drill_env.experiment1`` (``results/experiment1/trials/``), drilling
-    damping 1000 N s/m. Measured: mean 8.9 mm, 5.2-11.3 mm over the 120 holes.
+    damping 1000 N s/m. Measured: mean 6.8 mm, 3.4-9.3 mm over the 120 holes (v1's person, whose
+    arm lags the feed it saw, and so resists the plunge; v0's: mean 8.9 mm, 5.2-11.3 mm).
 
     Its order, by hand: a 20-60 N push moves the bit at F / b = 20-60 mm/s once the sheet gives
     way, for the person's 120-250 ms reaction and the admittance's m / b = 50 ms: 3-18 mm."""
@@ -68,8 +69,8 @@ def test_plunge_after_breakthrough_in_experiment_one() -> None:
                 plunges.append(hole["plunge"])
     plunges = np.array(plunges)
     assert plunges.size >= 100 and np.all(np.isfinite(plunges))
-    assert plunges.mean() == pytest.approx(8.9, abs=0.5)
-    assert plunges.min() > 5.0 and plunges.max() < 11.5
+    assert plunges.mean() == pytest.approx(6.8, abs=0.5)
+    assert plunges.min() > 3.2 and plunges.max() < 9.5
     assert 3.0 < plunges.min() and plunges.max() < 18.0
 
 

@@ -1,5 +1,6 @@
 command: agents.evaluate
-commit: 07dc80349661f32ea35bcdee664222717aec0c03
+commit: 9a004e79eab1bc09cfa2086586c9c9a90f2203b7
+env_id: drill_env/CurvedSurfaceDrilling-v1
 python: 3.11.7
 uncommitted_changes: true
 versions:

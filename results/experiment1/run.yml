@@ -1,7 +1,8 @@
 command: drill_env.experiment1
-commit: 7d7d8af2fc9abf232ddc65c35c00c4badf7962cd
+commit: 9a004e79eab1bc09cfa2086586c9c9a90f2203b7
+env_id: drill_env/CurvedSurfaceDrilling-v1
 python: 3.11.7
-uncommitted_changes: false
+uncommitted_changes: true
 versions:
   drill_env: 0.1.0
   gymnasium: 1.4.0
