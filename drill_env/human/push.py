@@ -11,12 +11,12 @@ it feed along the bit.
 
 How the hand's intent follows the feed differs between the two people. The fixed-pace person's
 intent leads the tool by the feed it has now times the reaction delay; through the arm's
-stiffness that is a force in phase with the feed's speed, K_h times the delay (some 100-600 N s/m
-for a co-contracted arm): negative damping, undelayed, which no voluntary correction can give. It
-fed the hand's own resonance (its mass on the co-contracted arm, 4-6 Hz) while the bit sat in the
-sheet, until the oscillation stop ended the session (validation people 900 412 and 900 490 of the
-adaptive person, before it followed what it saw). The adaptive person's intent follows the feed as
-it was seen, a reaction delay ago (``Push.follows_seen``): the arm then lags the tool, which
+stiffness that is a force in phase with the feed's speed, K_h times the delay (400 N s/m for a
+2000 N/m co-contracted arm and 0.2 s): negative damping, undelayed, which no voluntary
+correction can give. With it, the adaptive person ended unguided sessions on the oscillation
+stop while the bit sat in the sheet (validation people 900 412 and 900 490 in Experiment I,
+before it followed what it saw; both finish now). The adaptive person's intent follows the feed
+as it was seen, a reaction delay ago (``Push.follows_seen``): the arm then lags the tool, which
 damps it.
 """
 

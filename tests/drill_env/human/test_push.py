@@ -117,8 +117,8 @@ def test_the_adaptive_person_follows_the_feed_as_seen_so_the_arm_damps_it() -> N
     """A voluntary intent can only follow what was seen a reaction delay ago: at a steady feed v the
     adaptive person's intent lags the handle by v times the delay, so the arm's stiffness pulls
     against the feed (K_h delay v, a damper). The fixed-pace person's leads it by as much, a force
-    with the feed: negative damping (push.py's module doc), which fed a 5 Hz hand resonance while
-    the bit sat in the sheet."""
+    with the feed: negative damping (push.py's module doc), with which unguided sessions ended on
+    the oscillation stop while the bit sat in the sheet."""
     feed, delay = 0.01, PERSON.reaction_delay
     handle = MARK + np.array([0.0, 0.1, 0.05])
     offsets = {}
