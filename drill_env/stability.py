@@ -123,3 +123,64 @@ def linear_critical_damping(stiffness: float, loop: LinearLoop | None = None) ->
     if margin(low) < 0.0:
         return 0.0
     return float(np.exp(optimize.brentq(margin, low, high, xtol=1e-6)))
+
+
+@dataclass(frozen=True)
+class VelocityLoop:
+    """Keemink, van der Kooij and Stienen 2018's 1-DoF model of an admittance-controlled robot
+    (PARAMETERS.md 1.4): a robot of mass ``robot_mass`` m_r [kg] and physical damping
+    ``robot_damping`` b_r [N s/m] whose motion controller tracks the admittance's velocity
+    reference with a PI law of gains ``proportional_gain`` K_p [N s/m] and ``integral_gain``
+    K_i [N/m] (a position servo's damping and stiffness), the measured force filtered by a first
+    order lag of ``force_filter_time`` tau_f [s]."""
+
+    robot_mass: float
+    robot_damping: float
+    proportional_gain: float
+    integral_gain: float = 0.0
+    force_filter_time: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("robot_mass", "proportional_gain"):
+            if not getattr(self, name) > 0.0:
+                raise BadValueError(f"{name} must be positive, got {getattr(self, name)!r}")
+        for name in ("robot_damping", "integral_gain", "force_filter_time"):
+            if not getattr(self, name) >= 0.0:
+                raise BadValueError(f"{name} must be non-negative, got {getattr(self, name)!r}")
+
+    @classmethod
+    def of_servo(
+        cls, apparent_mass: float, frequency: float, damping_ratio: float, force_filter_time: float = 0.0
+    ) -> VelocityLoop:
+        """A servo that makes the robot's ``apparent_mass`` [kg] a second-order system of natural
+        ``frequency`` [Hz] and ``damping_ratio``: its damping 2 zeta omega m is K_p, its stiffness
+        omega^2 m is K_i (a PD position servo is a PI velocity one); no physical damping."""
+        omega = 2.0 * np.pi * frequency
+        return cls(
+            robot_mass=apparent_mass,
+            robot_damping=0.0,
+            proportional_gain=2.0 * damping_ratio * omega * apparent_mass,
+            integral_gain=omega**2 * apparent_mass,
+            force_filter_time=force_filter_time,
+        )
+
+
+def minimum_passive_mass(loop: VelocityLoop) -> float:
+    """The smallest virtual mass the loop renders passively [kg] (Keemink et al. 2018, Eqs. 7-8
+    and 11): m_r K_p / (K_p + b_r) + K_p tau_f. A feedback-only admittance loop cannot render
+    less than about the robot's own mass; a force filter raises the bound by K_p tau_f. (The
+    integral gain must also stay small enough, :func:`largest_passive_integral_gain`.)"""
+    kp = loop.proportional_gain
+    return loop.robot_mass * kp / (kp + loop.robot_damping) + kp * loop.force_filter_time
+
+
+def largest_passive_integral_gain(loop: VelocityLoop, virtual_mass: float, virtual_damping: float) -> float:
+    """The largest K_i [N/m] with which the loop renders ``virtual_mass`` [kg] and
+    ``virtual_damping`` [N s/m] passively (Keemink et al. 2018, section 6.4):
+    b_v (K_p + b_v)(K_p + b_r) / (b_r m_v + b_v m_r). Virtual damping widens what is passive;
+    with none, no integral action is."""
+    kp, br = loop.proportional_gain, loop.robot_damping
+    denominator = br * virtual_mass + virtual_damping * loop.robot_mass
+    if denominator == 0.0:
+        return float("inf")
+    return virtual_damping * (kp + virtual_damping) * (kp + br) / denominator

@@ -78,3 +78,76 @@ def test_stability_map_command_writes_its_results(tmp_path) -> None:
     assert 50.0 < simulated < 5000.0
     assert (tmp_path / "boundary.png").stat().st_size > 10_000
     assert "stability_map" in (tmp_path / "command.txt").read_text()
+
+
+# -- Keemink, van der Kooij and Stienen 2018's passivity bounds (PARAMETERS.md 1.4) ---------------
+
+KEEMINK_TABLE_1 = {
+    "robot_mass": 10.0,
+    "robot_damping": 5.0,
+    "proportional_gain": 100.0,
+    "integral_gain": 2000.0,
+}
+"""Their Table 1's illustrative robot: m_r 10 kg, b_r 5 N s/m, k_p 100 N s/m, k_i 2000 N/m (and
+m_v 2 kg, m_ps 2 kg)."""
+
+
+def test_the_feedback_only_mass_bound_is_keeminks_for_their_table_1_robot() -> None:
+    """Worked by hand from Eqs. 7-8 and 11: m_r k_p / (k_p + b_r) = 10 x 100 / 105 = 9.524 kg, so
+    their example's 2 kg is not passive by feedback alone; a 10 ms force filter adds
+    k_p tau_f = 1 kg."""
+    from drill_env.stability import VelocityLoop, minimum_passive_mass
+
+    loop = VelocityLoop(**KEEMINK_TABLE_1)
+    assert minimum_passive_mass(loop) == pytest.approx(9.5238, abs=1e-4)
+    assert minimum_passive_mass(loop) > 2.0
+    filtered = VelocityLoop(**KEEMINK_TABLE_1, force_filter_time=0.01)
+    assert minimum_passive_mass(filtered) == pytest.approx(10.5238, abs=1e-4)
+
+
+def test_the_integral_gain_bound_is_keeminks_and_virtual_damping_widens_it() -> None:
+    """Section 6.4, by hand for their robot at m_v = 2 kg: b_v (k_p + b_v)(k_p + b_r) /
+    (b_r m_v + b_v m_r) is 10 x 110 x 105 / (10 + 100) = 1050 N/m with b_v = 10 N s/m (below
+    their k_i of 2000: not passive), 200 x 300 x 105 / (10 + 2000) = 3134 N/m with 200."""
+    from drill_env.stability import VelocityLoop, largest_passive_integral_gain
+
+    loop = VelocityLoop(**KEEMINK_TABLE_1)
+    assert largest_passive_integral_gain(loop, 2.0, 10.0) == pytest.approx(1050.0, rel=1e-12)
+    assert largest_passive_integral_gain(loop, 2.0, 200.0) == pytest.approx(3134.33, abs=0.01)
+    assert largest_passive_integral_gain(loop, 2.0, 0.0) == 0.0
+
+
+def test_a_servo_is_a_pi_velocity_loop_of_its_damping_and_stiffness() -> None:
+    """By hand: 20 kg at 12 Hz and zeta 0.9 is 2 x 0.9 x 75.40 x 20 = 2714 N s/m and
+    75.40^2 x 20 = 113 700 N/m; bad values are refused by name."""
+    from drill_env.errors import BadValueError
+    from drill_env.stability import VelocityLoop
+
+    servo = VelocityLoop.of_servo(20.0, 12.0, 0.9)
+    assert servo.proportional_gain == pytest.approx(2714.3, abs=0.1)
+    assert servo.integral_gain == pytest.approx(113_700, rel=1e-4)
+    with pytest.raises(BadValueError, match="robot_mass"):
+        VelocityLoop(robot_mass=0.0, robot_damping=0.0, proportional_gain=1.0)
+    with pytest.raises(BadValueError, match="force_filter_time"):
+        VelocityLoop(robot_mass=1.0, robot_damping=0.0, proportional_gain=1.0, force_filter_time=-1.0)
+
+
+def test_the_bounds_command_uses_the_cells_apparent_mass_and_writes_its_table(tmp_path) -> None:
+    """The apparent mass along z is the stiff-contact map's effective tip mass (20.42 kg there,
+    results/stability_boundary), each bound lies above its apparent mass (no filter lowers it),
+    and the command writes its table and run files."""
+    from drill_env import admittance_bounds
+    from drill_env.stability_map import effective_tip_mass
+
+    cell = DrillingCell()
+    posture = solve_posture(cell.model, APEX_ABOVE)
+    masses = admittance_bounds.apparent_masses(cell, posture)
+    assert masses[2] == pytest.approx(effective_tip_mass(DrillingCell(), posture), rel=1e-9)
+    assert masses[2] == pytest.approx(20.42, abs=0.01)
+    admittance_bounds.main(["--virtual-mass", "50", "12", "--out", str(tmp_path)])
+    text = (tmp_path / "bounds.md").read_text()
+    for line in text.splitlines()[4:7]:
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        apparent, bound, lagged = float(cells[1]), float(cells[5]), float(cells[6])
+        assert apparent < bound < lagged
+    assert (tmp_path / "run.yml").is_file() and (tmp_path / "command.txt").is_file()
