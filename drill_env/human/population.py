@@ -192,9 +192,9 @@ ADAPTIVE_POPULATION: dict[str, tuple[float, float, str]] = {
     **POPULATION,
     # How the adaptive person aligns by eye, calibrated on validation people (900 400-900 449,
     # docs/human.md) to the paper's Experiment I without guidance: errors at drill start of 3-16
-    # degrees, guidance saving 26 % of the time and 16 % of the effort. The fixed-pace person's
-    # ranges above gave the adaptive person 2.4 degrees of polar error (the paper's participants:
-    # 3 or more), and it aligned faster than the paper's participants did.
+    # degrees, guidance saving 26 % of the time and 16 % of the effort. With the fixed-pace
+    # person's ranges above the adaptive person's polar error stayed under the paper's 3 degrees,
+    # and it aligned faster than the paper's participants did.
     "perception_noise": (np.deg2rad(1.0), np.deg2rad(5.0), "linear"),
     "alignment_tolerance": (np.deg2rad(4.0), np.deg2rad(14.0), "linear"),
     "display_reading_time": (1.0, 3.0, "log"),
