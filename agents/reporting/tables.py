@@ -5,7 +5,9 @@ person, so each operator's metric is first averaged over their trials (as Experi
 the 95 % confidence intervals (Student's t) are over operators. Against the reference (the paper's
 schedule, ``baseline``), the comparison is paired: each policy was run on the same operators with
 the same episode seeds (common random numbers), an episode counts only where both policies have it
-(a failed episode drops its pair), and the paired difference of the operators' means is summarised
+(a failed episode drops its pair; for a session's totals, :data:`FINISHED_ONLY`, so does an
+episode that did not drill every hole: a session cut short by a stop or the time limit spends
+less, and compared would look like a saving), and the paired difference of the operators' means is summarised
 by ``agents.evaluation.episodes.paired_difference`` (mean, 95 % t CI, Wilcoxon's signed-rank p from scipy).
 
 Two percents appear, and they are not the same thing:
@@ -26,6 +28,8 @@ import numpy as np
 from agents.evaluation.episodes import EPISODE_METRICS, paired_difference
 
 SUMMARY_METRICS = tuple(name for name in EPISODE_METRICS if name != "holes_total")
+FINISHED_ONLY = ("E_tot", "E_F", "E_tau", "t_tot")
+"""The session totals, compared only over the pairs whose episodes both drilled every hole."""
 """Every metric of an episode but the number of targets (the same for all)."""
 LABELS = {
     "E_tot": "E_tot [J]",
@@ -157,7 +161,13 @@ def _compare(treatment: Sequence[dict], control: Sequence[dict], metric: str) ->
     """The paired comparison of one metric over the episodes both policies have."""
 
     def finite(rows: Sequence[dict]) -> set[tuple[int, int]]:
-        return {(r["operator"], r["trial"]) for r in rows if not r["error"] and np.isfinite(r[metric])}
+        return {
+            (r["operator"], r["trial"])
+            for r in rows
+            if not r["error"]
+            and np.isfinite(r[metric])
+            and (metric not in FINISHED_ONLY or r["holes_drilled"] >= r["holes_total"])
+        }
 
     both = finite(treatment) & finite(control)
     a, b = _operator_means(treatment, metric, both), _operator_means(control, metric, both)

@@ -1,5 +1,5 @@
 command: agents.evaluate
-commit: 9a004e79eab1bc09cfa2086586c9c9a90f2203b7
+commit: 1d367ab06b480091ae7ac7929554d94cbb1b88a2
 env_id: drill_env/CurvedSurfaceDrilling-v1
 python: 3.11.7
 uncommitted_changes: true

@@ -1,8 +1,8 @@
 command: agents.evaluate
-commit: 24460fbdde96b7f08748d4eb6797be766767ccec
+commit: 1d367ab06b480091ae7ac7929554d94cbb1b88a2
 env_id: drill_env/CurvedSurfaceDrilling-v1
 python: 3.11.7
-uncommitted_changes: false
+uncommitted_changes: true
 versions:
   drill_env: 0.1.0
   gymnasium: 1.4.0

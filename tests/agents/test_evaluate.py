@@ -234,6 +234,28 @@ def test_the_paired_comparison_says_which_percent_is_which() -> None:
     assert entry["n_pairs"] == 3
 
 
+def test_a_session_cut_short_is_not_compared_as_a_saving() -> None:
+    """A policy that stops one operator's session early spends less there; its effort and time are
+    compared over the pairs both finished (two of three here, by hand: 8 + 17 against 10 + 20), while
+    its stops and holes are compared over all three."""
+    rows = []
+    episodes = [((10.0, 3.0, 0.0), (8.0, 3.0, 0.0)), ((20.0, 3.0, 0.0), (17.0, 3.0, 0.0))]
+    episodes.append(((30.0, 3.0, 0.0), (5.0, 1.0, 1.0)))  # stopped after one hole
+    for operator, pair in enumerate(episodes):
+        for policy, (effort, holes, stopped) in zip(("baseline", "tuned"), pair, strict=True):
+            row = {"policy": policy, "guidance": "WOH", "operator": operator, "trial": 0, "error": ""}
+            row.update(dict.fromkeys(EPISODE_METRICS, effort))
+            row.update(holes_drilled=holes, holes_total=3.0, stopped=stopped)
+            rows.append(row)
+    entries = {
+        e["metric"]: e for e in summarize(rows, ["baseline", "tuned"], "baseline") if e["policy"] == "tuned"
+    }
+    assert entries["E_tot"]["n_pairs"] == entries["t_tot"]["n_pairs"] == 2
+    assert entries["E_tot"]["ratio_of_means"] == pytest.approx(25.0 / 30.0)
+    assert entries["stopped"]["n_pairs"] == entries["holes_drilled"]["n_pairs"] == 3
+    assert entries["stopped"]["difference"] == pytest.approx(1.0 / 3.0)
+
+
 def test_a_negative_mean_return_is_compared_by_its_difference_only() -> None:
     """A return of -2 against the paper's -10 is better by 8; a percent of the negative mean
     would read -80 %, a loss: the summary gives the difference and no percent."""
