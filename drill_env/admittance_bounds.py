@@ -21,12 +21,11 @@ import argparse
 import sys
 from pathlib import Path
 
-import mujoco
 import numpy as np
 
 from drill_env.runinfo import write_run_info
 from drill_env.sim.cell import DrillingCell
-from drill_env.sim.posture import solve_posture
+from drill_env.sim.posture import solve_posture, tip_apparent_masses
 from drill_env.sim.sensors import SensorConfig
 from drill_env.stability import VelocityLoop, minimum_passive_mass
 
@@ -36,19 +35,10 @@ AXES = ("x", "y", "z")
 
 
 def apparent_masses(cell: DrillingCell, posture: np.ndarray) -> np.ndarray:
-    """The arm's apparent mass at the drill tip along world x, y and z [kg]: the diagonal of the
-    operational-space inertia (J M^-1 J^T)^-1 of the tip's full twist, the mass felt along that
-    axis with the other five held by the servo (as ``drill_env.stability_map``'s along z)."""
+    """The arm's apparent mass at the drill tip along world x, y and z in ``posture`` [kg]
+    (``drill_env.sim.posture.tip_apparent_masses``; its z is ``drill_env.stability_map``'s)."""
     cell.reset(posture=posture)
-    model, data = cell.model, cell.data
-    inertia = np.zeros((model.nv, model.nv))
-    mujoco.mj_fullM(model, data, inertia)
-    position = np.zeros((3, model.nv))
-    rotation = np.zeros((3, model.nv))
-    mujoco.mj_jacSite(model, data, position, rotation, model.site("drill_tip").id)
-    jacobian = np.vstack([position, rotation])
-    operational = np.linalg.inv(jacobian @ np.linalg.solve(inertia, jacobian.T))
-    return np.diag(operational)[:3].copy()
+    return tip_apparent_masses(cell.model, cell.data)
 
 
 def bounds(virtual_masses: list[float]) -> list[dict[str, float | str]]:

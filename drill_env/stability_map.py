@@ -17,7 +17,6 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
-import mujoco
 import numpy as np
 from tqdm import tqdm
 
@@ -25,7 +24,7 @@ from drill_env.runinfo import write_run_info
 from drill_env.sim.cell import DrillingCell
 from drill_env.sim.contact import ContactConfig
 from drill_env.sim.operator_protocol import ScriptedWrench
-from drill_env.sim.posture import solve_posture
+from drill_env.sim.posture import solve_posture, tip_apparent_masses
 from drill_env.sim.robot import InnerLoopConfig
 from drill_env.stability import LinearLoop, linear_critical_damping, oscillation_energy
 
@@ -80,14 +79,7 @@ def simulated_critical_damping(
 def effective_tip_mass(cell: DrillingCell, posture: np.ndarray) -> float:
     """Operational-space inertia of the arm at the tip along world z [kg]."""
     cell.reset(posture=posture)
-    model, data = cell.model, cell.data
-    inertia = np.zeros((model.nv, model.nv))
-    mujoco.mj_fullM(model, data, inertia)
-    jac_position = np.zeros((3, model.nv))
-    jac_rotation = np.zeros((3, model.nv))
-    mujoco.mj_jacSite(model, data, jac_position, jac_rotation, model.site("drill_tip").id)
-    jacobian = np.vstack([jac_position, jac_rotation])
-    return float(np.linalg.inv(jacobian @ np.linalg.solve(inertia, jacobian.T))[2, 2])
+    return float(tip_apparent_masses(cell.model, cell.data)[2])
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -81,3 +81,17 @@ def solve_posture(
     if np.any(np.abs(q) > POSITION_LIMITS):
         raise BadValueError(f"tip pose {target.tolist()} needs joints beyond their limits: {q.round(3)}")
     return q
+
+
+def tip_apparent_masses(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
+    """The arm's apparent mass at the drill tip along world x, y and z in the posture ``data``
+    holds [kg]: the diagonal of the operational-space inertia (J M^-1 J^T)^-1 of the tip's full
+    twist, the mass felt along that axis with the other five held still (link and rotor inertias,
+    the drill)."""
+    inertia = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, inertia)
+    position = np.zeros((3, model.nv))
+    rotation = np.zeros((3, model.nv))
+    mujoco.mj_jacSite(model, data, position, rotation, model.site("drill_tip").id)
+    jacobian = np.vstack([position, rotation])
+    return np.diag(np.linalg.inv(jacobian @ np.linalg.solve(inertia, jacobian.T)))[:3].copy()

@@ -133,16 +133,13 @@ def test_a_servo_is_a_pi_velocity_loop_of_its_damping_and_stiffness() -> None:
 
 
 def test_the_bounds_command_uses_the_cells_apparent_mass_and_writes_its_table(tmp_path) -> None:
-    """The apparent mass along z is the stiff-contact map's effective tip mass (20.42 kg there,
-    results/stability_boundary), each bound lies above its apparent mass (no filter lowers it),
-    and the command writes its table and run files."""
+    """The apparent mass along z is the one the stiff-contact map recorded (20.42 kg,
+    results/stability_boundary/command.txt), each bound lies above its apparent mass
+    (no filter lowers it), and the command writes its table and run files."""
     from drill_env import admittance_bounds
-    from drill_env.stability_map import effective_tip_mass
 
     cell = DrillingCell()
-    posture = solve_posture(cell.model, APEX_ABOVE)
-    masses = admittance_bounds.apparent_masses(cell, posture)
-    assert masses[2] == pytest.approx(effective_tip_mass(DrillingCell(), posture), rel=1e-9)
+    masses = admittance_bounds.apparent_masses(cell, solve_posture(cell.model, APEX_ABOVE))
     assert masses[2] == pytest.approx(20.42, abs=0.01)
     admittance_bounds.main(["--virtual-mass", "50", "12", "--out", str(tmp_path)])
     text = (tmp_path / "bounds.md").read_text()
