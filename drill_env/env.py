@@ -144,27 +144,22 @@ class CurvedSurfaceDrillingEnv(gym.Env):
     | `reward_weights` | RewardWeights, dict | defaults | weights of the reward's parts |
     | `safety_limits` | SafetyLimits, dict | defaults | what ends an episode as unsafe (sim.safety) |
     | `stability_guard` | bool, StabilityGuard | False | damping added at an oscillation's onset (sim.guard) |
+    | `joint_elasticity` | bool | True | elastic joints (sim.elasticity); False: rigid (v0, v1) |
+    | `physical_hand_mass` | bool | True | the hand's mass moves with the handle (sim.hand); False: v0, v1 |
     | `render_mode` | str | None | "rgb_array" or "human" |
     | `width`, `height` | int | 640, 480 | rendered frame size |
 
     ## Version History
 
-    * v0: first release (iiwa 7 R800 cell, 1 kHz admittance loop, simulated operator population);
-      safety checked every tick, one oscillation measure for metric, reward and stop, an end cost
-      for unfinished work, finite observation bounds, the IK holding joint limits.
-    * v0, populations: "validation" (seeds 900 000 to 999 999) split from "training", which now
-      draws below 900 000, so that a learner's validation people are never trained on; a
-      "training" env made with the same reset seed meets other people than before.
-    * v0, stability guard: the keyword ``stability_guard`` (off by default: every run without it
-      is unchanged), ``info["guard_damping"]`` and the ``guard_*`` metrics (0 without the guard).
-    * v0, ``safety_limits`` also takes a dict of some of the limits' names (the rest at their
-      defaults), so that a command line can train under a margin below the real limits.
-    * v0, stability guard laws v4-v7: see CHANGELOG.md and docs/guard.md.
-    * v1: the person who answers the controller (``operator_model="adaptive"``, docs/human.md):
-      a pace chosen for the load expected, learnt from what is felt; force where a movement needs
-      it; an arm stiffening along an instability felt; without guidance, an alignment by eye
-      calibrated to Experiment I. Episodes, rewards and metrics differ from v0's for the same
-      seeds. ``-v0`` stays registered (``operator_model="fixed"``) for the results made with it.
+    * v0: first release (iiwa 7 R800 cell, 1 kHz admittance loop, simulated operator population),
+      safety checked every tick; later within v0: the "validation" population (900 000-999 999)
+      split from "training", the stability guard (``stability_guard``, off by default),
+      ``safety_limits`` as a dict, guard laws v4-v7 (CHANGELOG.md, docs/guard.md).
+    * v1: the person who answers the controller (``operator_model="adaptive"``, docs/human.md).
+    * v2: elastic joints (``joint_elasticity``, ``drill_env.sim.elasticity``) and the hand's mass
+      as mass (``physical_hand_mass``, ``drill_env.sim.hand``): a low virtual mass meets the
+      physics that limits it on the robot (docs/stability.md). ``-v1`` stays registered with both
+      off, ``-v0`` with both off and ``operator_model="fixed"``.
     """
 
     metadata: ClassVar[dict] = {"render_modes": ["rgb_array", "human"], "render_fps": 30}
@@ -184,14 +179,16 @@ class CurvedSurfaceDrillingEnv(gym.Env):
         reward_weights: RewardWeights | dict | None = None,
         safety_limits: SafetyLimits | dict | None = None,
         stability_guard: bool | StabilityGuard = False,
+        joint_elasticity: bool = True,
+        physical_hand_mass: bool = True,
         render_mode: str | None = None,
         width: int = 640,
         height: int = 480,
     ) -> None:
-        # Every argument is checked before the task compiles its scene.
+        # Every argument is checked before the task compiles its scene; each check returns the
+        # value as the environment keeps it (a bool, floats, an int).
         check_choice("render_mode", render_mode, self.metadata["render_modes"], optional=True)
         check_display(render_mode)
-        # Each check returns the value as the environment keeps it (a bool, floats, an int).
         self.guidance_enabled = check_bool("guidance", guidance)
         operator = checked_operator(operator)
         self.population = check_choice("population", population, POPULATIONS)
@@ -204,6 +201,8 @@ class CurvedSurfaceDrillingEnv(gym.Env):
         self.reward_weights = checked_reward_weights(reward_weights)
         self.safety_limits = checked_safety_limits(safety_limits)
         self.stability_guard = checked_guard("stability_guard", stability_guard)
+        self.joint_elasticity = check_bool("joint_elasticity", joint_elasticity)
+        self.physical_hand_mass = check_bool("physical_hand_mass", physical_hand_mass)
         self.width = check_integer("width", width, low=1)
         self.height = check_integer("height", height, low=1)
         self.render_mode = render_mode
@@ -219,6 +218,8 @@ class CurvedSurfaceDrillingEnv(gym.Env):
             time_limit=time_limit,
             safety=self.safety_limits,
             stability_guard=self.stability_guard,
+            joint_elasticity=self.joint_elasticity,
+            physical_hand_mass=self.physical_hand_mass,
         )
         self.cell = self.task.cell
         check_frame_size(render_mode, self.cell.model, self.width, self.height)

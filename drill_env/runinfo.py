@@ -13,11 +13,15 @@ from pathlib import Path
 
 import yaml
 
-ENV_ID = "drill_env/CurvedSurfaceDrilling-v1"
-"""The environment: the person who answers the controller (``drill_env.human``, docs/human.md).
-Kept here, at the bottom of the package, because every run records it (``run.yml``)."""
+ENV_ID = "drill_env/CurvedSurfaceDrilling-v2"
+"""The environment: the person who answers the controller (``drill_env.human``, docs/human.md)
+and the robot's elastic joints (``drill_env.sim.elasticity``). Kept here, at the bottom of the
+package, because every run records it (``run.yml``)."""
+ENV_ID_V1 = "drill_env/CurvedSurfaceDrilling-v1"
+"""The environment before it: the same person, rigid joints."""
 ENV_ID_V0 = "drill_env/CurvedSurfaceDrilling-v0"
-"""The environment before it: the fixed-pace person, with whom the results marked v0 were made."""
+"""The first environment: the fixed-pace person and rigid joints, with whom the results marked v0
+were made."""
 
 PACKAGE_ROOT = Path(__file__).resolve().parent.parent
 

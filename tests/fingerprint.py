@@ -6,7 +6,8 @@ metrics and hole records for a session; every observation, reward and reward par
 metrics, for an env episode. ``tests/data/fingerprint.npz`` holds what the code produced when it
 was written; ``test_fingerprint`` compares against it. The runs first recorded are the fixed-pace
 person's (environment v0), and still are: the runs with the adaptive person (v1) were added beside
-them, so that neither person changes unnoticed.
+them, so that neither person changes unnoticed. All of them run with rigid joints (environments
+v0 and v1: ``joint_elasticity=False, physical_hand_mass=False``).
 
     python -m tests.fingerprint --write     # record the current code's fingerprint
     python -m tests.fingerprint             # compare, bit for bit, and print any difference
@@ -85,7 +86,12 @@ def _numbers(prefix: str, value, out: dict[str, np.ndarray]) -> None:
 
 def session_fingerprint(operator_seed: int, guidance: bool, guard: bool, seed: int, model: str) -> dict:
     task = DrillingTask(
-        operator=sample_operator(operator_seed, model), guidance=guidance, seed=seed, stability_guard=guard
+        operator=sample_operator(operator_seed, model),
+        guidance=guidance,
+        seed=seed,
+        stability_guard=guard,
+        joint_elasticity=False,
+        physical_hand_mass=False,
     )
     result = task.run()
     out: dict[str, np.ndarray] = {}
@@ -97,7 +103,7 @@ def session_fingerprint(operator_seed: int, guidance: bool, guard: bool, seed: i
 def episode_fingerprint(spec: str, env_kwargs: dict, operator_seed: int, reset_seed: int) -> dict:
     policy = load_policy(spec)
     kwargs = {**(getattr(policy, "env_kwargs", None) or {}), **env_kwargs}
-    env = gym.make(drill_env.ENV_ID, operator=operator_seed, **kwargs)
+    env = gym.make(drill_env.ENV_ID_V1, operator=operator_seed, **kwargs)
     observation, _ = env.reset(seed=reset_seed)
     observations, rewards, parts = [observation], [], []
     state = None

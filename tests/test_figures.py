@@ -15,6 +15,7 @@ import pytest
 from drill_env.sim.cell import DrillingCell
 from drill_env.sim.contact import ContactConfig
 from drill_env.sim.drilling import DrillConfig
+from drill_env.sim.elasticity import rotor_dofs
 from drill_env.sim.operator_protocol import ScriptedWrench
 from drill_env.sim.posture import solve_posture
 from drill_env.sim.sensors import SensorConfig
@@ -126,8 +127,10 @@ def test_tool_and_robot_figures_of_the_model_page() -> None:
     model = DrillingCell().model
     links = sum(model.body(f"iiwa_link_{i}").mass[0] for i in range(8))
     assert links == pytest.approx(23.9, abs=0.05)
-    assert model.dof_armature[:7].min() == pytest.approx(1.4, abs=0.05)
-    assert model.dof_armature[:7].max() == pytest.approx(4.5, abs=0.05)
+    rotors = model.dof_armature[rotor_dofs(model)]  # elastic joints: the rotors carry it
+    assert rotors.min() == pytest.approx(1.4, abs=0.05)
+    assert rotors.max() == pytest.approx(4.5, abs=0.05)
+    assert np.all(model.dof_armature[:7] == 0.0)
     assert model.body("drill").mass[0] == pytest.approx(1.5 + 0.2 + 0.012, rel=1e-6)  # housing, chuck, bit
     assert model.body("handle_body").mass[0] == pytest.approx(0.25, rel=1e-6)
     for body in ("interaction_ft_body", "human_ft_body"):

@@ -17,7 +17,7 @@ from drill_env.human.arm import ArmImpedance, HandTarget, cocontraction_level, h
 from drill_env.human.intents import Intent, Intentions, moving_freely
 from drill_env.human.load import PAPER_PRACTICE, LoadBelief, Practice
 from drill_env.human.pace import Load
-from drill_env.human.perception import DelayedPerception
+from drill_env.human.perception import MOTION_WINDOW, DelayedPerception
 from drill_env.human.population import DEFAULT_OPERATOR_MODEL, OperatorParameters, sample_parameters
 from drill_env.human.tremor import Tremor
 from drill_env.sim.hand import RELEASED, HandCommand
@@ -74,9 +74,9 @@ class HumanOperator:
         p = self.params
         self._reset_due = False
         self._impedance = ArmImpedance(p)
-        self._perception = DelayedPerception(p.reaction_delay)
-        self._tremor = Tremor.draw(rng, p.tremor_frequency, p.tremor_amplitude)
         adaptive = self.model == "adaptive"
+        self._perception = DelayedPerception(p.reaction_delay, MOTION_WINDOW if adaptive else 0.0)
+        self._tremor = Tremor.draw(rng, p.tremor_frequency, p.tremor_amplitude)
         self._belief = (
             LoadBelief(p.load_memory, max(p.force_cap, p.drilling_push), self.practice) if adaptive else None
         )

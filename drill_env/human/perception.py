@@ -4,13 +4,19 @@ Voluntary corrections act on what was seen some 120-250 ms ago (visual feedback 
 about 200 ms, PARAMETERS.md 3.3), so the person decides from a record of the past, not from the
 tool's state now; only the arm's impedance answers the present (``drill_env.human.arm``). The
 display's two angle-error bars are read with noise and judged by the longer one.
+
+The self-paced person sees the tool's speed as the eye does, by its displacement over a short
+window (``MOTION_WINDOW``), not its instantaneous velocity: a vibration of a tenth of a millimetre
+at 10-15 Hz, which the tremor rings up in the elastic joints' first modes (environment v2), is
+invisible, and the person does not wait for it to stop before they read the display. The
+fixed-pace person (v0) keeps the instantaneous velocity.
 """
 
 from __future__ import annotations
 
 import math
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -31,11 +37,18 @@ class Perceived:
     display: Display | None
 
 
-class DelayedPerception:
-    """The record of what was sensed, kept as long as the ``delay`` [s] needs it."""
+MOTION_WINDOW = 0.1
+"""The span over which the self-paced person judges the tool's motion [s] ([U]: of the order of
+the eye's temporal integration of motion, 0.1-0.2 s)."""
 
-    def __init__(self, delay: float) -> None:
+
+class DelayedPerception:
+    """The record of what was sensed, kept as long as the ``delay`` [s] and the ``motion_window``
+    [s] need it (``motion_window`` 0: the instantaneous velocity)."""
+
+    def __init__(self, delay: float, motion_window: float = 0.0) -> None:
         self.delay = delay
+        self.motion_window = motion_window
         self._history: deque[Perceived] = deque()
 
     def sense(self, tool: ToolState, display: Display | None) -> Perceived:
@@ -53,9 +66,21 @@ class DelayedPerception:
         history = self._history
         history.append(now)
         seen_by = now.time - self.delay
-        while len(history) > 1 and history[1].time <= seen_by:
+        window = self.motion_window
+        while len(history) > 1 and history[1].time <= seen_by - window:
             history.popleft()
-        return history[0]
+        if window == 0.0:
+            return history[0]
+        seen = history[0]
+        for record in history:
+            if record.time > seen_by:
+                break
+            seen = record
+        earliest = history[0]
+        if seen.time - earliest.time < 0.5 * window:
+            return seen  # the episode is younger than the window
+        velocity = (seen.tip - earliest.tip) / (seen.time - earliest.time)
+        return replace(seen, tip_velocity=velocity)
 
 
 class DisplayReading:

@@ -15,7 +15,7 @@ from dataclasses import replace
 import mujoco
 import numpy as np
 
-from drill_env.checks import check_array, check_instance, check_integer, check_number, check_seed
+from drill_env.checks import check_array, check_bool, check_instance, check_integer, check_number, check_seed
 from drill_env.errors import BadValueError, SimulationDivergedError
 from drill_env.sim import tick
 from drill_env.sim.admittance import AdmittanceConfig, AdmittanceController
@@ -23,8 +23,9 @@ from drill_env.sim.contact import ContactConfig
 from drill_env.sim.control_callback import TickContext, install_callback
 from drill_env.sim.controls import CellControls
 from drill_env.sim.drilling import DrillConfig
+from drill_env.sim.elasticity import JointElasticity
 from drill_env.sim.guard.config import StabilityGuard, checked_guard
-from drill_env.sim.hand import RELEASED, HandCommand
+from drill_env.sim.hand import CARRIED_MASS, MASS, RELEASED, HandCommand
 from drill_env.sim.operator_protocol import Operator, ToolState
 from drill_env.sim.oscillation import OscillationMeasure
 from drill_env.sim.readout import CellReadout
@@ -48,6 +49,13 @@ class DrillingCell(CellReadout, CellControls):
         workpiece_pose: where the workpiece frame sits.
         admittance: virtual mass and starting damping (the paper's Table I, free motion).
         inner_loop: the robot's motion loop (latency, IK, servo bandwidth).
+        joint_elasticity: the joints' compliance between motor and link
+            (``drill_env.sim.elasticity``): ``True`` (default) for :class:`JointElasticity`'s
+            defaults, a :class:`JointElasticity`, or ``False`` for rigid joints (environments v0
+            and v1).
+        physical_hand_mass: ``True`` (default): the hand's mass is mass in the handle's body
+            while the hand holds it; ``False`` (v0, v1): a force from the handle's accelerometer
+            (``drill_env.sim.hand`` says why the default changed).
         sensors: the F/T sensor model (noise, bias, quantisation, filter).
         contact: the sheet's stiffness and damping at the tip.
         drill: the bit and the thrust law (its sheet thickness is taken from the workpiece).
@@ -74,6 +82,8 @@ class DrillingCell(CellReadout, CellControls):
         workpiece_pose: WorkpiecePose | None = None,
         admittance: AdmittanceConfig | None = None,
         inner_loop: InnerLoopConfig | None = None,
+        joint_elasticity: bool | JointElasticity = True,
+        physical_hand_mass: bool = True,
         sensors: SensorConfig | None = None,
         contact: ContactConfig | None = None,
         drill: DrillConfig | None = None,
@@ -104,6 +114,14 @@ class DrillingCell(CellReadout, CellControls):
         ):
             check_instance(name, value, kind, optional=True)
         self.guard = checked_guard("stability_guard", stability_guard)
+        self.joint_elasticity = checked_elasticity(joint_elasticity)
+        """The joints' compliance, or ``None`` for rigid joints."""
+        self.physical_hand_mass = check_bool("physical_hand_mass", physical_hand_mass)
+        if self.joint_elasticity is not None and not self.physical_hand_mass:
+            raise BadValueError(
+                "joint_elasticity needs physical_hand_mass=True: the hand's mass as a force from the "
+                "accelerometer diverges on elastic joints (drill_env.sim.hand)"
+            )
         """The stability guard's parameters, or ``None`` without one."""
         self.operator = operator
         self.operator_period = int(operator_period)
@@ -121,11 +139,14 @@ class DrillingCell(CellReadout, CellControls):
         self.display: object | None = None
         """What the guidance shows the operator; set by the task, passed to ``operator.act``."""
 
-        scene = build_scene(self.workpiece, self.inner_loop)
+        scene = build_scene(self.workpiece, self.inner_loop, self.joint_elasticity)
         self.model: mujoco.MjModel = scene.model
         self.data: mujoco.MjData = mujoco.MjData(self.model)
         self.payloads = scene.payloads
         self.joint_inertia = scene.joint_inertia
+        self._rotor_positions = scene.rotor_positions
+        self._handle_body = self.model.body("handle_body").id
+        self._handle_mass = float(self.model.body_mass[self._handle_body])
         self.dt = TIMESTEP
 
         self.admittance = AdmittanceController(
@@ -183,7 +204,10 @@ class DrillingCell(CellReadout, CellControls):
         self._rng = np.random.default_rng(sensor_seed)
         model, data = self.model, self.data
         mujoco.mj_resetData(model, data)
+        self._carry_hand(RELEASED)  # the model's handle as it is without a hand, before any forward
         data.qpos[:7] = arrays.posture
+        if self._rotor_positions.size:
+            data.qpos[self._rotor_positions] = arrays.posture
         data.ctrl[:7] = arrays.posture
         mujoco.mj_forward(model, data)
         arrays.joint_reference[:] = arrays.posture
@@ -251,13 +275,42 @@ class DrillingCell(CellReadout, CellControls):
             )
         command.pack(self._arrays.hand)
         command.pack_tremor(self._arrays.tremor)
+        self._carry_hand(command)
         self._command = command
+
+    def _carry_hand(self, command: HandCommand) -> None:
+        if self.physical_hand_mass:
+            carry_hand(self.model, self._handle_body, self._handle_mass, self._arrays.hand, command)
 
     def _fail(self, status: int) -> None:
         if status == tick.BAD_HUMAN_WRENCH:
             raise BadValueError(f"the operator's hand wrench became non-finite: {self._command!r}")
         if status == tick.BAD_STATE:
             raise SimulationDivergedError("the reference twist became non-finite: the simulation diverged")
+
+
+def carry_hand(
+    model: mujoco.MjModel, body: int, own_mass: float, packed: np.ndarray, command: HandCommand
+) -> None:
+    """The hand's mass into the handle's ``body`` while it holds on (``physical_hand_mass``), the
+    robot's gravity compensation kept to the handle's ``own_mass`` (the person's arm carries the
+    hand), the law's accelerometer term off in the ``packed`` command."""
+    carried = float(command.mass) if command.grasp else 0.0
+    packed[MASS] = 0.0
+    packed[CARRIED_MASS] = carried
+    model.body_mass[body] = own_mass + carried
+    model.body_gravcomp[body] = own_mass / (own_mass + carried)
+
+
+def checked_elasticity(value: object) -> JointElasticity | None:
+    """``joint_elasticity`` as the cell keeps it: ``None`` for rigid joints."""
+    if isinstance(value, JointElasticity):
+        return value
+    if isinstance(value, bool):
+        return JointElasticity() if value else None
+    raise BadValueError(
+        f"joint_elasticity must be True, False or a JointElasticity, got {type(value).__name__} {value!r}"
+    )
 
 
 def _checked_posture(name: str, posture: np.ndarray) -> np.ndarray:

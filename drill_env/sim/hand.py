@@ -13,6 +13,8 @@ of the cell) and the compiled tick turns it into a wrench every tick (PARAMETERS
 at the handle site, world axes. ``grasp = False`` is a hand off the handle: no wrench. The law is
 :func:`hand_wrench`, compiled, which the tick calls with the command packed by
 :meth:`HandCommand.pack`.
+
+In v2 (``physical_hand_mass``) M_h is mass in the handle's body; v0, v1: ``- M_h a`` (cell.py).
 """
 
 from __future__ import annotations
@@ -46,6 +48,7 @@ COMMAND = Layout(
     ("feedforward", 6),
     "start_time",
     "cocontraction",
+    "carried_mass",
 )
 """The packed command the tick reads: :class:`HandCommand`'s fields, matrices row by row."""
 GRASP = COMMAND.index("grasp")
@@ -64,6 +67,8 @@ TORQUE_CAP = COMMAND.index("torque_cap")
 FEEDFORWARD = COMMAND.part("feedforward")
 START_TIME = COMMAND.index("start_time")
 COCONTRACTION = COMMAND.index("cocontraction")
+CARRIED_MASS = COMMAND.index("carried_mass")
+"""The hand's mass the cell put in the handle's body: 0 as packed, the cell writes it after."""
 COMMAND_SIZE = COMMAND.size
 _FLOAT64 = np.dtype(np.float64)
 
@@ -192,6 +197,7 @@ class HandCommand:
             out[index] = value
         out[START_TIME] = self.start_time
         out[COCONTRACTION] = min(max(self.cocontraction, 0.0), 1.0)
+        out[CARRIED_MASS] = 0.0
         finite = np.isfinite(out)
         finite[FORCE_CAP] = finite[TORQUE_CAP] = True  # caps may be infinite
         if not finite.all():
@@ -278,6 +284,7 @@ def _pack_fields(
         out[places[k]] = scalars[k]
     out[START_TIME] = start_time
     out[COCONTRACTION] = min(max(cocontraction, 0.0), 1.0)
+    out[CARRIED_MASS] = 0.0
     for i in range(out.shape[0]):
         if i != FORCE_CAP and i != TORQUE_CAP and not np.isfinite(out[i]):
             return False
@@ -391,3 +398,5 @@ def hand_wrench(
     for i in range(3):
         out[i] = force[i]
         out[3 + i] = torque[i]
+    if command[CARRIED_MASS] != 0.0:
+        out[2] += command[CARRIED_MASS] * 9.81  # the arm holds up its own hand

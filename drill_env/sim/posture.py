@@ -12,6 +12,7 @@ import mujoco
 import numpy as np
 
 from drill_env.errors import BadValueError
+from drill_env.sim.elasticity import rigid_joint_inertia, rotor_dofs
 from drill_env.sim.robot import HOME_POSTURE, POSITION_LIMITS
 
 
@@ -83,15 +84,23 @@ def solve_posture(
     return q
 
 
-def tip_apparent_masses(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
+def tip_apparent_masses(model: mujoco.MjModel, data: mujoco.MjData, rotors: bool = True) -> np.ndarray:
     """The arm's apparent mass at the drill tip along world x, y and z in the posture ``data``
     holds [kg]: the diagonal of the operational-space inertia (J M^-1 J^T)^-1 of the tip's full
-    twist, the mass felt along that axis with the other five held still (link and rotor inertias,
-    the drill)."""
-    inertia = np.zeros((model.nv, model.nv))
-    mujoco.mj_fullM(model, data, inertia)
+    twist, the mass felt along that axis with the other five held still (link inertias and the
+    drill, and with ``rotors`` each joint's reflected rotor inertia: the rigid arm's mass; without,
+    the mass beyond the joints' compliance, Keemink et al.'s m_r gamma)."""
+    inertia = rigid_joint_inertia(model, data)
+    if not rotors:
+        inertia = inertia - np.diag(model.dof_armature[:7]) - _rotor_diagonal(model)
     position = np.zeros((3, model.nv))
     rotation = np.zeros((3, model.nv))
     mujoco.mj_jacSite(model, data, position, rotation, model.site("drill_tip").id)
-    jacobian = np.vstack([position, rotation])
+    jacobian = np.vstack([position, rotation])[:, :7]
     return np.diag(np.linalg.inv(jacobian @ np.linalg.solve(inertia, jacobian.T)))[:3].copy()
+
+
+def _rotor_diagonal(model: mujoco.MjModel) -> np.ndarray:
+    """The elastic model's rotor inertias on the joints' diagonal (zeros for rigid joints)."""
+    rotors = rotor_dofs(model)
+    return np.diag(model.dof_armature[rotors]) if rotors.size else np.zeros((7, 7))

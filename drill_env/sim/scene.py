@@ -21,6 +21,15 @@ import mujoco
 import numpy as np
 
 from drill_env.sim import sensors
+from drill_env.sim.elasticity import (
+    JointElasticity,
+    add_rotors,
+    check_integrable,
+    rigid_joint_inertia,
+    rotor_dofs,
+    rotor_positions,
+    set_spring_damping,
+)
 from drill_env.sim.robot import ACTUATOR_NAMES, HOME_POSTURE, JOINT_NAMES, InnerLoopConfig
 from drill_env.sim.workpiece import Workpiece
 
@@ -124,8 +133,8 @@ def _add_workpiece(spec: mujoco.MjSpec, workpiece: Workpiece) -> None:
     )
 
 
-def build_spec(workpiece: Workpiece) -> mujoco.MjSpec:
-    """The whole cell as an (uncompiled) ``MjSpec``."""
+def build_spec(workpiece: Workpiece, elasticity: JointElasticity | None = None) -> mujoco.MjSpec:
+    """The whole cell as an (uncompiled) ``MjSpec``; with elastic joints if ``elasticity``."""
     spec = mujoco.MjSpec.from_file(str(ASSETS / "iiwa7.xml"))
     spec.modelname = "drilling_cell"
     tool = mujoco.MjSpec.from_file(str(ASSETS / "drill_tool.xml"))
@@ -174,8 +183,10 @@ def build_spec(workpiece: Workpiece) -> mujoco.MjSpec:
     # rule above), so one sensor counting all contacts is the safety stop's collision test.
     contacts = spec.add_sensor(name="robot_contacts", type=mujoco.mjtSensor.mjSENS_CONTACT)
     contacts.intprm[:3] = [1, 0, 1]  # data "found"; no reduction; one slot
+    if elasticity is not None:
+        add_rotors(spec, elasticity)
     key = spec.add_key(name="home")
-    key.qpos = HOME_POSTURE.tolist()
+    key.qpos = (HOME_POSTURE.tolist() * 2) if elasticity is not None else HOME_POSTURE.tolist()
     key.ctrl = HOME_POSTURE.tolist()
     return spec
 
@@ -188,6 +199,8 @@ class Scene:
     payloads: dict[str, Payload]
     joint_inertia: np.ndarray
     """Diagonal of the joint-space inertia at the home posture (incl. rotor inertia) [kg m^2]."""
+    rotor_positions: np.ndarray
+    """The rotors' ``qpos`` addresses, A1 to A7; empty for rigid joints."""
 
 
 def _check_sensor_layout(model: mujoco.MjModel) -> None:
@@ -208,9 +221,13 @@ def _check_sensor_layout(model: mujoco.MjModel) -> None:
             raise RuntimeError(f"sensor {name} is at {model.sensor(name).adr[0]}, the tick expects {address}")
 
 
-def build_scene(workpiece: Workpiece, inner_loop: InnerLoopConfig) -> Scene:
-    """Compile the cell, place the payload accelerometers, set the joint servo gains."""
-    spec = build_spec(workpiece)
+def build_scene(
+    workpiece: Workpiece, inner_loop: InnerLoopConfig, elasticity: JointElasticity | None = None
+) -> Scene:
+    """Compile the cell, place the payload accelerometers, set the joint servo gains (and the
+    damping of the joints' springs if ``elasticity``). The servo gains are the rigid arm's, for
+    the links' and rotors' inertia together, so that a very stiff joint is today's rigid one."""
+    spec = build_spec(workpiece, elasticity)
     model = spec.compile()
     data = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, data, 0)
@@ -226,9 +243,11 @@ def build_scene(workpiece: Workpiece, inner_loop: InnerLoopConfig) -> Scene:
     mujoco.mj_resetDataKeyframe(model, data, 0)
     mujoco.mj_forward(model, data)
 
-    inertia_matrix = np.zeros((model.nv, model.nv))
-    mujoco.mj_fullM(model, data, inertia_matrix)
-    joint_inertia = np.diag(inertia_matrix).copy()
+    rigid_inertia = rigid_joint_inertia(model, data)
+    joint_inertia = np.diag(rigid_inertia).copy()
+    if elasticity is not None:
+        check_integrable(model, data, elasticity)
+        set_spring_damping(model, joint_inertia - model.dof_armature[rotor_dofs(model)], elasticity)
     stiffness, damping = inner_loop.servo_gains(joint_inertia)
     for j, name in enumerate(ACTUATOR_NAMES):
         actuator = model.actuator(name)
@@ -236,4 +255,6 @@ def build_scene(workpiece: Workpiece, inner_loop: InnerLoopConfig) -> Scene:
         actuator.biasprm[1] = -stiffness[j]
         actuator.biasprm[2] = -damping[j]
     _check_sensor_layout(model)
-    return Scene(model=model, payloads=payloads, joint_inertia=joint_inertia)
+    return Scene(
+        model=model, payloads=payloads, joint_inertia=joint_inertia, rotor_positions=rotor_positions(model)
+    )

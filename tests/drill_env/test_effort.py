@@ -104,7 +104,10 @@ def test_force_at_the_side_handle_also_turns_the_tool() -> None:
 def test_peak_tip_speed_is_the_admittance_steady_speed(force: float, damping: float) -> None:
     """A constant push F on a first-order admittance m dv/dt + b v = F never overshoots F / b,
     so the episode's peak tip speed is the steady speed (within the sensors' noise)."""
-    cell = DrillingCell(ScriptedWrench(np.array([force, 0.0, 0.0, 0.0, 0.0, 0.0])), seed=2)
+    # Rigid joints: elastic ones ring at the push's onset, a vibration faster than F / b.
+    cell = DrillingCell(
+        ScriptedWrench(np.array([force, 0.0, 0.0, 0.0, 0.0, 0.0])), seed=2, joint_elasticity=False
+    )
     cell.set_damping(damping, STIFF_ROTATION)
     cell.set_metrics(True)
     cell.step(int(1000 * 6.0 * MASS / damping) + 500)

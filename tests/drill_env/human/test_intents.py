@@ -207,7 +207,7 @@ def test_the_same_person_with_the_same_seed_decides_the_same() -> None:
 )
 def test_in_a_session_the_first_hole_takes_the_papers_steps(guidance: bool, expected: list[Intent]) -> None:
     operator = sample_operator(HELD_OUT_SEED_START + 3)
-    task = DrillingTask(operator=operator, guidance=guidance, seed=5)
+    task = DrillingTask(operator=operator, guidance=guidance, seed=5, joint_elasticity=False)
     intents: list[Intent] = []
     while task.guidance.target_index == 0 and not task.done and not task.timed_out:
         task.step()

@@ -204,10 +204,11 @@ def test_hand_commands_are_checked_by_name() -> None:
     np.testing.assert_array_equal(buffer[hand_layout.STIFFNESS], (np.eye(3) * 300.0).ravel())
 
 
-def test_command_latency_and_servo_lag_show_in_the_motion(idle_cell: DrillingCell) -> None:
+def test_command_latency_and_servo_lag_show_in_the_motion() -> None:
     """A step of commanded twist: nothing moves for the 5 ms latency; then the 12 Hz servo
-    follows, reaching the commanded speed within a fraction of a second."""
-    idle_cell.reset(seed=0)
+    follows, reaching the commanded speed within a fraction of a second (rigid joints: elastic
+    ones add their springs' lag, ``test_elasticity``)."""
+    idle_cell = DrillingCell(None, seed=0, joint_elasticity=False)
     idle_cell.set_admittance_enabled(False)
     idle_cell.set_commanded_twist(np.array([0.0, 0.02, 0.0, 0.0, 0.0, 0.0]))
     speeds = []

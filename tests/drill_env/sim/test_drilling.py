@@ -109,7 +109,10 @@ def drill_at_feed(diameter_mm: float, feed_per_rev: float) -> tuple[float, float
     3000 rpm; return the feed measured from the cut depth [mm/rev] and the mean thrust [N] over
     12-19.5 mm of cut (steady: the point fully in, the thrust built up)."""
     drill = DrillConfig(diameter=diameter_mm * 1e-3, spindle_speed=SPINDLE_RPM)
-    cell = DrillingCell(None, workpiece=CylinderSection(thickness=DEEP_SHEET), seed=0, drill=drill)
+    # Rigid joints: the thrust law at the feed commanded, not the springs' give as the thrust builds.
+    cell = DrillingCell(
+        None, workpiece=CylinderSection(thickness=DEEP_SHEET), seed=0, drill=drill, joint_elasticity=False
+    )
     cell.reset(posture=solve_posture(cell.model, APEX_ABOVE))
     cell.set_admittance_enabled(False)
     speed = feed_per_rev * SPINDLE_RPM / 60.0 * 1e-3

@@ -43,13 +43,15 @@ the oscillation stop is at 100 N^2, the first guard left 1-5 N^2)."""
 
 PERSON = "fixed"
 """Whom the guard's laws were set and judged with (the module doc)."""
+ROBOT = {"joint_elasticity": False, "physical_hand_mass": False}
+"""The robot they were set and judged on: v0's and v1's rigid joints."""
 
 
 def _episode(shared: SharedResults, drill_damping: float | None, operator: int, guard: bool = False) -> dict:
     """The paper's schedule (``None``), or it with this drilling damping, on a held-out operator,
     guarded or not; played once in a run, however many tests ask for it (``shared``)."""
     policy = PaperSchedule() if drill_damping is None else PaperSchedule(drill_damping=drill_damping)
-    env_kwargs = {"guidance": True, "operator_model": PERSON}
+    env_kwargs = {"guidance": True, "operator_model": PERSON, **ROBOT}
     if guard:
         env_kwargs["stability_guard"] = True
     key = f"guard-{drill_damping}-{operator}-{'guarded' if guard else 'bare'}"
@@ -85,7 +87,9 @@ def test_the_guard_is_a_frozen_typed_config() -> None:
 def _session(guard) -> dict:
     operator = HELD_OUT_SEED_START
     options = {} if guard == "default" else {"stability_guard": guard}
-    task = DrillingTask(operator=sample_operator(operator, PERSON), guidance=True, seed=None, **options)
+    task = DrillingTask(
+        operator=sample_operator(operator, PERSON), guidance=True, seed=None, **options, **ROBOT
+    )
     task.reset(seed=operator * 100)
     return task.run()["metrics"]
 
@@ -148,7 +152,7 @@ def test_a_random_policy_guarded_never_ends_on_oscillation_or_force() -> None:
     reseeded at each) ends on it, against 23 under v6 (``StabilityGuard``'s docstring).
     Collisions are not this test's: the guard does not steer. Printed: the endings, so that a run
     shows its collisions too."""
-    env = gym.make(drill_env.ENV_ID, stability_guard=True, time_limit=30.0, population="held_out")
+    env = gym.make(drill_env.ENV_ID, stability_guard=True, time_limit=30.0, population="held_out", **ROBOT)
     env.action_space.seed(0)
     endings = []
     guarded_time = 0.0
@@ -339,7 +343,9 @@ def test_the_floor_on_the_sheet_is_higher_while_the_spindle_is_still(spindle: bo
     from drill_env.stability_map import APEX_ABOVE
 
     guard = StabilityGuard()
-    cell = DrillingCell(ScriptedWrench([0.0, 0.0, -20.0, 0.0, 0.0, 0.0]), seed=0, stability_guard=guard)
+    cell = DrillingCell(
+        ScriptedWrench([0.0, 0.0, -20.0, 0.0, 0.0, 0.0]), seed=0, stability_guard=guard, **ROBOT
+    )
     cell.reset(seed=0, posture=solve_posture(cell.model, APEX_ABOVE))
     cell.set_damping(100.0, 5.0)
     cell.set_spindle(spindle)

@@ -106,7 +106,7 @@ def test_compiled_tip_jacobian_matches_mujoco(idle_cell) -> None:
         jac_position = np.zeros((3, model.nv))
         jac_rotation = np.zeros((3, model.nv))
         mujoco.mj_jacSite(model, data, jac_position, jac_rotation, site)
-        np.testing.assert_allclose(jacobian, np.vstack([jac_position, jac_rotation]), atol=1e-12)
+        np.testing.assert_allclose(jacobian, np.vstack([jac_position, jac_rotation])[:, :7], atol=1e-12)
         velocity = np.zeros(6)
         mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_SITE, site, velocity, 0)
         np.testing.assert_allclose(

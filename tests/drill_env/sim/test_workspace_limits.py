@@ -109,7 +109,8 @@ CASES = _cases()
 
 @pytest.fixture(scope="module")
 def cell() -> DrillingCell:
-    return DrillingCell(None, seed=0, workpiece_pose=OUT_OF_REACH)
+    # Rigid joints: the tool follows the IK's reference exactly, whose bounds these tests check.
+    return DrillingCell(None, seed=0, workpiece_pose=OUT_OF_REACH, joint_elasticity=False)
 
 
 def _angle(a: np.ndarray, b: np.ndarray) -> float:

@@ -20,7 +20,9 @@ from drill_env.task.guidance import DampingSchedule, GuidanceConfig, Phase
 def guided_trial() -> DrillingTask:
     # The fixed-pace person: long enough in each phase for the ramps to reach Table I's values.
     task = DrillingTask(
-        operator=HumanOperator(OperatorParameters(lateral_push_fraction=0.3), "fixed"), seed=0
+        operator=HumanOperator(OperatorParameters(lateral_push_fraction=0.3), "fixed"),
+        seed=0,
+        joint_elasticity=False,  # the axis constraint, not the arm's compliance under the push
     )
     task.alignment_checks = []
     task.lateral_offsets = {0: [], 1: [], 2: []}
