@@ -66,8 +66,7 @@ TORQUE_CAP = COMMAND.index("torque_cap")
 FEEDFORWARD = COMMAND.part("feedforward")
 START_TIME = COMMAND.index("start_time")
 COCONTRACTION = COMMAND.index("cocontraction")
-CARRIED_MASS = COMMAND.index("carried_mass")
-"""The hand's mass the cell put in the handle's body: 0 as packed, the cell writes it after."""
+CARRIED_MASS = COMMAND.index("carried_mass")  # the hand's mass in the handle's body: 0 as packed
 COMMAND_SIZE = COMMAND.size
 _FLOAT64 = np.dtype(np.float64)
 
