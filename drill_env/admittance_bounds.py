@@ -8,7 +8,9 @@ apparent mass is the arm's operational-space inertia at the drill tip (link and 
 the drill), in the posture 1 mm above the cylinder's apex; the servo is its 2nd-order response
 (``InnerLoopConfig``) taken to the tool along that axis; tau_f is the moving average's group delay,
 and once more with the command latency added as a lag (Keemink et al. give delay no closed form:
-that row is an estimate). Passivity of the robot alone is sufficient for stability with any
+that row is an estimate). With elastic joints (environment v2) the mass beyond their springs, the
+links and the tool without the rotors, is Keemink's floor m_r gamma (their section 6.7): no
+feedback renders a passive mass below it. Passivity of the robot alone is sufficient for stability with any
 passive person, not necessary: below the bound, the coupled cell may still be stable with a
 person whose arm damps it (Keemink's section 5.3), which a simulated map has to settle.
 
@@ -46,10 +48,11 @@ def bounds(virtual_masses: list[float]) -> list[dict[str, float | str]]:
     mass asked whether it is above both."""
     cell = DrillingCell()
     masses = apparent_masses(cell, solve_posture(cell.model, APEX_ABOVE))
+    beyond = tip_apparent_masses(cell.model, cell.data, rotors=False)
     loop = cell.inner_loop
     filter_time = (SensorConfig().filter_length - 1) / 2.0 * cell.dt
     rows: list[dict[str, float | str]] = []
-    for axis, mass in zip(AXES, masses, strict=True):
+    for axis, mass, floor in zip(AXES, masses, beyond, strict=True):
         servo = VelocityLoop.of_servo(mass, loop.servo_frequency, loop.servo_damping_ratio, filter_time)
         lagged = VelocityLoop.of_servo(
             mass, loop.servo_frequency, loop.servo_damping_ratio, filter_time + loop.command_latency
@@ -62,6 +65,7 @@ def bounds(virtual_masses: list[float]) -> list[dict[str, float | str]]:
             "filter_time": filter_time,
             "minimum_mass": minimum_passive_mass(servo),
             "minimum_mass_with_latency": minimum_passive_mass(lagged),
+            "mass_beyond_springs": float(floor),
         }
         for virtual in virtual_masses:
             row[f"passive_{virtual:g}kg"] = "yes" if virtual >= row["minimum_mass_with_latency"] else "no"
@@ -72,16 +76,16 @@ def bounds(virtual_masses: list[float]) -> list[dict[str, float | str]]:
 def table(rows: list[dict[str, float | str]], virtual_masses: list[float]) -> str:
     header = (
         "| axis | apparent mass [kg] | K_p [N s/m] | K_i [N/m] | tau_f [ms] | m_v min, filter [kg] "
-        "| m_v min, filter and latency [kg] | "
+        "| m_v min, filter and latency [kg] | beyond the joints' springs [kg] | "
         + " | ".join(f"{v:g} kg passive" for v in virtual_masses)
         + " |"
     )
-    lines = [header, "|" + "---|" * (7 + len(virtual_masses))]
+    lines = [header, "|" + "---|" * (8 + len(virtual_masses))]
     for r in rows:
         lines.append(
             f"| {r['axis']} | {r['apparent_mass']:.1f} | {r['proportional_gain']:.0f} | "
             f"{r['integral_gain']:.0f} | {1e3 * float(r['filter_time']):.1f} | {r['minimum_mass']:.1f} | "
-            f"{r['minimum_mass_with_latency']:.1f} | "
+            f"{r['minimum_mass_with_latency']:.1f} | {r['mass_beyond_springs']:.1f} | "
             + " | ".join(str(r[f"passive_{v:g}kg"]) for v in virtual_masses)
             + " |"
         )

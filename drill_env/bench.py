@@ -10,6 +10,8 @@ ticks per second:
   rate against the unguarded loop's;
 * the task loop: the simulated operator, the guidance and drilling physics on top (a guided trial),
   with the fixed-pace person and with the adaptive one (``drill_env.human``);
+* the core loop with rigid joints (environment v1's robot) against its own raw ``mj_step``: the
+  ratio the elastic joints of v2 are to keep 0.8x of;
 * raw ``mj_step`` on the same model: one call of ``--ticks`` steps with no control callback,
   physics alone (the cell's ticks run inside ``mj_step`` too, as its callback);
 
@@ -47,6 +49,11 @@ def measure(ticks: int, rounds: int) -> dict[str, float]:
     cell.step(200)  # compile and warm up
     guarded = DrillingCell(ScriptedWrench([5.0, 0.0, 0.0, 0.0, 0.0, 0.0]), seed=0, stability_guard=True)
     guarded.step(200)
+    rigid = DrillingCell(ScriptedWrench([5.0, 0.0, 0.0, 0.0, 0.0, 0.0]), seed=0, joint_elasticity=False)
+    rigid.step(200)  # environment v1's robot: the ratio the elastic joints must keep 0.8x of
+    rigid_raw_data = mujoco.MjData(rigid.model)
+    rigid_raw_data.qpos[:] = rigid.data.qpos
+    rigid_raw_data.ctrl[:] = rigid.data.ctrl
     task = DrillingTask(operator=HumanOperator(model="fixed"), seed=0)  # as the earlier figures
     adaptive = DrillingTask(operator=HumanOperator(model="adaptive"), seed=0)
     periods = max(ticks // task.cell.operator_period, 1)
@@ -55,6 +62,7 @@ def measure(ticks: int, rounds: int) -> dict[str, float]:
     raw_data.ctrl[:] = cell.data.ctrl
     mujoco.mj_step(cell.model, raw_data)
     loop_rates, guarded_rates, task_rates, adaptive_rates, raw_rates = [], [], [], [], []
+    rigid_rates, rigid_raw_rates = [], []
     for _ in range(rounds):
         cell.reset()
         start = time.perf_counter()
@@ -73,8 +81,22 @@ def measure(ticks: int, rounds: int) -> dict[str, float]:
         adaptive.step(periods)
         adaptive_rates.append(adaptive.cell.ticks / (time.perf_counter() - start))
         raw_rates.append(raw_physics_rate(cell.model, raw_data, ticks))
-    loop, guarded_loop, task_rate, adaptive_rate, raw = (
-        float(np.median(r)) for r in (loop_rates, guarded_rates, task_rates, adaptive_rates, raw_rates)
+        rigid.reset()
+        start = time.perf_counter()
+        rigid.step(ticks)
+        rigid_rates.append(ticks / (time.perf_counter() - start))
+        rigid_raw_rates.append(raw_physics_rate(rigid.model, rigid_raw_data, ticks))
+    loop, guarded_loop, task_rate, adaptive_rate, raw, rigid_loop, rigid_raw = (
+        float(np.median(r))
+        for r in (
+            loop_rates,
+            guarded_rates,
+            task_rates,
+            adaptive_rates,
+            raw_rates,
+            rigid_rates,
+            rigid_raw_rates,
+        )
     )
     return {
         "loop_ticks_per_s": loop,
@@ -87,6 +109,8 @@ def measure(ticks: int, rounds: int) -> dict[str, float]:
         "task_ratio": task_rate / raw,
         "adaptive_task_ticks_per_s": adaptive_rate,
         "adaptive_task_ratio": adaptive_rate / raw,
+        "rigid_ticks_per_s": rigid_loop,
+        "rigid_ratio": rigid_loop / rigid_raw,
         "real_time_factor": loop * cell.dt,
         "task_real_time_factor": task_rate * cell.dt,
     }
@@ -215,6 +239,11 @@ def main(argv: list[str] | None = None) -> None:
     print(f"task 1 kHz loop  : {figures['task_ticks_per_s']:10.0f} ticks/s  (operator, guidance, drilling)")
     print(f"raw mj_step      : {figures['raw_steps_per_s']:10.0f} steps/s (same scene, physics alone)")
     print(f"ratio core/raw   : {figures['ratio']:10.2f}   (target >= 0.85)")
+    print(
+        f"rigid joints (v1): {figures['rigid_ticks_per_s']:10.0f} ticks/s, ratio to its raw mj_step "
+        f"{figures['rigid_ratio']:.2f}; elastic keeps {figures['ratio'] / figures['rigid_ratio']:.2f}x of it "
+        "(target >= 0.8)"
+    )
     print(f"ratio guarded/raw: {figures['guarded_raw_ratio']:10.2f}   (target >= 0.45)")
     print(f"ratio guarded/unguarded core: {figures['guarded_ratio']:.3f}")
     print(f"ratio task/raw   : {figures['task_ratio']:10.2f}   (target >= 0.25)")

@@ -28,7 +28,7 @@ from drill_env.coupled_loop import CoupledLoop
 from drill_env.errors import SimulationDivergedError
 from drill_env.runinfo import write_run_info
 from drill_env.sim.cell import DrillingCell
-from drill_env.sim.elasticity import JointElasticity, rigid_joint_inertia
+from drill_env.sim.elasticity import JointElasticity, locked_rotor_frequencies, rigid_joint_inertia
 from drill_env.sim.hand import HandCommand
 from drill_env.sim.operator_protocol import ToolState
 from drill_env.stability import oscillation_energy
@@ -332,8 +332,14 @@ def main(argv: list[str] | None = None) -> None:
     _write(args.out / "largest_grasp_stiffness.csv", stiffness_rows)
     _plot(mass_rows, stiffness_rows, args.out / "coupled_stability.png", args.axis)
     write_run_info(args.out, "drill_env.coupled_stability", args, sys.argv[1:] if argv is None else argv)
-    parameters = axis_parameters(DrillingCell(joint_elasticity=elasticity), axis)
+    home = DrillingCell(joint_elasticity=elasticity)
+    parameters = axis_parameters(home, axis)
     print(f"cell along {args.axis} at home: " + ", ".join(f"{k} {v:.4g}" for k, v in parameters.items()))
+    if home.joint_elasticity is not None:
+        modes = locked_rotor_frequencies(home.model, home.data) / (2 * np.pi)
+        print(
+            "the links on their springs, rotors held, at home [Hz]: " + ", ".join(f"{f:.1f}" for f in modes)
+        )
     print("smallest stable virtual mass [kg] (5: stable down to the map's end; inf: unstable at 100 kg)")
     print("damping [N s/m]  K_h [N/m]  simulated  linear")
     for row in mass_rows:

@@ -158,8 +158,8 @@ class CurvedSurfaceDrillingEnv(gym.Env):
     * v1: the person who answers the controller (``operator_model="adaptive"``, docs/human.md).
     * v2: elastic joints (``joint_elasticity``, ``drill_env.sim.elasticity``) and the hand's mass
       as mass (``physical_hand_mass``, ``drill_env.sim.hand``): a low virtual mass meets the
-      physics that limits it on the robot (docs/stability.md). ``-v1`` stays registered with both
-      off, ``-v0`` with both off and ``operator_model="fixed"``.
+      physics that limits it on the robot (docs/stability.md); the adaptive person judges motion
+      over 0.1 s (so does ``-v1``'s, both off; ``-v0``, both off, fixed-pace person: as it was).
     """
 
     metadata: ClassVar[dict] = {"render_modes": ["rgb_array", "human"], "render_fps": 30}

@@ -23,6 +23,7 @@ from tqdm import tqdm
 from drill_env.runinfo import write_run_info
 from drill_env.sim.cell import DrillingCell
 from drill_env.sim.contact import ContactConfig
+from drill_env.sim.elasticity import JointElasticity
 from drill_env.sim.operator_protocol import ScriptedWrench
 from drill_env.sim.posture import solve_posture, tip_apparent_masses
 from drill_env.sim.robot import InnerLoopConfig
@@ -56,12 +57,14 @@ def simulated_critical_damping(
     threshold: float = 0.1,
     iterations: int = 10,
     inner_loop: InnerLoopConfig | None = None,
+    joint_elasticity: bool | JointElasticity = True,
 ) -> float:
     """Smallest damping [N s/m] at which the pressed contact does not oscillate."""
     cell = DrillingCell(
         ScriptedWrench([0.0, 0.0, -20.0, 0.0, 0.0, 0.0]),
         contact=ContactConfig(stiffness=stiffness),
         inner_loop=inner_loop,
+        joint_elasticity=joint_elasticity,
     )
     posture = solve_posture(cell.model, APEX_ABOVE)
     low, high = np.log(10.0), np.log(1e5)
@@ -107,6 +110,13 @@ def main(argv: list[str] | None = None) -> None:
         default=InnerLoopConfig.command_latency,
         help="command latency of the robot [s]",
     )
+    parser.add_argument("--rigid", action="store_true", help="rigid joints (environments v0, v1)")
+    parser.add_argument(
+        "--deflection",
+        type=float,
+        default=float(np.degrees(JointElasticity.deflection_at_torque_limit)),
+        help="each joint's elastic deflection at its datasheet torque [deg]",
+    )
     parser.add_argument("--out", type=Path, default=Path("results/stability_boundary"))
     args = parser.parse_args(argv)
     if any(k <= 0 for k in args.stiffness):
@@ -117,7 +127,12 @@ def main(argv: list[str] | None = None) -> None:
     except ValueError as error:
         parser.error(str(error))
 
-    probe = DrillingCell(inner_loop=inner_loop)
+    elasticity = (
+        False
+        if args.rigid
+        else JointElasticity(deflection_at_torque_limit=float(np.radians(args.deflection)))
+    )
+    probe = DrillingCell(inner_loop=inner_loop, joint_elasticity=elasticity)
     tip_mass = effective_tip_mass(probe, solve_posture(probe.model, APEX_ABOVE))
     loop = probe.inner_loop
     cell_loop = LinearLoop(
@@ -144,7 +159,11 @@ def main(argv: list[str] | None = None) -> None:
         row = {
             "stiffness": stiffness,
             "simulated": simulated_critical_damping(
-                stiffness, args.duration, args.threshold, inner_loop=inner_loop
+                stiffness,
+                args.duration,
+                args.threshold,
+                inner_loop=inner_loop,
+                joint_elasticity=elasticity,
             ),
         }
         for name, model in models.items():

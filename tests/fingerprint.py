@@ -7,7 +7,9 @@ metrics, for an env episode. ``tests/data/fingerprint.npz`` holds what the code 
 was written; ``test_fingerprint`` compares against it. The runs first recorded are the fixed-pace
 person's (environment v0), and still are: the runs with the adaptive person (v1) were added beside
 them, so that neither person changes unnoticed. All of them run with rigid joints (environments
-v0 and v1: ``joint_elasticity=False, physical_hand_mass=False``).
+v0 and v1: ``joint_elasticity=False, physical_hand_mass=False``) but one session on v2's elastic
+joints, added with them. The adaptive person's two rigid runs were recorded again when that person
+came to judge motion over 0.1 s (docs/human.md); the fixed-pace person's are as first recorded.
 
     python -m tests.fingerprint --write     # record the current code's fingerprint
     python -m tests.fingerprint             # compare, bit for bit, and print any difference
@@ -36,13 +38,16 @@ from drill_env.session import DrillingTask
 STORED = Path(__file__).parent / "data" / "fingerprint.npz"
 ROOT = Path(__file__).resolve().parents[1]
 
+RIGID = {"joint_elasticity": False, "physical_hand_mass": False}
+"""The robot of environments v0 and v1."""
 SESSIONS = {
-    # name: (operator seed, guidance, stability guard, task seed, operator model)
-    "session_WH_900001": (900_001, True, False, 1, "fixed"),
-    "session_WOH_900002": (900_002, False, False, 2, "fixed"),
-    "session_WH_900003_guarded": (900_003, True, True, 3, "fixed"),
-    "session_WOH_900004_guarded": (900_004, False, True, 4, "fixed"),
-    "session_WOH_900005_adaptive": (900_005, False, False, 5, "adaptive"),
+    # name: (operator seed, guidance, stability guard, task seed, operator model, robot)
+    "session_WH_900001": (900_001, True, False, 1, "fixed", RIGID),
+    "session_WOH_900002": (900_002, False, False, 2, "fixed", RIGID),
+    "session_WH_900003_guarded": (900_003, True, True, 3, "fixed", RIGID),
+    "session_WOH_900004_guarded": (900_004, False, True, 4, "fixed", RIGID),
+    "session_WOH_900005_adaptive": (900_005, False, False, 5, "adaptive", RIGID),
+    "session_WH_900006_elastic": (900_006, True, False, 6, "adaptive", {}),
 }
 EPISODES = {
     # name: (policy spec, env keywords, operator seed, reset seed)
@@ -84,14 +89,15 @@ def _numbers(prefix: str, value, out: dict[str, np.ndarray]) -> None:
         out[prefix] = np.asarray(value, dtype=float).ravel()
 
 
-def session_fingerprint(operator_seed: int, guidance: bool, guard: bool, seed: int, model: str) -> dict:
+def session_fingerprint(
+    operator_seed: int, guidance: bool, guard: bool, seed: int, model: str, robot: dict
+) -> dict:
     task = DrillingTask(
         operator=sample_operator(operator_seed, model),
         guidance=guidance,
         seed=seed,
         stability_guard=guard,
-        joint_elasticity=False,
-        physical_hand_mass=False,
+        **robot,
     )
     result = task.run()
     out: dict[str, np.ndarray] = {}

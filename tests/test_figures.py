@@ -75,10 +75,15 @@ def test_plunge_after_breakthrough_in_experiment_one() -> None:
     assert 3.0 < plunges.min() and plunges.max() < 18.0
 
 
-def _boundary(contact: ContactConfig, low: float = 600.0, high: float = 1300.0) -> float:
+def _boundary(
+    contact: ContactConfig, low: float = 600.0, high: float = 1300.0, elastic: bool = False
+) -> float:
     """Smallest stable damping on the sheet, as ``drill_env.stability_map`` finds it (20 N push,
-    3 s, > 0.1 N^2 above 3 Hz in the last half oscillates), bisected inside [low, high]."""
-    cell = DrillingCell(ScriptedWrench([0.0, 0.0, -20.0, 0.0, 0.0, 0.0]), contact=contact)
+    3 s, > 0.1 N^2 above 3 Hz in the last half oscillates), bisected inside [low, high]; rigid
+    joints (v1) unless ``elastic`` (v2)."""
+    cell = DrillingCell(
+        ScriptedWrench([0.0, 0.0, -20.0, 0.0, 0.0, 0.0]), contact=contact, joint_elasticity=elastic
+    )
     posture = solve_posture(cell.model, APEX_ABOVE)
     assert contact_energy(cell, posture, low, 3.0) > 0.1
     assert contact_energy(cell, posture, high, 3.0) <= 0.1
@@ -92,10 +97,17 @@ def _boundary(contact: ContactConfig, low: float = 600.0, high: float = 1300.0) 
     return float(np.exp(high))
 
 
+def test_stiff_contact_boundary_on_elastic_joints() -> None:
+    """docs/stability.md and docs/verification.md: 429 N s/m on the default sheet with v2's
+    elastic joints (429 in results/stability_boundary/boundary.csv, the command's 10-step
+    bisection over 10-1e5), the paper's drilling damping 2.3 times above it."""
+    assert _boundary(ContactConfig(), low=300.0, high=700.0, elastic=True) == pytest.approx(429.0, rel=0.02)
+
+
 def test_stiff_contact_boundary_and_what_slow_friction_adds() -> None:
-    """docs/verification.md "boundary 784 N s/m", docs/stability.md "~780" (784 in boundary.csv: the command's
-    10-step bisection over 10-1e5) and "raised the boundary at 1e5 N/m to ~930 N s/m" with the
-    friction regularised below 1 mm/s. Measured: 783 and 927 N s/m."""
+    """Rigid joints (v1; results/stability_boundary_rigid): docs/stability.md "784 N s/m" (784 in
+    boundary.csv: the command's 10-step bisection over 10-1e5) and "raised the boundary at 1e5 N/m
+    to ~930 N s/m" with the friction regularised below 1 mm/s. Measured: 783 and 927 N s/m."""
     assert _boundary(ContactConfig()) == pytest.approx(784.0, rel=0.02)
     assert _boundary(ContactConfig(friction_speed=0.001)) == pytest.approx(930.0, rel=0.02)
     # docs/stability.md: regularised so, friction is a 0.3 * 20 N / 1 mm/s = 6000 N s/m damper.

@@ -1,6 +1,6 @@
 command: drill_env.admittance_bounds
-commit: 7798b94f4b29dd0846bac0775ce493fe38f3f695
-env_id: drill_env/CurvedSurfaceDrilling-v1
+commit: f5b4ba824996fde66d25e5d4b032bdb4d48b526b
+env_id: drill_env/CurvedSurfaceDrilling-v2
 python: 3.11.7
 uncommitted_changes: true
 versions:

@@ -33,6 +33,33 @@ def test_a_change_of_the_tool_is_seen_exactly_the_delay_later_not_earlier() -> N
     assert first_seen == CHANGE + DELAY
 
 
+def test_the_self_paced_person_sees_motion_by_displacement_not_a_vibrations_speed() -> None:
+    """Over a 0.1 s window: a 12 Hz vibration of 0.1 mm (7.5 mm/s at its peak, above the 5 mm/s
+    "at rest") looks still; a steady 2 cm/s drift is seen at 2 cm/s, a reaction delay late."""
+    from drill_env.human.movement import AT_REST
+    from drill_env.human.perception import MOTION_WINDOW
+
+    perception = DelayedPerception(DELAY, MOTION_WINDOW)
+    instant = DelayedPerception(DELAY)
+    omega = 2 * np.pi * 12.0
+    seen_speeds, instant_speeds = [], []
+    for k in range(200):
+        now = k * PERIOD
+        tip = np.array([1e-4 * np.sin(omega * now), 0.0, 0.0])
+        twist = np.array([1e-4 * omega * np.cos(omega * now), 0.0, 0.0, 0.0, 0.0, 0.0])
+        tool = HeldTool(time=now, tip_position=tip, tip_twist=twist)
+        seen_speeds.append(np.linalg.norm(perception.sense(tool, None).tip_velocity))
+        instant_speeds.append(np.linalg.norm(instant.sense(tool, None).tip_velocity))
+    assert max(seen_speeds[40:]) < 0.5 * AT_REST < AT_REST < max(instant_speeds[40:])
+    drifting = DelayedPerception(DELAY, MOTION_WINDOW)
+    for k in range(100):
+        now = k * PERIOD
+        tool = HeldTool(time=now, tip_position=np.array([0.0, 0.02 * now, 0.0]))
+        seen = drifting.sense(tool, None)
+    assert seen.time == pytest.approx(now - DELAY)
+    np.testing.assert_allclose(seen.tip_velocity, [0.0, 0.02, 0.0], rtol=1e-9, atol=1e-12)
+
+
 def test_what_was_seen_stays_as_it_was_when_the_tool_moves_on() -> None:
     perception = DelayedPerception(DELAY)
     tool = HeldTool(time=0.0, tip_position=np.array([0.1, 0.2, 0.3]))
