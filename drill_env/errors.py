@@ -3,7 +3,7 @@
 ``exceptions.py``).
 
     try:
-        env = gym.make("drill_env/CurvedSurfaceDrilling-v1", guidance="maybe")
+        env = gym.make("drill_env/CurvedSurfaceDrilling-v2", guidance="maybe")
     except drill_env.DrillEnvError as error:   # or TypeError
         print(error)                           # guidance must be a bool, got 'maybe'
 """

@@ -3,7 +3,8 @@
     python -m drill_env.guard_demo --out docs/figures/guard_caught.png
 
 A training operator (population seed 0, guidance on) drills with the paper's schedule but at
-600 N s/m while drilling, below the sheet's stability boundary (784 N s/m, ``docs/stability.md``),
+600 N s/m while drilling, below the sheet's stability boundary on rigid joints (784 N s/m,
+``docs/stability.md``; the robot of v1, on which the guard was set),
 with the guard on (``drill_env.sim.guard``). The cell is stepped one tick at a time and the
 interaction force, the damping the admittance runs with (the policy's plus the guard's), the
 guard's index and each part's floor are kept; the figure shows the seconds around the moment the
@@ -45,6 +46,8 @@ def session(drill_damping: float, guard: StabilityGuard | None) -> DrillingTask:
         guidance=GuidanceConfig(haptic_guidance=True, schedule=schedule),
         seed=None,
         stability_guard=guard,
+        joint_elasticity=False,
+        physical_hand_mass=False,
     )
     task.reset(seed=OPERATOR * 100)
     return task

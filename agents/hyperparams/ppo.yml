@@ -1,4 +1,4 @@
-# PPO defaults for drill_env/CurvedSurfaceDrilling-v1, in rl-baselines3-zoo's layout: the keywords
+# PPO defaults for drill_env/CurvedSurfaceDrilling-v2, in rl-baselines3-zoo's layout: the keywords
 # of stable_baselines3.PPO plus the zoo's extras (policy, normalize, n_timesteps, n_envs).
 # At policy_hz 10 a guided episode is ~500 steps (~50 s simulated); the reward is per joule of
 # the operator's effort, per second, per hole, with the unfinished work charged at a stop.

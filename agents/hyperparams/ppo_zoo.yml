@@ -2,7 +2,7 @@
 # reads it with --conf-file): the hyperparameters of agents/hyperparams/ppo.yml (tests/agents/test_zoo.py
 # checks that the two agree), in the zoo's spelling, and the project's parts the zoo takes by name:
 #
-#   python -m rl_zoo3.train --algo ppo --env drill_env/CurvedSurfaceDrilling-v1 --gym-packages drill_env \
+#   python -m rl_zoo3.train --algo ppo --env drill_env/CurvedSurfaceDrilling-v2 --gym-packages drill_env \
 #       --conf-file agents/hyperparams/ppo_zoo.yml --eval-freq -1 --num-threads 1 --seed 0 \
 #       --env-kwargs control_mass:True policy_hz:10 "reward_weights:{'time': 0.5}" \
 #       "safety_limits:{'max_force': 120, 'max_speed': 0.4}"
@@ -10,7 +10,7 @@
 # The env keywords stay on the command line: the zoo's --env-kwargs replaces a file's env_kwargs
 # whole, it does not merge them. The callbacks' frequencies are the reference run's
 # (results/learned/command.txt: validation every 40 000 steps on 10 people, checkpoints every 20 000).
-drill_env/CurvedSurfaceDrilling-v1:
+drill_env/CurvedSurfaceDrilling-v2:
   policy: MlpPolicy
   n_timesteps: 1000000
   n_envs: 2

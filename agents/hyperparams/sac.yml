@@ -1,4 +1,4 @@
-# SAC defaults for drill_env/CurvedSurfaceDrilling-v1, in rl-baselines3-zoo's layout (see ppo.yml).
+# SAC defaults for drill_env/CurvedSurfaceDrilling-v2, in rl-baselines3-zoo's layout (see ppo.yml).
 # One gradient step per env step: on two CPU cores SAC trains several times slower than PPO.
 policy: MlpPolicy
 n_timesteps: 300000

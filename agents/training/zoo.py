@@ -1,7 +1,7 @@
 """The project's parts as rl-baselines3-zoo takes them by name, so that the zoo's own command line
 trains, searches and plays the residual damping policy:
 
-    python -m rl_zoo3.train --algo ppo --env drill_env/CurvedSurfaceDrilling-v1 --gym-packages drill_env \\
+    python -m rl_zoo3.train --algo ppo --env drill_env/CurvedSurfaceDrilling-v2 --gym-packages drill_env \\
         --conf-file agents/hyperparams/ppo_zoo.yml --eval-freq -1 --num-threads 1 \\
         --env-kwargs control_mass:True policy_hz:10 "reward_weights:{'time': 0.5}"
 

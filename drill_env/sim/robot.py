@@ -26,8 +26,9 @@ The bandwidth and the delay are there on purpose (PARAMETERS.md 1.3, 5.1): they 
 admittance damping unstable in stiff contact. Latency 5 ms and damping ratio 0.9 are PARAMETERS.md
 7.1's defaults. The servo frequency is not published (working assumption 10-20 Hz, range 8-25 Hz);
 12 Hz is chosen so that the paper's drilling damping, 1000 N s/m, which the paper found stable, is
-stable against the default sheet (k_e = 1e5 N/m) with a margin: the simulated boundary is ~780 N s/m
-at 12 Hz, ~960 N s/m at 15 Hz and ~1170 N s/m at 20 Hz (docs/stability.md).
+stable against the default sheet (k_e = 1e5 N/m) with a margin: with rigid joints the simulated
+boundary is ~780 N s/m at 12 Hz, ~960 N s/m at 15 Hz and ~1170 N s/m at 20 Hz; v2's elastic
+joints (``drill_env.sim.elasticity``) lower it to ~430 N s/m at 12 Hz (docs/stability.md).
 
 The compiled parts the tick runs are here too: :func:`tool_kinematics`, the tip Jacobian from
 MuJoCo's hinge axes and anchors (the tick needs it every millisecond, and ``mj_jacSite`` from

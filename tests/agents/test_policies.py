@@ -51,7 +51,14 @@ def test_paper_schedule_drills_all_holes_for_several_operators(guidance: bool, o
 def test_damping_trace_shows_the_table_and_one_second_ramps() -> None:
     # The fixed-pace person stays in each phase long enough for its ramp to reach Table I's value
     # (the adaptive one may pass the near zone within the 1 s ramp): the schedule is tested here.
-    result = run_episode(PaperSchedule(), seed=1, operator=HELD_OUT_SEED_START + 1, operator_model="fixed")
+    result = run_episode(
+        PaperSchedule(),
+        seed=1,
+        operator=HELD_OUT_SEED_START + 1,
+        operator_model="fixed",
+        joint_elasticity=False,  # v0's robot with v0's person, on whom the trace was set
+        physical_hand_mass=False,
+    )
     trace = np.array([row[:3] for row in result["trace"]], dtype=float)
     values = set(np.round(trace[:, 1]).astype(int))
     assert {100, 600, 1000} <= values

@@ -140,9 +140,13 @@ def test_a_sac_run_end_to_end(tmp_path: Path) -> None:
     assert np.isfinite(record["E_tot"]) and record["E_tot"] > 0.0
 
 
+V1_ROBOT = {"joint_elasticity": False, "physical_hand_mass": False}
+
+
 @pytest.mark.parametrize("control_mass", [False, True], ids=["damping", "damping+mass"])
 def test_a_zero_residual_plays_exactly_the_papers_schedule(control_mass: bool) -> None:
-    kwargs = {"operator": 123, "time_limit": 15.0, "control_mass": control_mass}
+    # v1's rigid robot: this person meets every phase of the table within the 15 s there.
+    kwargs = {"operator": 123, "time_limit": 15.0, "control_mass": control_mass, **V1_ROBOT}
     paper_env = EnvFactory(kwargs)()
     residual_env = EnvFactory(kwargs, ResidualSpec(control_mass=control_mass))()
     paper, state = PaperSchedule(control_mass=control_mass), None

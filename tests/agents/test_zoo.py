@@ -143,7 +143,8 @@ def _zoo_test_env(zoo_run: Path, **env_kwargs):
 def test_the_zoo_env_plays_the_papers_schedule_for_a_zero_residual(zoo_run: Path) -> None:
     import gymnasium as gym
 
-    kwargs = {"operator": 123, "time_limit": 15.0}
+    # v1's rigid robot: this person meets every phase of the table within the 15 s there.
+    kwargs = {"operator": 123, "time_limit": 15.0, "joint_elasticity": False, "physical_hand_mass": False}
     zoo_env = _zoo_test_env(zoo_run, **kwargs)
     paper_env = gym.make(drill_env.ENV_ID, control_mass=True, policy_hz=10, **kwargs)
     paper, state = PaperSchedule(policy_hz=10.0, control_mass=True), None
@@ -178,7 +179,7 @@ def test_the_zoo_command_line_is_the_one_the_docs_give() -> None:
     the zoo parses them (``key:python-literal``) and name keywords the env takes."""
 
     text = (ROOT / "docs" / "learning.md").read_text()
-    assert "python -m rl_zoo3.train --algo ppo --env drill_env/CurvedSurfaceDrilling-v1" in text
+    assert "python -m rl_zoo3.train --algo ppo --env drill_env/CurvedSurfaceDrilling-v2" in text
     assert "--conf-file agents/hyperparams/ppo_zoo.yml" in text
     for pair in ("control_mass:True", "policy_hz:10", "reward_weights:{'time': 0.5}"):
         key, _, value = pair.partition(":")

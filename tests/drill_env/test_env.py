@@ -21,7 +21,7 @@ def env() -> CurvedSurfaceDrillingEnv:
 
 def test_registered_on_import_and_by_module_prefix() -> None:
     assert drill_env.ENV_ID in gym.registry
-    made = gym.make("drill_env:drill_env/CurvedSurfaceDrilling-v1", policy_hz=20)
+    made = gym.make("drill_env:drill_env/CurvedSurfaceDrilling-v2", policy_hz=20)
     assert made.unwrapped.dt == pytest.approx(0.05)
     assert made.unwrapped.operator_model == "adaptive"
     made.close()

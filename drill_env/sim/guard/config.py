@@ -44,7 +44,7 @@ class StabilityGuard:
     """The guard's parameters (the law: ``drill_env.sim.guard.kernel``).
 
     A schedule made by hand or tuned stays on the stable side of the stiff-contact boundary
-    (``docs/stability.md``: 784 N s/m on the default sheet); a learned policy gives no such
+    (``docs/stability.md``: 784 N s/m on the default sheet, rigid joints); a learned policy gives no such
     promise. The guard runs in the cell's 1 kHz tick, so it acts within milliseconds whatever the
     policy's rate, and wraps every policy alike. It only raises the damping, which keeps the env's
     passivity rule for a varying virtual mass (``dm/dt <= 2 b``, PARAMETERS.md 5.1).
