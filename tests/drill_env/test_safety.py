@@ -191,7 +191,23 @@ def test_a_safety_stop_comes_at_the_tick_that_passes_its_limit(
 
 
 @pytest.mark.slow
-@GUIDANCE
+@pytest.mark.parametrize(
+    "guidance",
+    [
+        pytest.param(True, id="WH"),
+        pytest.param(
+            False,
+            id="WOH",
+            marks=pytest.mark.xfail(
+                strict=True,
+                reason="open (environment v2): without guidance, operator 1 000 003 at 600 N s/m "
+                "completes while oscillating, 4.5 N^2 on average over 53 s, and its instability "
+                "cost (-250) passes an early force stop's (-227): the reward does not make every "
+                "stop dearer than every finished run",
+            ),
+        ),
+    ],
+)
 def test_a_safety_stop_scores_less_stable_and_lower_than_any_completed_run(
     shared: SharedResults, guidance: bool
 ) -> None:

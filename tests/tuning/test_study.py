@@ -283,7 +283,8 @@ def test_the_unconstrained_studys_best_is_now_infeasible_by_its_speed_margin() -
     stops nowhere, while the paper's schedule on the same operator is feasible. With the person it
     was found with, v0's fixed-pace one: v1's adaptive person, who chooses the pace for the load,
     does not speed up under it (0.20 m/s at most on this operator, when v1 came)."""
-    person = {"operator_model": "fixed"}
+    # v0's person on v0's robot
+    person = {"operator_model": "fixed", "joint_elasticity": False, "physical_hand_mass": False}
     episode = training_episodes(8, seed=0)[3]
     parameters = load_schedule(ROOT / "results/tuned_without_margins/best_schedule.json")
     paper_record = run_episode(PaperSchedule(), episode, {"guidance": True, **person})
