@@ -87,10 +87,12 @@ def open_storage(storage: str | None, out: Path) -> BaseStorage:
                     failed_trial_callback=RetryHeartbeatStaleTrialCallback(max_retry=MAX_RETRY),
                     engine_kwargs={"pool_pre_ping": True},
                 )
-        except sqlalchemy.exc.IntegrityError as error:
-            # Workers started at once on a fresh database race to create Optuna's tables; the
-            # loser finds them made on its next try.
-            if attempt == SCHEMA_ATTEMPTS - 1:
+        except (sqlalchemy.exc.IntegrityError, sqlalchemy.exc.ProgrammingError) as error:
+            # Workers started at once on a fresh database race to create Optuna's tables (the
+            # loser's CREATE TABLE fails: a duplicate row, or PostgreSQL's "relation ... already
+            # exists"); it finds them made on its next try.
+            racing = isinstance(error, sqlalchemy.exc.IntegrityError) or "already exists" in str(error)
+            if not racing or attempt == SCHEMA_ATTEMPTS - 1:
                 raise StorageError(f"cannot open the storage {_hide_password(target)}: {error}") from error
             time.sleep(1.0 + attempt)
         except Exception as error:

@@ -28,7 +28,13 @@ from drill_env.coupled_loop import CoupledLoop
 from drill_env.errors import SimulationDivergedError
 from drill_env.runinfo import write_run_info
 from drill_env.sim.cell import DrillingCell
-from drill_env.sim.elasticity import JointElasticity, locked_rotor_frequencies, rigid_joint_inertia
+from drill_env.sim.elasticity import (
+    JointElasticity,
+    add_joint_arguments,
+    joints_of,
+    locked_rotor_frequencies,
+    rigid_joint_inertia,
+)
 from drill_env.sim.hand import HandCommand
 from drill_env.sim.operator_protocol import ToolState
 from drill_env.stability import oscillation_energy
@@ -288,25 +294,13 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument(
         "--threshold", type=float, default=0.1, help="power in 3-20 Hz that is oscillating [N^2]"
     )
-    parser.add_argument(
-        "--deflection",
-        type=float,
-        default=float(np.degrees(JointElasticity.deflection_at_torque_limit)),
-        help="each joint's elastic deflection at its datasheet torque [deg]",
-    )
-    parser.add_argument("--rigid", action="store_true", help="rigid joints (environments v0, v1)")
+    add_joint_arguments(parser)
     parser.add_argument("--out", type=Path, default=Path("results/coupled_stability"))
     args = parser.parse_args(argv)
     values = [*args.damping, *args.grasp_stiffness, *args.boundary_mass, *args.boundary_damping]
-    if min(values) <= 0 or args.duration <= 0.5 or args.hand_mass < 0 or args.deflection <= 0:
-        parser.error(
-            "dampings, stiffnesses, masses and --deflection must be positive, --duration above 0.5 s"
-        )
-    elasticity = (
-        False
-        if args.rigid
-        else JointElasticity(deflection_at_torque_limit=float(np.radians(args.deflection)))
-    )
+    if min(values) <= 0 or args.duration <= 0.5 or args.hand_mass < 0:
+        parser.error("dampings, stiffnesses and masses must be positive, --duration above 0.5 s")
+    elasticity = joints_of(parser, args)
     axis = AXES[args.axis]
     args.out.mkdir(parents=True, exist_ok=True)
     mass_rows = []

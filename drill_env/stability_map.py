@@ -23,7 +23,7 @@ from tqdm import tqdm
 from drill_env.runinfo import write_run_info
 from drill_env.sim.cell import DrillingCell
 from drill_env.sim.contact import ContactConfig
-from drill_env.sim.elasticity import JointElasticity
+from drill_env.sim.elasticity import JointElasticity, add_joint_arguments, joints_of
 from drill_env.sim.operator_protocol import ScriptedWrench
 from drill_env.sim.posture import solve_posture, tip_apparent_masses
 from drill_env.sim.robot import InnerLoopConfig
@@ -110,13 +110,7 @@ def main(argv: list[str] | None = None) -> None:
         default=InnerLoopConfig.command_latency,
         help="command latency of the robot [s]",
     )
-    parser.add_argument("--rigid", action="store_true", help="rigid joints (environments v0, v1)")
-    parser.add_argument(
-        "--deflection",
-        type=float,
-        default=float(np.degrees(JointElasticity.deflection_at_torque_limit)),
-        help="each joint's elastic deflection at its datasheet torque [deg]",
-    )
+    add_joint_arguments(parser)
     parser.add_argument("--out", type=Path, default=Path("results/stability_boundary"))
     args = parser.parse_args(argv)
     if any(k <= 0 for k in args.stiffness):
@@ -127,11 +121,7 @@ def main(argv: list[str] | None = None) -> None:
     except ValueError as error:
         parser.error(str(error))
 
-    elasticity = (
-        False
-        if args.rigid
-        else JointElasticity(deflection_at_torque_limit=float(np.radians(args.deflection)))
-    )
+    elasticity = joints_of(parser, args)
     probe = DrillingCell(inner_loop=inner_loop, joint_elasticity=elasticity)
     tip_mass = effective_tip_mass(probe, solve_posture(probe.model, APEX_ABOVE))
     loop = probe.inner_loop

@@ -6,9 +6,9 @@ tool's state now; only the arm's impedance answers the present (``drill_env.huma
 display's two angle-error bars are read with noise and judged by the longer one.
 
 The self-paced person sees the tool's speed as the eye does, by its displacement over a short
-window (``MOTION_WINDOW``), not its instantaneous velocity: a vibration of a tenth of a millimetre
-at 10-15 Hz, which the tremor rings up in the elastic joints' first modes (environment v2), is
-invisible, and the person does not wait for it to stop before they read the display. The
+window (``MOTION_WINDOW``), not its instantaneous velocity: the vibration the tremor rings up in
+the elastic joints' first modes (environment v2, 11-16 Hz) is too small to see, and the person
+does not wait for it to stop before they read the display. The
 fixed-pace person (v0) keeps the instantaneous velocity.
 """
 

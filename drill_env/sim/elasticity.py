@@ -30,6 +30,7 @@ A3-A5, 4.6e3 for A6-A7), 0.25-2 degrees as the range of the sensitivity study
 
 from __future__ import annotations
 
+import argparse
 from dataclasses import dataclass
 
 import mujoco
@@ -59,6 +60,26 @@ class JointElasticity:
     def stiffnesses(self) -> np.ndarray:
         """Joint stiffness k_i [N m/rad], A1 to A7."""
         return TORQUE_LIMITS / self.deflection_at_torque_limit
+
+
+def add_joint_arguments(parser: argparse.ArgumentParser) -> None:
+    """The commands' ``--rigid`` and ``--deflection`` (the joints of the sensitivity study)."""
+    parser.add_argument("--rigid", action="store_true", help="rigid joints (environments v0, v1)")
+    parser.add_argument(
+        "--deflection",
+        type=float,
+        default=float(np.degrees(JointElasticity.deflection_at_torque_limit)),
+        help="each joint's elastic deflection at its datasheet torque [deg]",
+    )
+
+
+def joints_of(parser: argparse.ArgumentParser, args: argparse.Namespace) -> JointElasticity | bool:
+    """The cell's ``joint_elasticity`` the command line asks for (``False``: rigid)."""
+    if args.rigid:
+        return False
+    if not args.deflection > 0.0:
+        parser.error(f"--deflection must be positive, got {args.deflection!r}")
+    return JointElasticity(deflection_at_torque_limit=float(np.radians(args.deflection)))
 
 
 def add_rotors(spec: mujoco.MjSpec, elasticity: JointElasticity) -> None:
