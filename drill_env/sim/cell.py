@@ -114,6 +114,7 @@ class DrillingCell(CellReadout, CellControls):
         ):
             check_instance(name, value, kind, optional=True)
         self.guard = checked_guard("stability_guard", stability_guard)
+        """The stability guard's parameters, or ``None`` without one."""
         self.joint_elasticity = checked_elasticity(joint_elasticity)
         """The joints' compliance, or ``None`` for rigid joints."""
         self.physical_hand_mass = check_bool("physical_hand_mass", physical_hand_mass)
@@ -122,7 +123,6 @@ class DrillingCell(CellReadout, CellControls):
                 "joint_elasticity needs physical_hand_mass=True: the hand's mass as a force from the "
                 "accelerometer diverges on elastic joints (drill_env.sim.hand)"
             )
-        """The stability guard's parameters, or ``None`` without one."""
         self.operator = operator
         self.operator_period = int(operator_period)
         self.safety = safety

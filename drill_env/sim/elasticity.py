@@ -12,7 +12,7 @@ MuJoCo tendon of length ``q_i - theta_i`` with stiffness ``k_i`` and damping ``d
     M(q) q'' + c + g = k (theta - q) + d (theta' - q') + J^T F_ext.
 
 The servo (``drill_env.sim.robot``: ``kp (q_ref - theta) - kv theta'``) acts on the rotor, where
-the real one acts; the inverse kinematics reads the link angles, as FRI reports them. Gravity is
+the real one acts; the inverse kinematics reads the link angles. Gravity is
 compensated on the links (``gravcomp``), so the springs carry the dynamic load and the hand's, not
 the arm's weight (a real controller compensates the static deflection too). The rotors' own
 gyroscopic coupling with the links is neglected, as in Spong's model; the rotor bodies sit at the
