@@ -32,6 +32,7 @@ from drill_env.sim.elasticity import (
     JointElasticity,
     add_joint_arguments,
     joints_of,
+    link_joint_inertia,
     locked_rotor_frequencies,
     rigid_joint_inertia,
 )
@@ -89,11 +90,7 @@ def axis_parameters(cell: DrillingCell, axis: int) -> dict[str, float]:
     def along(joint_matrix: np.ndarray) -> float:
         return float(np.linalg.inv(jacobian @ np.linalg.solve(joint_matrix, jacobian.T))[axis, axis])
 
-    rigid = rigid_joint_inertia(model, data)
-    full = np.zeros((model.nv, model.nv))
-    mujoco.mj_fullM(model, data, full)
-    links = full[:7, :7] - np.diag(model.dof_armature[:7]) if cell.joint_elasticity is None else full[:7, :7]
-    total, link = along(rigid), along(links)
+    total, link = along(rigid_joint_inertia(model, data)), along(link_joint_inertia(model, data))
     parameters = {
         "rotor_mass": total - link,
         "link_mass": link,

@@ -7,7 +7,7 @@ display's two angle-error bars are read with noise and judged by the longer one.
 
 The self-paced person sees the tool's speed as the eye does, by its displacement over a short
 window (``MOTION_WINDOW``), not its instantaneous velocity: the vibration the tremor rings up in
-the elastic joints' first modes (environment v2, 11-16 Hz) is too small to see, and the person
+the elastic joints' first modes (environment v2, 11 and 13 Hz at home) is too small to see, and the person
 does not wait for it to stop before they read the display. The
 fixed-pace person (v0) keeps the instantaneous velocity.
 """

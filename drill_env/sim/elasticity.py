@@ -125,10 +125,8 @@ def locked_rotor_frequencies(model: mujoco.MjModel, data: mujoco.MjData) -> np.n
     """The links' natural frequencies on their springs with the rotors held still [rad/s],
     lowest first: the generalised eigenvalues of the joint stiffness K and the links' own inertia
     M(q) in ``data``'s posture."""
-    full = np.zeros((model.nv, model.nv))
-    mujoco.mj_fullM(model, data, full)
     stiffness = np.array([model.tendon_stiffness[model.tendon(name).id] for name in SPRING_NAMES])
-    links = full[:7, :7]
+    links = link_joint_inertia(model, data)
     eigenvalues = np.linalg.eigvals(np.linalg.solve(links, np.diag(stiffness))).real
     return np.sqrt(np.sort(eigenvalues))
 
@@ -157,6 +155,15 @@ def rotor_positions(model: mujoco.MjModel) -> np.ndarray:
     if rotor_dofs(model).size == 0:
         return np.zeros(0, dtype=int)
     return np.array([model.joint(name).qposadr[0] for name in ROTOR_JOINT_NAMES])
+
+
+def link_joint_inertia(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
+    """The 7x7 joint-space inertia of the links and the tool alone in ``data``'s posture, without
+    any rotor inertia (the rigid model's armature, the elastic model's rotors): the mass beyond
+    the joints' compliance."""
+    full = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, full)
+    return full[:7, :7] - np.diag(model.dof_armature[:7])
 
 
 def rigid_joint_inertia(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:

@@ -12,7 +12,7 @@ import mujoco
 import numpy as np
 
 from drill_env.errors import BadValueError
-from drill_env.sim.elasticity import rigid_joint_inertia, rotor_dofs
+from drill_env.sim.elasticity import link_joint_inertia, rigid_joint_inertia
 from drill_env.sim.robot import HOME_POSTURE, POSITION_LIMITS
 
 
@@ -90,17 +90,9 @@ def tip_apparent_masses(model: mujoco.MjModel, data: mujoco.MjData, rotors: bool
     twist, the mass felt along that axis with the other five held still (link inertias and the
     drill, and with ``rotors`` each joint's reflected rotor inertia: the rigid arm's mass; without,
     the mass beyond the joints' compliance, Keemink et al.'s m_r gamma)."""
-    inertia = rigid_joint_inertia(model, data)
-    if not rotors:
-        inertia = inertia - np.diag(model.dof_armature[:7]) - _rotor_diagonal(model)
+    inertia = rigid_joint_inertia(model, data) if rotors else link_joint_inertia(model, data)
     position = np.zeros((3, model.nv))
     rotation = np.zeros((3, model.nv))
     mujoco.mj_jacSite(model, data, position, rotation, model.site("drill_tip").id)
     jacobian = np.vstack([position, rotation])[:, :7]
     return np.diag(np.linalg.inv(jacobian @ np.linalg.solve(inertia, jacobian.T)))[:3].copy()
-
-
-def _rotor_diagonal(model: mujoco.MjModel) -> np.ndarray:
-    """The elastic model's rotor inertias on the joints' diagonal (zeros for rigid joints)."""
-    rotors = rotor_dofs(model)
-    return np.diag(model.dof_armature[rotors]) if rotors.size else np.zeros((7, 7))

@@ -219,7 +219,12 @@ def test_a_safety_stop_scores_less_stable_and_lower_than_any_completed_run(
     assert stopped and completed  # the sweep crosses the stability boundary both ways
     least_stable_completed = max(r["metrics"]["instability"] for r in completed)
     assert min(r["metrics"]["instability"] for r in stopped) > least_stable_completed
-    assert max(r["return"] for r in stopped) < min(r["return"] for r in completed)
+    worst = min(completed, key=lambda r: r["return"])
+    assert max(r["return"] for r in stopped) < worst["return"], (
+        f"finished at {worst['return']:.1f} after {worst['metrics']['t_tot']:.0f} s at "
+        f"{worst['metrics']['instability']:.2f} N^2 of instability on average: "
+        + ", ".join(f"{o} at {d:g}" for (o, d), r in zip(sweep, runs, strict=True) if r is worst)
+    )
     for run in runs:
         _assert_ends_well(run)
 
