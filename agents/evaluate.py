@@ -1,4 +1,4 @@
-"""Compare damping policies on held-out simulated operators, as the paper would show it.
+"""Compare damping policies on validation operators (seeds from 1 000 000), as the paper would show it.
 
     python -m agents.evaluate --policies baseline tuned:results/tuned/best_schedule.json \\
         ppo:results/learned/best/best_model.zip --operators 20 --trials 2 --guidance on --jobs 2 \\
@@ -7,7 +7,7 @@
 Every policy (any ``agents.load_policy`` spec, optionally named ``LABEL=SPEC``; ``guarded:SPEC``
 runs that policy with the env's stability guard, so that a policy and its guarded self compare)
 runs on the same
-held-out operators with the same episode seeds, in ``--jobs`` worker processes, and is compared with
+validation operators with the same episode seeds, in ``--jobs`` worker processes, and is compared with
 the reference (the paper's schedule, ``baseline``, when it is listed). Written to ``--out``:
 
 * ``episodes/<policy>/<WH|WOH>/*.json``: each episode as it finishes; a re-run resumes, skipping
@@ -60,10 +60,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="policies: baseline, tuned:PATH, ppo:PATH, sac:PATH, each optionally named LABEL=SPEC "
         "and prefixed guarded: to run it with the env's stability guard (guarded:baseline)",
     )
-    parser.add_argument("--operators", type=int, default=20, help="held-out operators")
+    parser.add_argument(
+        "--operators", type=int, default=20, help="validation operators (seeds from 1 000 000)"
+    )
     parser.add_argument("--trials", type=int, default=2, help="episodes per operator and condition")
     parser.add_argument(
-        "--first-operator", type=int, default=0, help="index of the first operator in the held-out range"
+        "--first-operator", type=int, default=0, help="index of the first operator from seed 1 000 000"
     )
     parser.add_argument(
         "--guidance", choices=sorted(GUIDANCE_CHOICES), default="on", help="with (on), without (off) or both"
@@ -91,6 +93,7 @@ def run_evaluation(
     reference: str | None = None,
     video: bool = True,
     video_seconds: float = 40.0,
+    population: str = "validation operators",
 ) -> dict:
     """Run (or resume) the evaluation and write its files; what it found (``summary``, ``rows``,
     ``failed`` episodes, ``failed_videos``, ``table``)."""
@@ -109,7 +112,7 @@ def run_evaluation(
     started = time.perf_counter()
     failed_jobs = run_planned(order, out, jobs)
     elapsed = time.perf_counter() - started
-    header = evaluation_header(sources, conditions, operators, trials, first_operator, reference)
+    header = evaluation_header(sources, conditions, operators, trials, first_operator, reference, population)
     report = write_evaluation_report(plan, labels, reference, header, out)
     failed_videos = [job.name for job in videos if not job.done(out)]
     return {

@@ -27,7 +27,9 @@ from drill_env.rendering import TaskRenderer, check_display, check_frame_size
 from drill_env.rl.actions import action_size, apply_action, checked_action, ticks_per_action
 from drill_env.rl.episode_start import (
     POPULATIONS,
+    checked_guidance,
     checked_operator,
+    draw_condition,
     draw_operator_seed,
     draw_targets,
     first_operator,
@@ -131,7 +133,7 @@ class CurvedSurfaceDrillingEnv(gym.Env):
 
     | parameter | type | default | meaning |
     |---|---|---|---|
-    | `guidance` | bool | True | haptic guidance (WH) or not (WOH) |
+    | `guidance` | bool, str | True | haptic guidance (WH) or not (WOH); "both": drawn at each reset |
     | `operator` | None, int, Operator | None | None: drawn anew at each reset (reset seed); int: that one |
     | `population` | str | "training" | whom `operator=None` draws: "training", "validation", "held_out" |
     | `operator_model` | str | "adaptive" | who a seed gives: "adaptive" (docs/human.md) or "fixed" (v0's) |
@@ -160,6 +162,7 @@ class CurvedSurfaceDrillingEnv(gym.Env):
       as mass (``physical_hand_mass``, ``drill_env.sim.hand``): a low virtual mass meets the
       physics that limits it on the robot (docs/stability.md); the adaptive person judges motion
       over 0.1 s (so does ``-v1``'s, both off; ``-v0``, both off, fixed-pace person: as it was).
+      Later within v2: ``guidance="both"`` for a learner of both conditions.
     """
 
     metadata: ClassVar[dict] = {"render_modes": ["rgb_array", "human"], "render_fps": 30}
@@ -189,7 +192,7 @@ class CurvedSurfaceDrillingEnv(gym.Env):
         # value as the environment keeps it (a bool, floats, an int).
         check_choice("render_mode", render_mode, self.metadata["render_modes"], optional=True)
         check_display(render_mode)
-        self.guidance_enabled = check_bool("guidance", guidance)
+        self.guidance = checked_guidance(guidance)
         operator = checked_operator(operator)
         self.population = check_choice("population", population, POPULATIONS)
         self.operator_model = check_choice("operator_model", operator_model, OPERATOR_MODELS)
@@ -208,7 +211,7 @@ class CurvedSurfaceDrillingEnv(gym.Env):
         self.render_mode = render_mode
         self._fixed_operator = operator
         self.operator_seed = operator if isinstance(operator, int) else None
-        config = GuidanceConfig(haptic_guidance=self.guidance_enabled, schedule=None)
+        config = GuidanceConfig(haptic_guidance=self.guidance is not False, schedule=None)
         self.task = DrillingTask(
             operator=first_operator(operator, self.operator_model),
             workpiece=workpiece,
@@ -259,8 +262,9 @@ class CurvedSurfaceDrillingEnv(gym.Env):
             self.cell.operator = sample_operator(self.operator_seed, self.operator_model)
         if self.randomize_targets:
             self.task.set_targets(draw_targets(self.cell.workpiece, self.angles, rng))
+        draw_condition(rng, self.task, self.guidance)
         self.task.reset(seed=int(rng.integers(0, 2**31 - 1)))
-        return self._observation(), step_info(self.task, self.operator_seed)
+        return observe(self.task), step_info(self.task, self.operator_seed)
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
         task = self.task
@@ -277,7 +281,7 @@ class CurvedSurfaceDrillingEnv(gym.Env):
             info.update(end_info(task))
         if self.render_mode == "human":
             self.render()
-        return self._observation(), reward, terminated, truncated, info
+        return observe(self.task), reward, terminated, truncated, info
 
     def render(self) -> np.ndarray | None:
         if self._renderer is None:
@@ -288,11 +292,6 @@ class CurvedSurfaceDrillingEnv(gym.Env):
     def close(self) -> None:
         if self._renderer is not None:
             self._renderer.close()
-
-    # -- inside ----------------------------------------------------------------------------------
-
-    def _observation(self) -> np.ndarray:
-        return observe(self.task)
 
 
 CurvedSurfaceDrillingEnv.__doc__ = CurvedSurfaceDrillingEnv.__doc__.replace(

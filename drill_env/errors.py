@@ -25,3 +25,7 @@ class BadTypeError(DrillEnvError, TypeError):
 
 class SimulationDivergedError(DrillEnvError, FloatingPointError):
     """The simulation's state became non-finite."""
+
+
+class SealedPopulationError(DrillEnvError, PermissionError):
+    """A person of the sealed test population was asked for outside the final evaluation."""

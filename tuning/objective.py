@@ -15,7 +15,8 @@ against the paper's schedule on the same operators and seeds (``PaperReference``
 * ``instability_excess``: mean instability minus the paper's;
 * ``time_excess``: mean ``t_tot`` minus ``(1 + max_time_increase)`` times the paper's;
 * ``speed_margin`` / ``force_margin``: the largest tip speed / interaction force of any episode
-  minus ``SAFETY_MARGIN`` (80 %) of the safety limit (0.5 m/s, 150 N).
+  minus the larger of ``SAFETY_MARGIN`` (80 %) of the safety limit (0.5 m/s, 150 N) and the
+  paper's own largest on the same operators (``PaperReference.speed_bound``/``force_bound``).
 
 The margins are there because the first reference study found what an optimiser finds without
 them: a schedule (light virtual mass, 44 N s/m while retracting) that took a training operator
@@ -23,6 +24,11 @@ past 90 % of the speed limit (``tests/tuning/test_study.py``) and passed; on hel
 stopped 7 of 40 episodes on that limit. A schedule that brings the people it was tuned on within
 20 % of a limit will push some unseen ones past it; the paper's schedule stays below 65 %
 (0.32 m/s, 58 N: trial 0 of ``results/tuned/trials.csv``) on the same training operators.
+The people of environment v1 on choose their own pace: on v2 one of ten training operators takes
+the paper's schedule itself to 0.425 m/s, 85 % of the limit (``results/tuned_damping/WH``), and a
+bound at 80 % would have made the paper's schedule, and so nearly every trial, infeasible after
+that one operator. A candidate may go as far as the paper goes, no further; whether that is safe
+across the population is the 300-person check's to say (``agents.evaluation.safety``).
 
 A schedule that stops on a safety limit, leaves a hole undrilled or passes a margin is infeasible
 whatever its effort, so the trial ends there: the episodes not run count as all their holes
@@ -70,6 +76,10 @@ class PaperReference:
     instability: float
     t_tot: float
     E_tot: float
+    peak_tip_speed: float = 0.0
+    """The largest tip speed of the paper's episodes [m/s] (0: not recorded, a study of before)."""
+    peak_force: float = 0.0
+    """The largest interaction force of the paper's episodes [N] (0: not recorded)."""
 
     @classmethod
     def from_records(cls, records: list[dict]) -> PaperReference:
@@ -77,7 +87,19 @@ class PaperReference:
             instability=float(np.mean([r["instability"] for r in records])),
             t_tot=float(np.mean([r["t_tot"] for r in records])),
             E_tot=float(np.mean([r["E_tot"] for r in records])),
+            peak_tip_speed=float(max(r["peak_tip_speed"] for r in records)),
+            peak_force=float(max(r["peak_force"] for r in records)),
         )
+
+    @property
+    def speed_bound(self) -> float:
+        """The largest tip speed a feasible trial may reach on the study's operators [m/s]."""
+        return max(SAFETY_MARGIN * LIMITS.max_speed, self.peak_tip_speed)
+
+    @property
+    def force_bound(self) -> float:
+        """The largest interaction force a feasible trial may reach on the study's operators [N]."""
+        return max(SAFETY_MARGIN * LIMITS.max_force, self.peak_force)
 
     def to_dict(self) -> dict[str, float]:
         return asdict(self)
@@ -99,8 +121,8 @@ def constraint_values(
         "instability_excess": float(np.mean([r["instability"] for r in records])) - paper.instability,
         "time_excess": float(np.mean([r["t_tot"] for r in records]))
         - (1.0 + max_time_increase) * paper.t_tot,
-        "speed_margin": max(r["peak_tip_speed"] for r in records) - SAFETY_MARGIN * LIMITS.max_speed,
-        "force_margin": max(r["peak_force"] for r in records) - SAFETY_MARGIN * LIMITS.max_force,
+        "speed_margin": max(r["peak_tip_speed"] for r in records) - paper.speed_bound,
+        "force_margin": max(r["peak_force"] for r in records) - paper.force_bound,
     }
 
 
@@ -143,8 +165,8 @@ class Objective:
             infeasible = (
                 record["stopped"] > 0
                 or record["holes_drilled"] < record["holes_total"]
-                or record["peak_tip_speed"] > SAFETY_MARGIN * LIMITS.max_speed
-                or record["peak_force"] > SAFETY_MARGIN * LIMITS.max_force
+                or record["peak_tip_speed"] > self.paper.speed_bound
+                or record["peak_force"] > self.paper.force_bound
             )
             if single:
                 charged = [

@@ -1,5 +1,6 @@
-"""What a study leaves in its run folder: the schedules, the trials, the plots, and the held-out
-check that says whether the tuned schedule is worth using on people it never met.
+"""What a study leaves in its run folder: the schedules, the trials, the plots, the safety check
+across the population that names a schedule, and the validation check that says whether it is
+worth using on people it was not tuned on.
 
 ``python -m tuning.study`` writes it when its trials are done; ``python -m tuning.report --out DIR``
 writes it again from the study alone (after a study spread over several machines, or with another
@@ -23,8 +24,10 @@ from optuna.trial import FrozenTrial, TrialState
 
 from agents.evaluation.episodes import held_out_episodes, paired_difference, run_episodes
 from agents.policies.paper import PaperSchedule
-from agents.policies.tuned import ScheduleParameters, TunedSchedule, save_schedule
+from agents.policies.tuned import ScheduleParameters, TunedSchedule
 from tuning.objective import CONSTRAINTS, OBJECTIVES, PaperReference
+from tuning.pareto import write_front
+from tuning.selection import choose_safe, people_of, safety_lines, save_trial
 from tuning.stored_study import load_study
 
 SUMMARY_METRICS = (
@@ -40,7 +43,7 @@ SUMMARY_METRICS = (
     ("stopped", "-"),
 )
 MAX_PARETO_CHECKED = 5
-"""At most this many Pareto schedules (the cheapest in effort) are re-scored on held-out people."""
+"""At most this many Pareto schedules (the cheapest in effort) are re-scored on validation people."""
 
 
 def _feasible(trial: FrozenTrial) -> bool:
@@ -102,17 +105,8 @@ def _paper_trial(study: optuna.Study) -> FrozenTrial | None:
     return None
 
 
-def _episode_means(trial: FrozenTrial) -> tuple[float, float]:
-    episodes = trial.user_attrs.get("episodes", [])
-    return (
-        float(np.mean([e["E_tot"] for e in episodes])) if episodes else np.nan,
-        float(np.mean([e["instability"] for e in episodes])) if episodes else np.nan,
-    )
-
-
 def plot_study(study: optuna.Study, out: Path, reference: PaperReference) -> None:
-    """history.png, importances.png (Optuna's matplotlib plots) and pareto.png (effort against
-    instability of every completed trial, feasible ones apart, the front and the paper marked)."""
+    """history.png and importances.png (Optuna's matplotlib plots); the front is ``tuning.pareto``'s."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -138,46 +132,13 @@ def plot_study(study: optuna.Study, out: Path, reference: PaperReference) -> Non
                 plt.close(axes.figure)
             except (RuntimeError, ValueError):
                 pass  # too few distinct trials for an importance estimate
-    figure, axis = plt.subplots(figsize=(7, 5))
-    points = [(t, *_episode_means(t)) for t in completed]
-    for feasible, style in (
-        (False, dict(c="0.75", marker="x", label="infeasible")),
-        (True, dict(c="C0", marker="o", s=18, label="feasible")),
-    ):
-        chosen = [(e, i) for t, e, i in points if _feasible(t) == feasible]
-        if chosen:
-            axis.scatter(*zip(*chosen, strict=True), **style)
-    front = chosen_trials(study) if len(study.directions) > 1 else []
-    if front:
-        xy = sorted(_episode_means(t) for t in front)
-        axis.plot(*zip(*xy, strict=True), "C1-", marker="s", label="Pareto front")
-    best = chosen_trials(study)
-    if best and len(study.directions) == 1:
-        axis.scatter(
-            *_episode_means(best[0]), c="C2", marker="D", s=60, label=f"best (trial {best[0].number})"
-        )
-    axis.scatter(
-        [reference.E_tot],
-        [reference.instability],
-        c="C3",
-        marker="*",
-        s=200,
-        label="paper's schedule",
-        zorder=5,
-    )
-    axis.set_xlabel("mean E_tot on the training operators [J]")
-    axis.set_ylabel("mean instability [N^2]")
-    axis.set_title("trials: effort against instability")
-    axis.legend()
-    figure.tight_layout()
-    figure.savefig(out / "pareto.png", dpi=120)
-    plt.close(figure)
 
 
 def held_out_check(
     parameters: ScheduleParameters, n_operators: int, guidance: bool, jobs: int, label: str
 ) -> tuple[list[dict], list[dict]]:
-    """The schedule and the paper's on the same held-out operators and seeds (two episodes each)."""
+    """The schedule and the paper's on the same validation operators (from 1 000 000) and seeds
+    (two episodes each)."""
     episodes = held_out_episodes(n_operators, episodes_per_operator=2)
     tuned_kwargs = {"guidance": guidance, **TunedSchedule(parameters).env_kwargs}
     tuned = run_episodes(
@@ -231,11 +192,26 @@ def _training_row(trial: FrozenTrial, reference: PaperReference) -> str:
     )
 
 
+def _front_lines(front: list[dict], reference: PaperReference) -> list[str]:
+    lines = [
+        "## The front of effort, instability and time (training operators, `pareto.png`)",
+        "",
+        "| schedule | mean E_tot [J] | mean instability [N^2] | mean t_tot [s] |",
+        "|---|---|---|---|",
+        f"| paper (a point) | {reference.E_tot:.2f} | {reference.instability:.3f} | {reference.t_tot:.2f} |",
+    ]
+    for row in front:
+        name = "paper (on the front)" if row["paper"] else f"trial {row['trial']}"
+        lines.append(f"| {name} | {row['E_tot']:.2f} | {row['instability']:.3f} | {row['t_tot']:.2f} |")
+    return [*lines, ""]
+
+
 def write_report(study: optuna.Study, args: argparse.Namespace, reference: PaperReference) -> None:
     """Every output of the run folder (see ``tuning.study``'s docstring)."""
     out: Path = args.out
     write_trials_csv(study, out / "trials.csv")
     plot_study(study, out, reference)
+    front = write_front(study, out, reference, args.operators)
     chosen = chosen_trials(study)
     states = {s.name: sum(t.state == s for t in study.get_trials(deepcopy=False)) for s in TrialState}
     command = (out / "command.txt").read_text().strip()
@@ -254,23 +230,22 @@ def write_report(study: optuna.Study, args: argparse.Namespace, reference: Paper
         lines += ["No feasible trial yet: every schedule tried stopped, left a hole, or was less stable."]
         (out / "summary.md").write_text("\n".join(lines) + "\n")
         return
-    names = []
-    if len(study.directions) == 1:
-        names.append(("best_schedule.json", chosen[0]))
-    else:
+    if len(study.directions) > 1:
         for trial in chosen:
-            names.append((f"pareto/trial{trial.number:04d}.json", trial))
-        names.append(("best_schedule.json", chosen[0]))
-    for name, trial in names:
-        save_schedule(
-            out / name,
-            ScheduleParameters.from_dict(trial.user_attrs["schedule"]),
-            study=args.study_name,
-            trial=trial.number,
-            training_values=list(trial.values),
-            training_constraints=dict(trial.constraints),
-            paper_on_training=reference.to_dict(),
-        )
+            save_trial(trial, out / "pareto" / f"trial{trial.number:04d}.json", args, reference)
+    ranked = sorted((t for t in study.get_trials(deepcopy=False) if _feasible(t)), key=lambda t: t.values[0])
+    named, checked = choose_safe(study, ranked if len(study.directions) == 1 else chosen, args, reference)
+    safety = safety_lines(checked, people_of(args))
+    if named is None:
+        (out / "best_schedule.json").unlink(missing_ok=True)
+        lines += [*safety, "No candidate completed the safety check: the study names no schedule."]
+        (out / "summary.md").write_text("\n".join(lines) + "\n")
+        return
+    save_trial(named.trial, out / "best_schedule.json", args, reference)
+    chosen = [
+        named.trial,
+        *(t for t in chosen if t.number != named.trial.number and len(study.directions) > 1),
+    ]
     lines += [
         "## On the training operators",
         "",
@@ -279,6 +254,8 @@ def write_report(study: optuna.Study, args: argparse.Namespace, reference: Paper
         f"| paper | {reference.E_tot:.2f} | {reference.instability:.3f} | {reference.t_tot:.2f} |",
         *[_training_row(t, reference) for t in chosen],
         "",
+        *safety,
+        *_front_lines(front, reference),
     ]
     if args.held_out > 0:
         checked = chosen[:MAX_PARETO_CHECKED]
@@ -293,8 +270,8 @@ def write_report(study: optuna.Study, args: argparse.Namespace, reference: Paper
                 rows = comparison_rows(tuned, paper)
                 tuned_as = "as tuned" if guidance == args.guidance else "other condition"
                 lines += [
-                    f"## Trial {trial.number} on {args.held_out} held-out operators, two episodes each, "
-                    f"{condition} ({tuned_as})",
+                    f"## Trial {trial.number} on {args.held_out} validation operators (from 1 000 000), "
+                    f"two episodes each, {condition} ({tuned_as})",
                     "",
                     _table(rows, f"trial {trial.number}"),
                     "",
@@ -322,7 +299,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--held-out", type=int, default=None, help="held-out operators (default: the study's)"
     )
-    parser.add_argument("--n-jobs", type=int, default=None, help="processes for the held-out check")
+    parser.add_argument("--n-jobs", type=int, default=None, help="processes for the checks")
+    parser.add_argument(
+        "--safety-people", type=int, default=None, help="people of the safety check (default: the study's)"
+    )
     options = parser.parse_args(argv)
     recorded = options.out / "args.yml"
     if not recorded.is_file():
@@ -333,11 +313,11 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"{recorded} is not valid YAML: {error}")
     args = argparse.Namespace(**values)
     args.out = options.out
-    for name in ("held_out", "n_jobs"):
+    for name, low in (("held_out", 0), ("n_jobs", 1), ("safety_people", 0)):
         value = getattr(options, name)
         if value is not None:
-            if value < (0 if name == "held_out" else 1):
-                parser.error(f"--{name.replace('_', '-')} must be at least {0 if name == 'held_out' else 1}")
+            if value < low:
+                parser.error(f"--{name.replace('_', '-')} must be at least {low}")
             setattr(args, name, value)
     study = load_study(args, sampler_seed=args.seed)
     stored = study.user_attrs.get("paper_reference")

@@ -1,10 +1,13 @@
 """The search space of the damping-schedule family, with the reason for every range.
 
-Two spaces: ``paper`` moves only the numbers of the paper's Table I (free and near levels, the
-drilling damping, one ramp time, the near radius), for a quick study; ``full`` moves every
-parameter of :class:`agents.policies.tuned.ScheduleParameters` (per-phase levels, per-transition ramps,
-per-phase virtual masses, the free-motion speed law). Dampings and masses are searched on a log
-scale: their effect on effort and stability goes with ratios, not differences.
+Three spaces: ``paper`` moves only the numbers of the paper's Table I (free and near levels, the
+drilling damping, one ramp time, the near radius), for a quick study; ``damping`` moves every
+damping parameter of :class:`agents.policies.tuned.ScheduleParameters` (per-phase levels,
+per-transition ramps, the near radius, the free-motion speed law) at the paper's virtual mass (50
+kg, 10 kg m^2): the question the paper asks, and the headline's; ``full`` adds the per-phase virtual
+masses, an extension judged only on physics that limits a low mass (environment v2). Dampings and
+masses are searched on a log scale: their effect on effort and stability goes with ratios, not
+differences.
 
 Ranges, and why (dampings translational [N s/m] / rotational [N m s/rad]):
 
@@ -32,9 +35,9 @@ from __future__ import annotations
 
 import optuna
 
-from agents.policies.tuned import PAPER_PARAMETERS, SCHEDULE_PHASES, ScheduleParameters
+from agents.policies.tuned import PAPER_MASS, PAPER_PARAMETERS, SCHEDULE_PHASES, ScheduleParameters
 
-SPACES = ("paper", "full")
+SPACES = ("paper", "damping", "full")
 
 _LEVELS = {
     "free": ((30.0, 300.0), (1.0, 20.0)),
@@ -48,7 +51,6 @@ _NEAR_RADIUS = (0.05, 0.20)
 _MASS = ((10.0, 100.0), (1.0, 20.0))
 _SPEED_GAIN = (0.0, 1000.0)
 _FLOOR = (30.0, 100.0)
-PAPER_MASS = (50.0, 10.0)
 
 
 def suggest(trial: optuna.trial.BaseTrial, space: str, guidance: bool) -> ScheduleParameters:
@@ -72,13 +74,15 @@ def suggest(trial: optuna.trial.BaseTrial, space: str, guidance: bool) -> Schedu
             trial.suggest_float("near_without_guidance_rotational", r_low, r_high, log=True),
         )
     ramps = {phase: trial.suggest_float(f"ramp_{phase}", *_RAMP) for phase in SCHEDULE_PHASES}
-    masses = {
-        phase: (
-            trial.suggest_float(f"mass_{phase}_translational", *_MASS[0], log=True),
-            trial.suggest_float(f"mass_{phase}_rotational", *_MASS[1], log=True),
-        )
-        for phase in SCHEDULE_PHASES
-    }
+    masses = None
+    if space == "full":
+        masses = {
+            phase: (
+                trial.suggest_float(f"mass_{phase}_translational", *_MASS[0], log=True),
+                trial.suggest_float(f"mass_{phase}_rotational", *_MASS[1], log=True),
+            )
+            for phase in SCHEDULE_PHASES
+        }
     return ScheduleParameters(
         free_damping=levels["free"],
         near_damping=levels["near"],
@@ -130,19 +134,36 @@ def paper_point(space: str, guidance: bool) -> dict[str, float]:
             "ramp": 1.0,
             "near_radius": paper.near_radius,
         }
+    return schedule_point(paper, space, guidance)
+
+
+def schedule_point(parameters: ScheduleParameters, space: str, guidance: bool) -> dict[str, float]:
+    """The trial parameters of ``space`` (``damping`` or ``full``) nearest to a schedule, each
+    clipped into its range: to start a study from a schedule found before (``--enqueue``). A
+    schedule without masses takes the paper's in ``full``; ``damping`` drops its masses."""
+    if space not in ("damping", "full"):
+        raise ValueError(f"a schedule is a point of the damping or full space, not of {space!r}")
     point: dict[str, float] = {}
     for phase in SCHEDULE_PHASES:
-        translational, rotational = paper.damping(phase, True)
-        point[f"{phase}_translational"] = translational
-        point[f"{phase}_rotational"] = rotational
+        (t_range, r_range), (translational, rotational) = _LEVELS[phase], parameters.damping(phase, True)
+        point[f"{phase}_translational"] = _clip(translational, t_range)
+        point[f"{phase}_rotational"] = _clip(rotational, r_range)
     if not guidance:
-        point["near_without_guidance_translational"] = paper.near_damping_without_guidance[0]
-        point["near_without_guidance_rotational"] = paper.near_damping_without_guidance[1]
+        (t_range, r_range) = _LEVELS["near"]
+        translational, rotational = parameters.near_damping_without_guidance
+        point["near_without_guidance_translational"] = _clip(translational, t_range)
+        point["near_without_guidance_rotational"] = _clip(rotational, r_range)
     for phase in SCHEDULE_PHASES:
-        point[f"ramp_{phase}"] = paper.ramp_times[phase]
-        point[f"mass_{phase}_translational"] = PAPER_MASS[0]
-        point[f"mass_{phase}_rotational"] = PAPER_MASS[1]
-    point["near_radius"] = paper.near_radius
-    point["free_speed_gain"] = 0.0
-    point["free_damping_floor"] = paper.free_damping_floor
+        point[f"ramp_{phase}"] = _clip(parameters.ramp_times[phase], _RAMP)
+        if space == "full":
+            masses = parameters.virtual_mass[phase] if parameters.virtual_mass is not None else PAPER_MASS
+            point[f"mass_{phase}_translational"] = _clip(masses[0], _MASS[0])
+            point[f"mass_{phase}_rotational"] = _clip(masses[1], _MASS[1])
+    point["near_radius"] = _clip(parameters.near_radius, _NEAR_RADIUS)
+    point["free_speed_gain"] = _clip(parameters.free_speed_gain, _SPEED_GAIN)
+    point["free_damping_floor"] = _clip(parameters.free_damping_floor, _FLOOR)
     return point
+
+
+def _clip(value: float, bounds: tuple[float, float]) -> float:
+    return float(min(max(value, bounds[0]), bounds[1]))

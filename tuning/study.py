@@ -11,12 +11,15 @@ trial, scored like the others. ``--n-jobs`` worker processes share the study's s
 several machines). Running the same command again adds ``--n-trials`` trials to the same study;
 the trials of a killed worker are failed and run again.
 
-When the trials are done, the best schedule (``effort``) or each Pareto schedule (``pareto``) is
-re-scored on ``--held-out`` held-out operators never used in tuning, two episodes each, paired
-with the paper's schedule on the same operators and seeds. Written to ``--out``:
-``best_schedule.json`` (and ``pareto/*.json``), ``trials.csv``, ``history.png``,
-``importances.png``, ``pareto.png`` (paper marked), ``held_out.csv``, ``summary.md``,
-``study.yml`` and the run's ``command.txt``/``args.yml``/``run.yml``.
+When the trials are done, the ``--candidates`` cheapest feasible trials are played, cheapest first,
+by ``--safety-people`` validation people (``tuning.selection``): the first with no stop is named
+``best_schedule.json``; none, if none passes. The named schedule (``effort``) or each Pareto
+schedule (``pareto``) is then re-scored on ``--held-out`` validation operators (seeds from
+1 000 000), two episodes each, paired with the paper's schedule on the same operators and seeds.
+Written to ``--out``: ``best_schedule.json`` (and ``pareto/*.json``, ``candidates/*.json``,
+``safety/``), ``trials.csv``, ``history.png``, ``importances.png``, ``pareto.png`` and
+``pareto_front.csv`` (effort, instability and time, the paper a point; ``tuning.pareto``),
+``held_out.csv``, ``summary.md``, ``study.yml`` and the run's ``command.txt``/``args.yml``/``run.yml``.
 
 Same ``--seed``, same study with ``--n-jobs 1``; with several workers the order in which trials
 finish, and so what the sampler learns from, depends on timing.
@@ -37,10 +40,12 @@ import drill_env
 from agents.evaluation.episodes import run_episodes, training_episodes
 from agents.optuna_backend import PRUNERS, SAMPLERS, StorageError, describe, recover_dead_trials
 from agents.policies.paper import PaperSchedule
+from agents.policies.tuned import load_schedule
+from drill_env.errors import BadValueError
 from drill_env.runinfo import write_run_info
 from tuning.objective import OBJECTIVES, Objective, PaperReference
 from tuning.report import write_report
-from tuning.space import SPACES, paper_point
+from tuning.space import SPACES, paper_point, schedule_point
 from tuning.stored_study import load_study, open_study
 
 DEFAULT_STUDY = "drill-schedule"
@@ -83,6 +88,23 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         help="allowed rise of t_tot over the paper's (fraction)",
     )
     parser.add_argument(
+        "--safety-people",
+        type=int,
+        default=300,
+        help="validation people a candidate must complete without a stop before it is named (0: no check)",
+    )
+    parser.add_argument(
+        "--candidates", type=int, default=3, help="feasible trials, cheapest first, checked for safety"
+    )
+    parser.add_argument(
+        "--enqueue",
+        type=Path,
+        nargs="*",
+        default=[],
+        metavar="SCHEDULE.json",
+        help="schedules found before, tried after the paper's when the study is created (damping, full)",
+    )
+    parser.add_argument(
         "--held-out", type=int, default=20, help="held-out operators for the final check (0: none)"
     )
     parser.add_argument("--out", type=Path, default=None, help="run folder (default: runs/tuning/STUDY_NAME)")
@@ -101,7 +123,14 @@ def _check(args: argparse.Namespace) -> None:
         ]
         if getattr(args, name) not in choices:
             raise UsageError(f"--{name} must be one of {', '.join(choices)}, got {getattr(args, name)!r}")
-    for name, low in (("n_trials", 1), ("n_jobs", 1), ("operators", 1), ("held_out", 0)):
+    for name, low in (
+        ("n_trials", 1),
+        ("n_jobs", 1),
+        ("operators", 1),
+        ("held_out", 0),
+        ("safety_people", 0),
+        ("candidates", 1),
+    ):
         if getattr(args, name) < low:
             raise UsageError(f"--{name.replace('_', '-')} must be at least {low}, got {getattr(args, name)}")
     if not 0.0 <= args.max_time_increase <= 1.0:
@@ -116,6 +145,14 @@ def _check(args: argparse.Namespace) -> None:
         )
     if multi and args.sampler == "cmaes":
         raise UsageError("--sampler cmaes has a single objective: use tpe, nsgaii or random with pareto")
+    if args.enqueue and args.space == "paper":
+        raise UsageError("--enqueue needs --space damping or full (a schedule is not a point of paper)")
+    try:
+        args.enqueued = [
+            schedule_point(load_schedule(path), args.space, args.guidance) for path in args.enqueue
+        ]
+    except BadValueError as error:
+        raise UsageError(f"--enqueue: {error}") from error
     if args.out is None:
         args.out = Path("runs/tuning") / args.study_name
 
@@ -245,6 +282,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"trials {recovered} of a dead worker failed and enqueued again")
     if created:
         study.enqueue_trial(paper_point(args.space, args.guidance), user_attrs={"paper": True})
+        for path, point in zip(args.enqueue, args.enqueued, strict=True):
+            study.enqueue_trial(point, user_attrs={"enqueued": str(path)})
     reference = _paper_reference(study, args)
     run_workers(args, study, reference)
     write_report(study, args, reference)

@@ -27,7 +27,7 @@ import numpy as np
 
 from agents.policies.paper import PaperSchedule
 from agents.policies.residual import ResidualPolicy, ResidualSpec
-from agents.policies.tuned import TunedSchedule, load_schedule
+from agents.policies.tuned import TunedSchedule, load_schedules
 from drill_env.checks import check_instance, check_keys
 from drill_env.errors import BadValueError
 
@@ -105,7 +105,8 @@ def load_policy(spec: str, **options):
         )
     file = Path(path)
     if kind == "tuned":
-        return TunedSchedule(load_schedule(file))
+        with_guidance, without_guidance = load_schedules(file)
+        return TunedSchedule(with_guidance, without_guidance=without_guidance)
     if not file.is_file():
         raise BadValueError(
             f"policy file {file} for {spec!r} does not exist or is not a file "

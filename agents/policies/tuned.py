@@ -19,8 +19,10 @@ every number an optimiser could sensibly move:
 
 A :class:`ScheduleParameters` is a point of the family; :class:`TunedSchedule` is the policy that
 plays it, with ``PaperSchedule``'s (stable-baselines3's) ``predict`` interface, from the observation
-alone. Saved and loaded as JSON (``save_schedule`` / ``load_schedule``), and by
-``agents.load_policy("tuned:PATH")``.
+alone. A schedule may have its own point for each condition: one tuned with haptic guidance, one
+without (``without_guidance``), chosen by the observation's ``haptic_guidance``; studies tune one
+condition each, ``python -m tuning.combine`` joins them in one file. Saved and loaded as JSON
+(``save_schedule`` / ``load_schedules``), and by ``agents.load_policy("tuned:PATH")``.
 """
 
 from __future__ import annotations
@@ -48,13 +50,18 @@ SCHEDULE_PHASES = ("free", "near", "align", "drill", "retract")
 """The phases with their own damping, ramp and mass. DONE (all holes drilled) uses ``free``."""
 
 FILE_KIND = "drill_env damping schedule"
-FILE_VERSION = 1
+FILE_VERSION = 2
+"""Version 2 may hold a second point for the condition without guidance; version 1 files (one
+point for both conditions) are read as before."""
+READABLE_VERSIONS = (1, 2)
 
 _INDEX = {name: i for i, name in enumerate(OBSERVATION_NAMES)}
 _PHASES = [_INDEX[f"phase_{phase.name.lower()}"] for phase in Phase]
 _VELOCITY = [_INDEX[name] for name in ("tip_vx", "tip_vy", "tip_vz")]
 
 _PAPER_DRILL = (1000.0, 20.0)
+PAPER_MASS = (50.0, 10.0)
+"""The paper's virtual mass (kg, kg m^2), which a schedule without masses leaves."""
 GUIDANCE_NEAR_RADIUS = GuidanceConfig().near_radius
 
 
@@ -192,65 +199,103 @@ class TunedSchedule(RampedSchedule):
     """A point of the family as a policy (see the module docstring).
 
     Args:
-        parameters: the schedule (default: the paper's).
+        parameters: the schedule (default: the paper's); with ``without_guidance``, the schedule
+            with haptic guidance only.
         policy_hz: how often the policy acts (the env's ``policy_hz``), for the ramps.
+        without_guidance: the schedule without guidance (default: ``parameters`` in both).
     """
 
-    def __init__(self, parameters: ScheduleParameters | None = None, policy_hz: float = 10.0) -> None:
+    def __init__(
+        self,
+        parameters: ScheduleParameters | None = None,
+        policy_hz: float = 10.0,
+        without_guidance: ScheduleParameters | None = None,
+    ) -> None:
         self.parameters = parameters if parameters is not None else PAPER_PARAMETERS
-        if not isinstance(self.parameters, ScheduleParameters):
-            raise BadValueError(f"parameters must be a ScheduleParameters, got {type(parameters).__name__}")
+        self.without_guidance = without_guidance
+        for name, value in (("parameters", self.parameters), ("without_guidance", without_guidance)):
+            if value is not None and not isinstance(value, ScheduleParameters):
+                raise BadValueError(f"{name} must be a ScheduleParameters, got {type(value).__name__}")
         self.dt = 1.0 / check_number("policy_hz", policy_hz, positive=True)
+        self._control_mass = self.parameters.control_mass or bool(
+            without_guidance and without_guidance.control_mass
+        )
 
     def __repr__(self) -> str:
-        return f"TunedSchedule({self.parameters!r})"
+        if self.without_guidance is None:
+            return f"TunedSchedule({self.parameters!r})"
+        return f"TunedSchedule({self.parameters!r}, without_guidance={self.without_guidance!r})"
 
     @property
     def env_kwargs(self) -> dict:
         """The env keywords this schedule needs (``control_mass`` when it sets masses)."""
-        return {"control_mass": True} if self.parameters.control_mass else {}
+        return {"control_mass": True} if self._control_mass else {}
+
+    def parameters_for(self, observation: np.ndarray) -> tuple[ScheduleParameters, bool]:
+        """The point of the observation's condition, and whether the observation is guided."""
+        guided = bool(observation[_INDEX["haptic_guidance"]] > 0.5)
+        if guided or self.without_guidance is None:
+            return self.parameters, guided
+        return self.without_guidance, guided
 
     def wanted(self, observation: np.ndarray) -> tuple[str, np.ndarray]:
         """The schedule's phase and level for this observation."""
-        parameters = self.parameters
+        parameters, guided = self.parameters_for(observation)
         phase = schedule_phase(observation, parameters.near_radius)
-        guided = observation[_INDEX["haptic_guidance"]] > 0.5
         return phase, np.array(parameters.damping(phase, guided), dtype=float)
 
     def target(self, observation: np.ndarray) -> tuple[np.ndarray, float, str]:
         """The level of the observation's schedule phase, and the ramp into that phase."""
         phase, wanted = self.wanted(observation)
-        return wanted, self.parameters.ramp_times[phase], phase
+        return wanted, self.parameters_for(observation)[0].ramp_times[phase], phase
 
     def action(self, observation: np.ndarray, damping: np.ndarray, context: str) -> np.ndarray:
-        parameters = self.parameters
+        parameters = self.parameters_for(observation)[0]
         if context == "free" and parameters.free_speed_gain > 0.0:
             speed = float(np.linalg.norm(observation[_VELOCITY]))
             floor = min(parameters.free_damping_floor, damping[0])
             damping[0] = max(floor, damping[0] - parameters.free_speed_gain * speed)
         action = action_from_damping(*damping)
-        if parameters.virtual_mass is not None:
-            action = np.concatenate([action, action_from_mass(*parameters.virtual_mass[context])])
+        if self._control_mass:
+            # A condition without masses of its own keeps the paper's, as the env would.
+            masses = parameters.virtual_mass[context] if parameters.virtual_mass is not None else PAPER_MASS
+            action = np.concatenate([action, action_from_mass(*masses)])
         return action.astype(np.float32)
 
 
-def save_schedule(path: Path | str, parameters: ScheduleParameters, **source: object) -> Path:
-    """Write a schedule as JSON, with ``source`` (study, trial, scores) kept beside it."""
+def save_schedule(
+    path: Path | str,
+    parameters: ScheduleParameters,
+    without_guidance: ScheduleParameters | None = None,
+    **source: object,
+) -> Path:
+    """Write a schedule as JSON (one point, or one per condition), with ``source`` (study, trial,
+    scores) kept beside it."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    control_mass = parameters.control_mass or bool(without_guidance and without_guidance.control_mass)
     document = {
         "kind": FILE_KIND,
         "version": FILE_VERSION,
-        "env_kwargs": {"control_mass": parameters.control_mass},
+        "env_kwargs": {"control_mass": control_mass},
         "parameters": parameters.to_dict(),
-        "source": _plain(source),
     }
+    if without_guidance is not None:
+        document["parameters_without_guidance"] = without_guidance.to_dict()
+    document["source"] = _plain(source)
     path.write_text(json.dumps(document, indent=2, sort_keys=False) + "\n")
     return path
 
 
 def load_schedule(path: Path | str) -> ScheduleParameters:
-    """Read a schedule written by :func:`save_schedule`; a missing or malformed file names itself."""
+    """The point of a schedule file for guided drilling (the file's only point, or its first)."""
+    return load_schedules(path)[0]
+
+
+def load_schedules(path: Path | str) -> tuple[ScheduleParameters, ScheduleParameters | None]:
+    """Read a schedule written by :func:`save_schedule`: its point (with guidance, or for both)
+    and its point without guidance (None when the file has one point); a missing or malformed
+    file names itself."""
     path = Path(path)
     if not path.is_file():
         raise BadValueError(f"schedule file {path} does not exist or is not a file")
@@ -260,13 +305,18 @@ def load_schedule(path: Path | str) -> ScheduleParameters:
         raise BadValueError(f"schedule file {path} is not valid JSON: {error}") from error
     if not isinstance(document, dict) or document.get("kind") != FILE_KIND:
         raise BadValueError(f"schedule file {path} is not a {FILE_KIND!r} file (no matching 'kind')")
-    if document.get("version") != FILE_VERSION:
+    if document.get("version") not in READABLE_VERSIONS:
         raise BadValueError(
-            f"schedule file {path} has version {document.get('version')!r}; this code reads {FILE_VERSION}"
+            f"schedule file {path} has version {document.get('version')!r}; this code reads "
+            f"{', '.join(map(str, READABLE_VERSIONS))}"
         )
     try:
-        return ScheduleParameters.from_dict(document["parameters"])
-    except (KeyError, TypeError, ValueError) as error:
+        without = document.get("parameters_without_guidance")
+        return (
+            ScheduleParameters.from_dict(document["parameters"]),
+            None if without is None else ScheduleParameters.from_dict(without),
+        )
+    except (KeyError, TypeError, ValueError, AttributeError) as error:
         raise BadValueError(f"schedule file {path} holds a malformed schedule: {error}") from error
 
 

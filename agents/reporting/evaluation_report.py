@@ -30,11 +30,19 @@ def write_summary_csv(summary: list[dict], path: Path) -> None:
         writer.writerows(summary)
 
 
-def evaluation_header(sources, conditions, operators: int, trials: int, first: int, reference: str) -> str:
+def evaluation_header(
+    sources,
+    conditions,
+    operators: int,
+    trials: int,
+    first: int,
+    reference: str,
+    population: str = "validation operators",
+) -> str:
     lines = [
-        "# Evaluation on held-out operators",
+        f"# Evaluation on {population}",
         "",
-        f"{operators} held-out operators (population seeds {HELD_OUT_SEED_START + first} to "
+        f"{operators} {population} (population seeds {HELD_OUT_SEED_START + first} to "
         f"{HELD_OUT_SEED_START + first + operators - 1}) x {trials} trials, the same episode seeds for "
         f"every policy; guidance: {', '.join(conditions)}; reference: {reference}.",
         "",

@@ -29,18 +29,26 @@ from drill_env.human.operator import OPERATOR_MODELS, HumanOperator, sample_oper
 from drill_env.human.population import (
     DEFAULT_OPERATOR_MODEL,
     HELD_OUT_SEED_START,
+    TEST_BLOCK_SIZE,
+    TEST_SEED_START,
     VALIDATION_SEED_START,
     OperatorParameters,
+    open_test_block,
     sample_parameters,
+    sealed_block_seeds,
 )
 
 __all__ = [
     "DEFAULT_OPERATOR_MODEL",
     "HELD_OUT_SEED_START",
     "OPERATOR_MODELS",
+    "TEST_BLOCK_SIZE",
+    "TEST_SEED_START",
     "VALIDATION_SEED_START",
     "HumanOperator",
     "OperatorParameters",
+    "open_test_block",
     "sample_operator",
     "sample_parameters",
+    "sealed_block_seeds",
 ]

@@ -1,18 +1,26 @@
 """Who a simulated person is: their parameters, what a person can physically be, and the
 population they are drawn from (PARAMETERS.md 7.2); the same seed is the same person.
 
-Seeds below :data:`VALIDATION_SEED_START` are the training people, from it to
-:data:`HELD_OUT_SEED_START` the validation people (a learner's checks while it trains), from that
-on the held-out ones, so that a schedule tuned or learnt on some people is scored on others.
+Seeds below :data:`VALIDATION_SEED_START` are the training people (tuning and learning draw
+here); from it up to :data:`TEST_SEED_START` the validation people: a learner's checks while it
+trains (below :data:`HELD_OUT_SEED_START`), and from 1 000 000, the range that reports, the
+calibrations and development have looked at, the people of every development figure, model
+selection and the safety check. From :data:`TEST_SEED_START` on lies the sealed test population,
+in blocks of :data:`TEST_BLOCK_SIZE`: a person there is drawn only while the final evaluation
+command (``agents.sealed_test``) has opened that block (:func:`open_test_block`), and every run of that
+command is written to its ledger.
 """
 
 from __future__ import annotations
 
+import os
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, fields
 
 import numpy as np
 
-from drill_env.errors import BadValueError
+from drill_env.errors import BadValueError, SealedPopulationError
 
 
 @dataclass(frozen=True)
@@ -183,9 +191,52 @@ VALIDATION_SEED_START = 900_000
 learning (choosing the best model, pruning a hyperparameter search); tuning and learning train on
 operators below it, so that the people who pick the best model are not the ones it learnt from."""
 HELD_OUT_SEED_START = 1_000_000
-"""Population seeds from here on are kept for evaluation (Experiment I, comparisons of schedules);
-tuning and learning never draw operators from it, so that no schedule is scored on the people it
-was fitted to or chosen by."""
+"""Population seeds from here (up to :data:`TEST_SEED_START`) are the validation people of
+evaluations (Experiment I, comparisons of schedules, the safety check); tuning and learning never
+draw operators from it. They have served development, so they are validation, not a test."""
+TEST_SEED_START = 10_000_000
+"""The sealed test population starts here: drawn only inside :func:`open_test_block`."""
+TEST_BLOCK_SIZE = 100_000
+"""Seeds of one test block; a report made after a change that followed a look takes the next."""
+TEST_BLOCK_VARIABLE = "DRILL_ENV_OPEN_TEST_BLOCK"
+"""The environment variable that holds the open block (inherited by worker processes)."""
+
+
+def sealed_block_seeds(block: int) -> tuple[int, int]:
+    """The seeds ``[low, high)`` of test block ``block``."""
+    if not isinstance(block, int) or isinstance(block, bool) or block < 0:
+        raise BadValueError(f"a test block is a non-negative int, got {block!r}")
+    low = TEST_SEED_START + block * TEST_BLOCK_SIZE
+    return low, low + TEST_BLOCK_SIZE
+
+
+@contextmanager
+def open_test_block(block: int) -> Iterator[tuple[int, int]]:
+    """Let this process and the workers it starts draw the people of test block ``block``; for
+    the final evaluation command only."""
+    seeds = sealed_block_seeds(block)
+    before = os.environ.get(TEST_BLOCK_VARIABLE)
+    os.environ[TEST_BLOCK_VARIABLE] = str(block)
+    try:
+        yield seeds
+    finally:
+        if before is None:
+            os.environ.pop(TEST_BLOCK_VARIABLE, None)
+        else:
+            os.environ[TEST_BLOCK_VARIABLE] = before
+
+
+def check_unsealed(seed: int) -> None:
+    """Refuse a person of the sealed test population unless their block is open."""
+    if seed < TEST_SEED_START:
+        return
+    block = (seed - TEST_SEED_START) // TEST_BLOCK_SIZE
+    if os.environ.get(TEST_BLOCK_VARIABLE) != str(block):
+        raise SealedPopulationError(
+            f"operator seed {seed} is in the sealed test population (block {block}, seeds from "
+            f"{TEST_SEED_START}): only the final evaluation, python -m agents.sealed_test, draws it; "
+            f"develop, select and calibrate on seeds below {TEST_SEED_START}"
+        )
 
 
 ADAPTIVE_POPULATION: dict[str, tuple[float, float, str]] = {
@@ -214,6 +265,7 @@ def sample_parameters(seed: int, model: str = DEFAULT_OPERATOR_MODEL) -> Operato
     same person."""
     if model not in POPULATIONS:
         raise BadValueError(f"operator model must be one of {sorted(POPULATIONS)}, got {model!r}")
+    check_unsealed(int(seed))
     rng = np.random.default_rng(np.random.SeedSequence([int(seed), 0x0DE7]))
     values: dict[str, float] = {}
     for name, (low, high, scale) in POPULATIONS[model].items():

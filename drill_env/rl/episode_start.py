@@ -4,6 +4,7 @@ default ones. Draws use the environment's generator, so that a reset seed fixes 
 
 from __future__ import annotations
 
+import dataclasses
 import numbers
 
 import numpy as np
@@ -27,9 +28,36 @@ POPULATION_SEEDS: dict[str, tuple[int, int]] = {
 }
 """Where ``operator=None`` draws its seeds, ``[low, high)``: tuning and learning train on
 "training", a learner checks itself on "validation" while it trains (best model, pruning), and
-every reported evaluation uses "held_out". Disjoint, so that no person is both learnt from and
-judged on."""
+"held_out" is the validation range that evaluations use (from 1 000 000; development has looked at
+it). Disjoint, so that no person is both learnt from and judged on. The sealed test population
+(``drill_env.human.TEST_SEED_START``) is no population of the env: only the final evaluation
+command draws it, by seed."""
 POPULATIONS = tuple(POPULATION_SEEDS)
+
+
+GUIDANCE_BOTH = "both"
+"""The env's ``guidance`` for a learner of both conditions: each reset draws one, even odds."""
+
+
+def checked_guidance(guidance: object) -> bool | str:
+    """The ``guidance`` argument: True (WH), False (WOH) or ``"both"`` (drawn at each reset)."""
+    if isinstance(guidance, str):
+        if guidance != GUIDANCE_BOTH:
+            raise BadValueError(f"guidance must be True, False or {GUIDANCE_BOTH!r}, got {guidance!r}")
+        return GUIDANCE_BOTH
+    if not isinstance(guidance, bool | np.bool_):
+        raise BadValueError(f"guidance must be True, False or {GUIDANCE_BOTH!r}, got {shown(guidance)}")
+    return bool(guidance)
+
+
+def draw_condition(rng: np.random.Generator, task, guidance: bool | str) -> None:
+    """With ``guidance="both"``, give the session the condition drawn for this episode (the person
+    sees it on the display, the agent in its observation); a fixed condition draws nothing, so that
+    its episodes are what they were."""
+    if guidance != GUIDANCE_BOTH:
+        return
+    config = dataclasses.replace(task.config, haptic_guidance=bool(rng.integers(0, 2)))
+    task.config = task.guidance.config = config
 
 
 def checked_operator(operator: object) -> int | Operator | None:

@@ -30,8 +30,14 @@ class RewardWeights:
     """Per second."""
     hole: float = 10.0
     """Per hole completed."""
-    safety: float = 50.0
-    """Once, when a safety limit stops the episode (on top of the unfinished work)."""
+    safety: float = 300.0
+    """Once, when a safety limit stops the episode (on top of the unfinished work). More than the
+    oscillation a finished run has been seen to cost: without guidance on v2 a validation person
+    (1 000 003) at a constant 600 N s/m finished at 4.5 N^2 for 53 s, an instability cost of 240,
+    and with the earlier 50 an early force stop (return -227) scored above that run (-250), so
+    that an optimiser would rather be stopped than finish an oscillating session
+    (``tests/drill_env/test_safety.py``). A stop is the event the user most needs to avoid: it
+    must cost more than any session the person finished."""
     unfinished_hole_effort: float = 40.0
     """Effort charged per unfinished hole at a stop or truncation [J]: more than any hole took a
     simulated operator of the training population with the paper's schedule (WOH, the dearer

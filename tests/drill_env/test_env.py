@@ -228,8 +228,8 @@ def test_safety_limits_end_the_episode() -> None:
         _, _, terminated, _, info = strict.step(np.zeros(2, dtype=np.float32))
         if terminated:
             break
-    # The stop's 50, and the three unfinished holes at 10 + 40 J + 0.1 x 60 s each.
-    assert terminated and info["termination"] == "force" and info["reward_parts"]["safety"] == -218.0
+    # The stop's 300, and the three unfinished holes at 10 + 40 J + 0.1 x 60 s each.
+    assert terminated and info["termination"] == "force" and info["reward_parts"]["safety"] == -468.0
     assert "metrics" in info
 
     # The drill housing pushed into the sheet: a collision of something other than the bit.

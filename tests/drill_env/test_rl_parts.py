@@ -209,18 +209,18 @@ def test_reward_of_a_task_step_is_its_effort_by_definition_and_its_time() -> Non
 
 def test_unfinished_work_costs_each_hole_its_worth_effort_and_time_plus_the_stop() -> None:
     # Defaults, per the docstring: a hole is worth 10, and would have cost 40 J and 60 s at 0.1/s;
-    # a safety stop costs 50 on top.
+    # a safety stop costs 300 on top.
     defaults = RewardWeights()
     for holes_left in range(4):
         per_hole = 10.0 + 1.0 * 40.0 + 0.1 * 60.0
         assert episode_end_cost(defaults, holes_left, stopped=True, truncated=False) == pytest.approx(
-            holes_left * per_hole + 50.0
+            holes_left * per_hole + 300.0
         )
         assert episode_end_cost(defaults, holes_left, stopped=False, truncated=True) == pytest.approx(
             holes_left * per_hole
         )
         assert episode_end_cost(defaults, holes_left, stopped=False, truncated=False) == 0.0
-    assert episode_end_cost(defaults, 3, stopped=True, truncated=False) == pytest.approx(218.0)
+    assert episode_end_cost(defaults, 3, stopped=True, truncated=False) == pytest.approx(468.0)
     weights = RewardWeights(
         effort=0.5, time=2.0, hole=3.0, safety=7.0, unfinished_hole_effort=10.0, unfinished_hole_time=4.0
     )

@@ -195,17 +195,7 @@ def test_a_safety_stop_comes_at_the_tick_that_passes_its_limit(
     "guidance",
     [
         pytest.param(True, id="WH"),
-        pytest.param(
-            False,
-            id="WOH",
-            marks=pytest.mark.xfail(
-                strict=True,
-                reason="open (environment v2): without guidance, operator 1 000 003 at 600 N s/m "
-                "completes while oscillating, 4.5 N^2 on average over 53 s, and its instability "
-                "cost (-250) passes an early force stop's (-227): the reward does not make every "
-                "stop dearer than every finished run",
-            ),
-        ),
+        pytest.param(False, id="WOH"),
     ],
 )
 def test_a_safety_stop_scores_less_stable_and_lower_than_any_completed_run(
@@ -254,10 +244,10 @@ def test_the_same_stop_at_any_policy_rate(shared: SharedResults) -> None:
 
 def test_a_truncation_is_charged_for_the_unfinished_work() -> None:
     """One second is too short to drill: truncated, with the three holes' end cost,
-    3 x (10 + 40 J x 1 + 60 s x 0.1) = 168, and no stop's extra 50."""
+    3 x (10 + 40 J x 1 + 60 s x 0.1) = 168, and no stop's extra 300."""
     env = CurvedSurfaceDrillingEnv(operator=HELD_OUT_SEED_START, time_limit=1.0)
-    env.reset(seed=0)
-    action = PaperSchedule().predict(env._observation())[0]
+    observation, _ = env.reset(seed=0)
+    action = PaperSchedule().predict(observation)[0]
     while True:
         _, _, terminated, truncated, info = env.step(action)
         if terminated or truncated:

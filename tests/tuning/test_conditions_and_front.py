@@ -1,0 +1,110 @@
+"""The damping-only space at the paper's mass, a schedule per condition, the file that joins two
+studies, and the Pareto front of effort, instability and time."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import optuna
+import pytest
+
+from agents import load_policy
+from agents.policies.tuned import (
+    PAPER_PARAMETERS,
+    ScheduleParameters,
+    TunedSchedule,
+    load_schedule,
+    load_schedules,
+    save_schedule,
+)
+from drill_env.rl.actions import damping_from_action
+from drill_env.rl.observation import OBSERVATION_NAMES
+from tuning.combine import main as combine_main
+from tuning.pareto import non_dominated
+from tuning.space import paper_point, schedule_point, suggest
+
+INDEX = {name: i for i, name in enumerate(OBSERVATION_NAMES)}
+
+
+def test_a_point_is_on_the_front_when_nothing_is_as_good_everywhere_and_better_somewhere() -> None:
+    points = np.array(
+        [
+            [30.0, 0.10, 50.0],  # 0: on the front
+            [28.0, 0.20, 50.0],  # 1: cheaper, less quiet: on the front
+            [31.0, 0.10, 50.0],  # 2: dominated by 0
+            [30.0, 0.10, 50.0],  # 3: equal to 0: neither dominates the other
+            [29.0, 0.15, 49.0],  # 4: on the front
+            [40.0, 0.30, 60.0],  # 5: dominated by all of 0, 1, 4
+        ]
+    )
+    assert non_dominated(points).tolist() == [True, True, False, True, True, False]
+
+
+@pytest.mark.parametrize("guidance", [True, False])
+def test_the_damping_space_leaves_the_papers_mass_and_holds_the_papers_schedule(guidance: bool) -> None:
+    study = optuna.create_study()
+    study.enqueue_trial(paper_point("damping", guidance))
+    trial = study.ask()
+    assert suggest(trial, "damping", guidance) == PAPER_PARAMETERS
+    assert not any(name.startswith("mass_") for name in trial.params)
+    drawn = suggest(study.ask(), "damping", guidance)
+    assert drawn.virtual_mass is None and not drawn.control_mass
+
+
+def test_a_schedule_found_before_becomes_a_point_of_the_space_within_its_ranges() -> None:
+    found = ScheduleParameters(
+        free_damping=(97.7, 2.26),
+        retract_damping=(10.0, 12.5),  # below the range's 30: clipped
+        free_speed_gain=22.4,
+        virtual_mass={phase: (12.0, 2.0) for phase in ("free", "near", "align", "drill", "retract")},
+    )
+    point = schedule_point(found, "damping", True)
+    assert point["free_translational"] == 97.7 and point["retract_translational"] == 30.0
+    assert point["free_speed_gain"] == 22.4 and "mass_free_translational" not in point
+    assert schedule_point(found, "full", True)["mass_drill_translational"] == 12.0
+    assert schedule_point(PAPER_PARAMETERS, "damping", False) == paper_point("damping", False)
+
+
+def _observation(guided: bool) -> np.ndarray:
+    observation = np.zeros(len(OBSERVATION_NAMES), dtype=np.float32)
+    observation[INDEX["phase_free"]] = 1.0
+    observation[INDEX["distance"]] = 0.5
+    observation[INDEX["haptic_guidance"]] = float(guided)
+    observation[INDEX["log_damping"]] = 2.0  # at the paper's free level already: no ramp
+    observation[INDEX["log_rotational_damping"]] = np.log10(5.0)
+    return observation
+
+
+def test_a_schedule_per_condition_plays_the_point_of_the_observed_condition(tmp_path: Path) -> None:
+    with_guidance = ScheduleParameters(free_damping=(100.0, 5.0))
+    without = ScheduleParameters(
+        free_damping=(60.0, 3.0), ramp_times=dict.fromkeys(PAPER_PARAMETERS.ramp_times, 0.0)
+    )
+    path = save_schedule(tmp_path / "both.json", with_guidance, without, study="test")
+    assert load_schedules(path) == (with_guidance, without)
+    assert load_schedule(path) == with_guidance
+    policy = load_policy(f"tuned:{path}")
+    for guided, expected in ((True, 100.0), (False, 60.0)):
+        action, _ = policy.predict(_observation(guided), None)
+        assert damping_from_action(action)[0] == pytest.approx(expected, rel=1e-5)
+
+
+def test_a_version_1_file_still_reads_as_one_point_for_both(tmp_path: Path) -> None:
+    path = tmp_path / "v1.json"
+    document = {"kind": "drill_env damping schedule", "version": 1, "parameters": PAPER_PARAMETERS.to_dict()}
+    path.write_text(json.dumps(document))
+    assert load_schedules(path) == (PAPER_PARAMETERS, None)
+    assert isinstance(load_policy(f"tuned:{path}"), TunedSchedule)
+
+
+def test_combine_joins_two_studies_and_refuses_a_schedule_of_the_other_condition(tmp_path: Path) -> None:
+    wh = save_schedule(tmp_path / "wh.json", ScheduleParameters(free_damping=(80.0, 4.0)), condition="WH")
+    woh = save_schedule(tmp_path / "woh.json", ScheduleParameters(free_damping=(70.0, 4.0)), condition="WOH")
+    out = tmp_path / "both.json"
+    assert combine_main(["--with-guidance", str(wh), "--without-guidance", str(woh), "--out", str(out)]) == 0
+    both = load_schedules(out)
+    assert both[0].free_damping == (80.0, 4.0) and both[1].free_damping == (70.0, 4.0)
+    with pytest.raises(SystemExit):
+        combine_main(["--with-guidance", str(woh), "--without-guidance", str(wh), "--out", str(out)])
