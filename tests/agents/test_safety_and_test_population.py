@@ -138,3 +138,15 @@ def test_the_sealed_seeds_are_refused_by_every_other_command_path() -> None:
 
     with pytest.raises(SealedPopulationError):
         run_episode(PaperSchedule(), Episode(TEST_SEED_START + 5, 7), {"guidance": True})
+
+
+def test_a_runs_evaluations_rank_best_return_first_and_skip_any_with_a_stop(tmp_path: Path) -> None:
+    from agents.select_model import ranked_evaluations
+
+    np.savez(
+        tmp_path / "evaluations.npz",
+        timesteps=[40_000, 80_000, 120_000, 160_000],
+        results=[[-30.0, -32.0], [-20.0, -22.0], [-10.0, -500.0], [-25.0, -25.0]],
+        safety_stop=[[0, 0], [0, 0], [0, 1], [0, 0]],
+    )
+    assert ranked_evaluations(tmp_path) == [(80_000, -21.0), (160_000, -25.0), (40_000, -31.0)]
