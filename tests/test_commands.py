@@ -55,6 +55,10 @@ def test_every_command_module_has_a_console_script() -> None:
         "tuning.study",
         "tuning.report",
         "tuning.bench",
+        "tuning.combine",
+        "agents.safety_check",
+        "agents.sealed_test",
+        "agents.select_model",
     }
     assert commands <= {target.split(":")[0] for target in SCRIPTS.values()}
 
