@@ -32,7 +32,7 @@ from tuning.space import paper_point
 from tuning.study import main as study_main
 
 ROOT = Path(__file__).resolve().parents[2]
-FAST = ["--operators", "1", "--held-out", "0", "--pruner", "none"]
+FAST = ["--operators", "1", "--held-out", "0", "--pruner", "none", "--safety-people", "0"]
 
 
 def _study(out: Path, name: str = "drill-schedule", storage: str | None = None) -> optuna.Study:
@@ -115,7 +115,7 @@ def test_an_infeasible_crashing_schedule_never_becomes_the_best() -> None:
 @pytest.mark.slow
 def test_a_study_runs_and_the_same_command_adds_trials(tmp_path: Path) -> None:
     out = tmp_path / "run"
-    argv = ["--n-trials", "3", "--out", str(out), "--space", "paper", *FAST]
+    argv = ["--n-trials", "3", "--out", str(out), "--space", "paper", *FAST[:-2], "--safety-people", "1"]
     assert study_main(argv) == 0
     study = _study(out)
     assert [t.state for t in study.trials] == [TrialState.COMPLETE] * 3
@@ -130,9 +130,17 @@ def test_a_study_runs_and_the_same_command_adds_trials(tmp_path: Path) -> None:
     study = _study(out)
     assert len(study.trials) == 6 and all(t.state == TrialState.COMPLETE for t in study.trials)
     assert sum(bool(t.user_attrs.get("paper")) for t in study.trials) == 1  # enqueued once
-    # The best schedule's file plays what the best trial scored.
+    # The named schedule's file plays what its trial scored, and that trial passed the safety
+    # check: its one validation person (seed 1 100 000) finished without a stop.
+    named = json.loads((out / "best_schedule.json").read_text())["source"]["trial"]
     best = load_policy(f"tuned:{out / 'best_schedule.json'}")
-    assert best.parameters == ScheduleParameters.from_dict(study.best_trial.user_attrs["schedule"])
+    assert best.parameters == ScheduleParameters.from_dict(study.trials[named].user_attrs["schedule"])
+    (checked,) = (out / "safety" / "episodes" / f"trial{named}" / "WH").glob("*.json")
+    assert checked.name == "operator1100000_trial0.json"
+    assert json.loads(checked.read_text())["record"]["stopped"] == 0
+    summary = (out / "summary.md").read_text()
+    assert "## Safety across the population" in summary and "| safe |" in summary
+    assert "## The front of effort, instability and time" in summary and (out / "pareto_front.csv").is_file()
 
 
 @pytest.mark.slow
@@ -164,6 +172,8 @@ def _command(out: Path, n_trials: int) -> list[str]:
         "0",
         "--pruner",
         "none",
+        "--safety-people",
+        "0",
     ]
 
 
