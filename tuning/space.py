@@ -1,7 +1,12 @@
 """The search space of the damping-schedule family, with the reason for every range.
 
-Three spaces: ``paper`` moves only the numbers of the paper's Table I (free and near levels, the
-drilling damping, one ramp time, the near radius), for a quick study; ``damping`` moves every
+Four spaces: ``paper`` moves only the numbers of the paper's Table I (free and near levels, the
+drilling damping, one ramp time, the near radius), for a quick study; ``approach`` moves the
+damping of the reach and of the near zone only (their levels, the ramps into them, the near radius;
+the near zone's without guidance in a study without), the contact phases at the paper's: without
+guidance the person spends 27 of 44 J in the near zone aligning by hand and 9 J reaching
+(the paper's schedule, 100 validation people, ``results/evaluation_validation_100_v2``), and a
+search over every phase spent its trials where a light contact phase oscillates; ``damping`` moves every
 damping parameter of :class:`agents.policies.tuned.ScheduleParameters` (per-phase levels,
 per-transition ramps, the near radius, the free-motion speed law) at the paper's virtual mass (50
 kg, 10 kg m^2): the question the paper asks, and the headline's; ``full`` adds the per-phase virtual
@@ -37,7 +42,7 @@ import optuna
 
 from agents.policies.tuned import PAPER_MASS, PAPER_PARAMETERS, SCHEDULE_PHASES, ScheduleParameters
 
-SPACES = ("paper", "damping", "full")
+SPACES = ("paper", "approach", "damping", "full")
 
 _LEVELS = {
     "free": ((30.0, 300.0), (1.0, 20.0)),
@@ -59,6 +64,8 @@ def suggest(trial: optuna.trial.BaseTrial, space: str, guidance: bool) -> Schedu
         raise ValueError(f"unknown search space {space!r}; the spaces are {', '.join(SPACES)}")
     if space == "paper":
         return _suggest_paper(trial, guidance)
+    if space == "approach":
+        return _suggest_approach(trial, guidance)
     levels = {}
     for phase in SCHEDULE_PHASES:
         (t_low, t_high), (r_low, r_high) = _LEVELS[phase]
@@ -98,6 +105,33 @@ def suggest(trial: optuna.trial.BaseTrial, space: str, guidance: bool) -> Schedu
     )
 
 
+def _suggest_approach(trial: optuna.trial.BaseTrial, guidance: bool) -> ScheduleParameters:
+    near_name = "near" if guidance else "near_without_guidance"
+    (t_low, t_high), (r_low, r_high) = _LEVELS["free"]
+    free = (
+        trial.suggest_float("free_translational", t_low, t_high, log=True),
+        trial.suggest_float("free_rotational", r_low, r_high, log=True),
+    )
+    (t_low, t_high), (r_low, r_high) = _LEVELS["near"]
+    near = (
+        trial.suggest_float(f"{near_name}_translational", t_low, t_high, log=True),
+        trial.suggest_float(f"{near_name}_rotational", r_low, r_high, log=True),
+    )
+    ramps = dict(PAPER_PARAMETERS.ramp_times)
+    ramps["free"] = trial.suggest_float("ramp_free", *_RAMP)
+    ramps["near"] = trial.suggest_float("ramp_near", *_RAMP)
+    near_field = "near_damping" if guidance else "near_damping_without_guidance"
+    return ScheduleParameters.from_dict(
+        {
+            **PAPER_PARAMETERS.to_dict(),
+            "free_damping": free,
+            near_field: near,
+            "ramp_times": ramps,
+            "near_radius": trial.suggest_float("near_radius", *_NEAR_RADIUS),
+        }
+    )
+
+
 def _suggest_paper(trial: optuna.trial.BaseTrial, guidance: bool) -> ScheduleParameters:
     free = (
         trial.suggest_float("free_translational", *_LEVELS["free"][0], log=True),
@@ -132,6 +166,18 @@ def paper_point(space: str, guidance: bool) -> dict[str, float]:
             "near_rotational": paper.near_damping[1],
             "drill_translational": paper.drill_damping[0],
             "ramp": 1.0,
+            "near_radius": paper.near_radius,
+        }
+    if space == "approach":
+        near_name = "near" if guidance else "near_without_guidance"
+        near = paper.near_damping if guidance else paper.near_damping_without_guidance
+        return {
+            "free_translational": paper.free_damping[0],
+            "free_rotational": paper.free_damping[1],
+            f"{near_name}_translational": near[0],
+            f"{near_name}_rotational": near[1],
+            "ramp_free": paper.ramp_times["free"],
+            "ramp_near": paper.ramp_times["near"],
             "near_radius": paper.near_radius,
         }
     return schedule_point(paper, space, guidance)

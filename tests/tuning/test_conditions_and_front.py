@@ -53,6 +53,23 @@ def test_the_damping_space_leaves_the_papers_mass_and_holds_the_papers_schedule(
     assert drawn.virtual_mass is None and not drawn.control_mass
 
 
+@pytest.mark.parametrize("guidance", [True, False])
+def test_the_approach_space_moves_the_reach_and_the_near_zone_of_its_condition_only(guidance: bool) -> None:
+    study = optuna.create_study()
+    study.enqueue_trial(paper_point("approach", guidance))
+    assert suggest(study.ask(), "approach", guidance) == PAPER_PARAMETERS
+    drawn = suggest(study.ask(), "approach", guidance)
+    for contact in ("align_damping", "drill_damping", "retract_damping"):
+        assert getattr(drawn, contact) == getattr(PAPER_PARAMETERS, contact)
+    for phase in ("align", "drill", "retract"):
+        assert drawn.ramp_times[phase] == PAPER_PARAMETERS.ramp_times[phase]
+    other = "near_damping" if not guidance else "near_damping_without_guidance"
+    assert getattr(drawn, other) == getattr(PAPER_PARAMETERS, other)  # the other condition's stays
+    moved = "near_damping" if guidance else "near_damping_without_guidance"
+    assert getattr(drawn, moved) != getattr(PAPER_PARAMETERS, moved)
+    assert drawn.virtual_mass is None and drawn.free_speed_gain == 0.0
+
+
 def test_a_schedule_found_before_becomes_a_point_of_the_space_within_its_ranges() -> None:
     found = ScheduleParameters(
         free_damping=(97.7, 2.26),
