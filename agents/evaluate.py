@@ -41,6 +41,7 @@ from agents.evaluation.sources import resolve_policies
 from agents.reporting.evaluation_report import evaluation_header, write_evaluation_report
 from agents.reporting.video import HoleVideo
 from drill_env.errors import BadValueError
+from drill_env.human import HELD_OUT_SEED_START
 from drill_env.runinfo import write_run_info
 
 GUIDANCE_CHOICES = {"on": ("WH",), "off": ("WOH",), "both": ("WH", "WOH")}
@@ -159,6 +160,12 @@ def main(argv: list[str] | None = None) -> int:
         print("interrupted; the finished episodes are kept and the same command resumes", file=sys.stderr)
         return 130
     print(result["table"])
+    first = HELD_OUT_SEED_START + args.first_operator
+    print(
+        f"These are {args.operators} validation people (seeds from {first:_}), "
+        f"{args.trials} session(s) each: a quick look. The project's answer is the sealed test "
+        "population's, on more people (python -m agents.sealed_test, results/test_ledger.md)."
+    )
     print(
         f"Ran {result['jobs_run']} of {result['jobs_total']} episodes and videos (the others were done) in "
         f"{result['seconds']:.0f} s. The plots, episodes.csv and summary.md are in {args.out}/"

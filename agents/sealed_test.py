@@ -253,6 +253,7 @@ def main(argv: list[str] | None = None) -> int:
         {
             **entry,
             "status": status,
+            "finished": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
             "seconds": result["seconds"],
             "headline": headline(result["summary"], reference),
         },
