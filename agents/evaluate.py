@@ -162,7 +162,7 @@ def main(argv: list[str] | None = None) -> int:
     print(result["table"])
     first = HELD_OUT_SEED_START + args.first_operator
     print(
-        f"These are {args.operators} validation people (seeds from {first:_}), "
+        f"These are {args.operators} validation people (seeds from {first:,}), "
         f"{args.trials} session(s) each: a quick look. The project's answer is the sealed test "
         "population's, on more people (python -m agents.sealed_test, results/test_ledger.md)."
     )

@@ -56,7 +56,7 @@ def main(argv: list[str] | None = None) -> int:
     lines = [
         f"# Safety of `{source.spec}` across the population",
         "",
-        f"Validation people from seed {SAFETY_SEED_START:_}, one episode each; the bound is the stop "
+        f"Validation people from seed {SAFETY_SEED_START:,}, one episode each; the bound is the stop "
         "rate's one-sided 95 % upper bound (Clopper-Pearson).",
         "",
         *[f"- {result.text()}" for result in results.values()],

@@ -97,7 +97,7 @@ def safety_lines(checked: list[Candidate], people: int) -> list[str]:
         "## Safety across the population",
         "",
         f"Each candidate, cheapest on the training operators first, on {people} validation people "
-        f"(seeds from {SAFETY_SEED_START:_}), one episode each; named only with no stop of any kind. "
+        f"(seeds from {SAFETY_SEED_START:,}), one episode each; named only with no stop of any kind. "
         "The bound is the stop rate's one-sided 95 % upper bound (Clopper-Pearson).",
         "",
         "| trial | training E_tot [J] | people played | stops | unfinished | stop rate bound | verdict |",
