@@ -81,12 +81,12 @@ def _plot(rows: list[dict], front: list[dict], reference: PaperReference, path: 
             )
         if front:
             axis.scatter(
-                [r["E_tot"] for r in front], [r[metric] for r in front], c="C1", s=30, label="Pareto front"
+                [r["E_tot"] for r in front], [r[metric] for r in front], c="tab:blue", s=30, label="Pareto front"
             )
         axis.scatter(
             [reference.E_tot],
             [getattr(reference, metric)],
-            c="C3",
+            c="tab:red",
             marker="*",
             s=220,
             zorder=5,
