@@ -10,7 +10,7 @@ import numbers
 import numpy as np
 
 from drill_env.checks import check_seed, shown
-from drill_env.errors import BadValueError
+from drill_env.errors import BadTypeError, BadValueError
 from drill_env.human import (
     DEFAULT_OPERATOR_MODEL,
     HELD_OUT_SEED_START,
@@ -41,12 +41,10 @@ GUIDANCE_BOTH = "both"
 
 def checked_guidance(guidance: object) -> bool | str:
     """The ``guidance`` argument: True (WH), False (WOH) or ``"both"`` (drawn at each reset)."""
-    if isinstance(guidance, str):
-        if guidance != GUIDANCE_BOTH:
-            raise BadValueError(f"guidance must be True, False or {GUIDANCE_BOTH!r}, got {guidance!r}")
+    if isinstance(guidance, str) and guidance == GUIDANCE_BOTH:
         return GUIDANCE_BOTH
     if not isinstance(guidance, bool | np.bool_):
-        raise BadValueError(f"guidance must be True, False or {GUIDANCE_BOTH!r}, got {shown(guidance)}")
+        raise BadTypeError(f"guidance must be True, False or {GUIDANCE_BOTH!r}, got {shown(guidance)}")
     return bool(guidance)
 
 

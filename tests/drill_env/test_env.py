@@ -271,3 +271,21 @@ def test_the_operator_model_picks_the_person_each_reset_draws() -> None:
     np.testing.assert_array_equal(first, [adaptive.step(action)[0] for _ in range(30)])
     with pytest.raises(ValueError, match="operator_model must be one of 'fixed', 'adaptive'"):
         CurvedSurfaceDrillingEnv(operator_model="lazy")
+
+
+def test_guidance_both_draws_each_condition_by_the_reset_seed() -> None:
+    """For a learner of both conditions: each reset draws one, the same for the same seed; the
+    display the person reads, the guidance and the observation agree on it."""
+    env = CurvedSurfaceDrillingEnv(guidance="both", operator=900_001)
+    index = [name for name, *_ in OBSERVATION].index("haptic_guidance")
+    drawn = []
+    for seed in range(16):
+        observation, _ = env.reset(seed=seed)
+        guided = env.task.config.haptic_guidance
+        assert env.task.guidance.config.haptic_guidance == guided
+        assert env.task.display.haptic_guidance == guided
+        assert observation[index] == float(guided)
+        drawn.append(guided)
+    assert 4 <= sum(drawn) <= 12  # even odds: both conditions, neither nearly always
+    again = [env.reset(seed=seed) and env.task.config.haptic_guidance for seed in range(16)]
+    assert again == drawn
