@@ -172,31 +172,37 @@ def test_a_small_tilt_is_a_large_azimuth_error_at_five_degrees() -> None:
         assert abs(eps_phi) < 0.1  # second order in the tilt
 
 
-def test_the_readme_answer_is_the_reference_evaluations() -> None:
+def test_the_readme_answer_is_the_ledgers_last_complete_run() -> None:
     """README "The answer so far": every mean, change, hole count and stop count in its table is
-    what the main job's command wrote to ``results/evaluation/summary.csv`` (so that the table
-    cannot drift from the run)."""
+    what the last complete run of the sealed test (``results/test_ledger.jsonl``) wrote to its
+    ``summary.csv`` (so that the table cannot drift from the run)."""
     import csv
+    import json
 
     root = Path(__file__).resolve().parents[1]
-    with open(root / "results/evaluation/summary.csv") as handle:
-        summary = {(r["metric"], r["policy"]): r for r in csv.DictReader(handle) if r["guidance"] == "WH"}
+    entries = [
+        json.loads(line) for line in (root / "results/test_ledger.jsonl").read_text().splitlines() if line
+    ]
+    last = [e for e in entries if e["status"] == "complete"][-1]
+    with open(root / last["out"] / "summary.csv") as handle:
+        summary = {(r["guidance"], r["metric"], r["policy"]): r for r in csv.DictReader(handle)}
     readme = (root / "README.md").read_text()
+    assert f"block {last['block']}" in readme[readme.index("## The answer so far") :].split("\n\n")[1]
     table = readme[readme.index("## The answer so far") :].split("\n\n")[2]
-    policies = ("baseline", "tuned", "ppo")
+    columns = (("WH", "baseline"), ("WH", "tuned"), ("WOH", "baseline"), ("WOH", "tuned"))
     cells = {}
     for line in table.splitlines()[2:]:
         label, *values = (cell.strip() for cell in line.strip("|").split("|"))
-        cells[label] = dict(zip(policies, values, strict=True))
+        cells[label] = dict(zip(columns, values, strict=True))
     for metric, label in (("E_tot", "E_tot [J]"), ("t_tot", "t_tot [s]")):
-        for policy in policies:
-            entry = summary[metric, policy]
-            assert cells[label][policy].startswith(f"{float(entry['mean']):.2f}"), (metric, policy)
-            if policy != "baseline":
-                assert f"{float(entry['change_percent']):+.1f} %" in cells[label][policy], (metric, policy)
-    for policy in policies:
-        episodes = int(summary["holes_drilled", policy]["n_episodes"])
-        holes = round(float(summary["holes_drilled", policy]["mean"]) * episodes)
-        assert cells["holes drilled"][policy] == f"{holes} of {3 * episodes}"
-        stops = round(float(summary["stopped", policy]["mean"]) * episodes)
-        assert cells["safety stops"][policy].startswith(f"{stops} of {episodes}")
+        for column in columns:
+            entry = summary[(*column[:1], metric, column[1])]
+            assert cells[label][column].startswith(f"{float(entry['mean']):.2f}"), (metric, column)
+            if column[1] != "baseline":
+                assert f"{float(entry['change_percent']):+.1f} %" in cells[label][column], (metric, column)
+    for column in columns:
+        episodes = int(summary[(column[0], "holes_drilled", column[1])]["n_episodes"])
+        holes = round(float(summary[(column[0], "holes_drilled", column[1])]["mean"]) * episodes)
+        assert cells["holes drilled"][column] == f"{holes} of {3 * episodes}"
+        stops = round(float(summary[(column[0], "stopped", column[1])]["mean"]) * episodes)
+        assert cells["safety stops"][column].startswith(f"{stops} of {episodes}")

@@ -1,13 +1,13 @@
 first_operator: 0
-guidance: 'on'
+guidance: both
 jobs: 2
-operators: 20
+operators: 10
 out: results/evaluation
 policies:
 - baseline
-- tuned:results/tuned/best_schedule.json
-- ppo:results/learned/best/best_model.zip
+- tuned:results/tuned_damping/schedule.json
+- ppo:results/learned_both/best/best_model.zip
 reference: null
-trials: 2
+trials: 1
 video: true
 video_seconds: 40.0

@@ -1,5 +1,5 @@
 command: agents.evaluate
-commit: 32727b58ca5c8282aacd0f92b33e3a27f1889f15
+commit: 199f11782c57e5500d35e8724383f3397ff9268e
 env_id: drill_env/CurvedSurfaceDrilling-v2
 python: 3.11.7
 uncommitted_changes: true
