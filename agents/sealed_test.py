@@ -29,7 +29,6 @@ from __future__ import annotations
 import argparse
 import datetime
 import json
-import subprocess
 import sys
 from pathlib import Path
 
@@ -38,7 +37,7 @@ from agents.evaluate import GUIDANCE_CHOICES, run_evaluation
 from agents.evaluation.sources import resolve_policies
 from drill_env.errors import BadValueError
 from drill_env.human import HELD_OUT_SEED_START, open_test_block, sealed_block_seeds
-from drill_env.runinfo import PACKAGE_ROOT, write_run_info
+from drill_env.runinfo import git_commit, write_run_info
 
 LEDGER = Path("results/test_ledger.jsonl")
 CODE = ("drill_env", "agents", "tuning", "pyproject.toml")
@@ -70,21 +69,10 @@ def read_ledger(path: Path) -> list[dict]:
 
 
 def code_state() -> tuple[str | None, bool]:
-    """The commit and whether the code has uncommitted changes."""
-    try:
-        commit = subprocess.run(
-            ["git", "rev-parse", "HEAD"], cwd=PACKAGE_ROOT, capture_output=True, text=True, check=True
-        ).stdout.strip()
-        status = subprocess.run(
-            ["git", "status", "--porcelain", "--", *CODE],
-            cwd=PACKAGE_ROOT,
-            capture_output=True,
-            text=True,
-            check=True,
-        ).stdout
-    except (OSError, subprocess.CalledProcessError):
-        return None, True
-    return commit, bool(status.strip())
+    """The commit and whether the code (``CODE``, new files included) has uncommitted changes;
+    outside git, no commit and changes assumed."""
+    state = git_commit(CODE, untracked=True)
+    return state["commit"], state["uncommitted_changes"] is not False
 
 
 def identity(commit: str | None, sources, args: argparse.Namespace) -> dict:

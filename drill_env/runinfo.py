@@ -34,14 +34,16 @@ def _plain(value: object) -> object:
     return value
 
 
-def git_commit() -> dict[str, object]:
-    """The commit the code ran at and whether the tree had changes; ``None`` outside git."""
+def git_commit(paths: tuple[str, ...] = (), untracked: bool = False) -> dict[str, object]:
+    """The commit the code ran at and whether the tree had changes; ``None`` outside git.
+    ``paths``: only changes below them count (default: the whole tree); ``untracked``: a file git
+    does not track counts as a change too (a new module not yet committed)."""
     try:
         commit = subprocess.run(
             ["git", "rev-parse", "HEAD"], cwd=PACKAGE_ROOT, capture_output=True, text=True, check=True
         ).stdout.strip()
         status = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no"],
+            ["git", "status", "--porcelain", *([] if untracked else ["--untracked-files=no"]), "--", *paths],
             cwd=PACKAGE_ROOT,
             capture_output=True,
             text=True,
