@@ -24,7 +24,7 @@ past 90 % of the speed limit (``tests/tuning/test_study.py``) and passed; on hel
 stopped 7 of 40 episodes on that limit. A schedule that brings the people it was tuned on within
 20 % of a limit will push some unseen ones past it; the paper's schedule stays below 65 %
 (0.32 m/s, 58 N: trial 0 of ``results/tuned/trials.csv``) on the same training operators.
-The people of environment v1 on choose their own pace: on v2 one of ten training operators takes
+Since environment v1 the people choose their own pace: on v2 one of ten training operators takes
 the paper's schedule itself to 0.425 m/s, 85 % of the limit (``results/tuned_damping/WH``), and a
 bound at 80 % would have made the paper's schedule, and so nearly every trial, infeasible after
 that one operator. A candidate may go as far as the paper goes, no further; whether that is safe
