@@ -80,9 +80,8 @@ def _plot(rows: list[dict], front: list[dict], reference: PaperReference, path: 
                 [r["E_tot"] for r in rows], [r[metric] for r in rows], c="0.7", s=14, label="completed"
             )
         if front:
-            axis.scatter(
-                [r["E_tot"] for r in front], [r[metric] for r in front], c="tab:blue", s=30, label="Pareto front"
-            )
+            on_front = ([r["E_tot"] for r in front], [r[metric] for r in front])
+            axis.scatter(*on_front, c="tab:blue", s=30, label="Pareto front")
         axis.scatter(
             [reference.E_tot],
             [getattr(reference, metric)],

@@ -145,8 +145,10 @@ def _check(args: argparse.Namespace) -> None:
         )
     if multi and args.sampler == "cmaes":
         raise UsageError("--sampler cmaes has a single objective: use tpe, nsgaii or random with pareto")
-    if args.enqueue and args.space == "paper":
-        raise UsageError("--enqueue needs --space damping or full (a schedule is not a point of paper)")
+    if args.enqueue and args.space not in ("damping", "full"):
+        raise UsageError(
+            f"--enqueue needs --space damping or full (a schedule file is no point of {args.space!r})"
+        )
     try:
         args.enqueued = [
             schedule_point(load_schedule(path), args.space, args.guidance) for path in args.enqueue
