@@ -40,6 +40,7 @@ SMALL = {
     "ppo": {"n_steps": 256, "batch_size": 64, "n_epochs": 2},
     "sac": {
         "learning_starts": 256,
+        "train_freq": 4,  # a gradient step every 4 env steps: the pipeline, at a quarter of the updates
         "batch_size": 64,
         "buffer_size": 5000,
         "policy_kwargs": {"net_arch": [64, 64]},
