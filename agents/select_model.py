@@ -89,7 +89,9 @@ def main(argv: list[str] | None = None) -> int:
             print(result.text())
         safe = len(results) == 2 and all(r.safe for r in results.values())
         cells = [
-            f"{r.stops} stops in {r.ran}, < {100 * r.bound:.1f} %" if r is not None else "not played"
+            f"{r.stops} stop{'' if r.stops == 1 else 's'} in {r.ran}, < {100 * r.bound:.1f} %"
+            if r is not None
+            else "not played"
             for r in (results.get("WH"), results.get("WOH"))
         ]
         verdict = "selected" if safe else "rejected"
