@@ -1,8 +1,8 @@
 command: agents.evaluate
-commit: 199f11782c57e5500d35e8724383f3397ff9268e
+commit: ea71cf93fc9ff31b933888976f9d96a24062d25a
 env_id: drill_env/CurvedSurfaceDrilling-v2
 python: 3.11.7
-uncommitted_changes: true
+uncommitted_changes: false
 versions:
   drill_env: 0.1.0
   gymnasium: 1.4.0
