@@ -17,6 +17,7 @@ The protocol, which the command enforces:
 * any other run after a finished one is a new look: it must say what changed since the last
   look (``--change``), and it takes the next block, so that no report is made on people whose
   figures have steered the work;
+* a change made after a look is written in the ledger when it is made (``--note TEXT``, no run);
 * the code (``drill_env``, ``agents``, ``tuning``) must be committed, so that the ledger's commit
   reproduces the run.
 
@@ -167,6 +168,32 @@ def write_markdown(entries: list[dict], path: Path) -> None:
     path.write_text("\n".join(lines) + "\n")
 
 
+def write_note(ledger: Path, text: str, parser: argparse.ArgumentParser) -> int:
+    """Record in the ledger, between two runs, what changed after a look at the last block's
+    figures, so that the record says it when it happens and not only at the next run."""
+    try:
+        entries = read_ledger(ledger)
+    except LedgerError as error:
+        parser.error(str(error))
+    if not entries or not text.strip():
+        parser.error("--note needs a ledger with a run to follow and a text saying what changed")
+    commit, uncommitted = code_state()
+    append(
+        ledger,
+        {
+            "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+            "block": entries[-1]["block"],
+            "status": "note",
+            "identity": {"commit": commit},
+            "uncommitted_changes": uncommitted,
+            "change": text,
+        },
+    )
+    block = entries[-1]["block"]
+    print(f"noted in {ledger} after block {block}; the next run takes block {block + 1}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m agents.sealed_test", description=__doc__.split("\n")[0])
     parser.add_argument("--policies", nargs="+", default=["baseline"], metavar="[LABEL=]SPEC")
@@ -175,6 +202,12 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--guidance", choices=sorted(GUIDANCE_CHOICES), default="both")
     parser.add_argument("--jobs", type=int, default=2, help="worker processes")
     parser.add_argument("--change", default=None, help="what changed since the last look (a new block)")
+    parser.add_argument(
+        "--note",
+        default=None,
+        metavar="TEXT",
+        help="only write in the ledger what changed after the last look (no run; the next takes a new block)",
+    )
     parser.add_argument("--ledger", type=Path, default=LEDGER)
     parser.add_argument("--runs", type=Path, default=Path("results/test_runs"), help="where block folders go")
     parser.add_argument(
@@ -189,6 +222,8 @@ def main(argv: list[str] | None = None) -> int:
     for name in ("operators", "trials", "jobs"):
         if getattr(args, name) < 1:
             parser.error(f"--{name} must be at least 1, got {getattr(args, name)}")
+    if args.note is not None:
+        return write_note(args.ledger, args.note, parser)
     try:
         sources = resolve_policies(args.policies)
     except BadValueError as error:

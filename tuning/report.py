@@ -242,10 +242,9 @@ def write_report(study: optuna.Study, args: argparse.Namespace, reference: Paper
         (out / "summary.md").write_text("\n".join(lines) + "\n")
         return
     save_trial(named.trial, out / "best_schedule.json", args, reference)
-    chosen = [
-        named.trial,
-        *(t for t in chosen if t.number != named.trial.number and len(study.directions) > 1),
-    ]
+    # One objective: the named trial alone; a front: the named one first, then the rest of it.
+    others = [t for t in chosen if t.number != named.trial.number] if len(study.directions) > 1 else []
+    chosen = [named.trial, *others]
     lines += [
         "## On the training operators",
         "",

@@ -106,8 +106,7 @@ def safety_lines(checked: list[Candidate], people: int) -> list[str]:
     for candidate in checked:
         result = candidate.result
         assert result is not None
-        how = ", ".join(f"{n} {kind}" for kind, n in sorted(result.terminations.items()))
-        stops = f"{result.stops} ({how})" if how else str(result.stops)
+        stops = f"{result.stops} ({result.how_stopped})" if result.stops else "0"
         verdict = "safe" if result.safe else "rejected"
         lines.append(
             f"| {candidate.trial.number} | {candidate.trial.values[0]:.2f} | {result.ran} of {result.people} "

@@ -38,6 +38,8 @@ Ranges, and why (dampings translational [N s/m] / rotational [N m s/rad]):
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import optuna
 
 from agents.policies.tuned import PAPER_MASS, PAPER_PARAMETERS, SCHEDULE_PHASES, ScheduleParameters
@@ -121,14 +123,12 @@ def _suggest_approach(trial: optuna.trial.BaseTrial, guidance: bool) -> Schedule
     ramps["free"] = trial.suggest_float("ramp_free", *_RAMP)
     ramps["near"] = trial.suggest_float("ramp_near", *_RAMP)
     near_field = "near_damping" if guidance else "near_damping_without_guidance"
-    return ScheduleParameters.from_dict(
-        {
-            **PAPER_PARAMETERS.to_dict(),
-            "free_damping": free,
-            near_field: near,
-            "ramp_times": ramps,
-            "near_radius": trial.suggest_float("near_radius", *_NEAR_RADIUS),
-        }
+    return replace(
+        PAPER_PARAMETERS,
+        free_damping=free,
+        ramp_times=ramps,
+        near_radius=trial.suggest_float("near_radius", *_NEAR_RADIUS),
+        **{near_field: near},
     )
 
 

@@ -38,9 +38,7 @@ CONFIDENCE = 0.95
 def stop_rate_bound(stops: int, people: int, confidence: float = CONFIDENCE) -> float:
     """The one-sided upper confidence bound of a stop rate seen as ``stops`` in ``people``
     (Clopper-Pearson: exact, for a binomial count; ``1 - 0.05 ** (1 / n)`` at no stop)."""
-    if people <= 0:
-        return 1.0
-    if stops >= people:
+    if people <= 0 or stops >= people:
         return 1.0
     return float(stats.beta.ppf(confidence, stops + 1, people - stops))
 
@@ -72,13 +70,17 @@ class SafetyResult:
     def safe(self) -> bool:
         return self.ran == self.people and self.stops == 0 and self.failed == 0
 
+    @property
+    def how_stopped(self) -> str:
+        """The stops by how they ended ("1 oscillation, 2 force"), or "" without a stop."""
+        return ", ".join(f"{n} {kind}" for kind, n in sorted(self.terminations.items()))
+
     def to_dict(self) -> dict:
         return {**asdict(self), "bound": self.bound, "safe": self.safe}
 
     def text(self) -> str:
-        how = ", ".join(f"{n} {kind}" for kind, n in sorted(self.terminations.items()))
         verdict = "safe" if self.safe else "NOT safe"
-        stopped = f"{self.stops} stop(s) ({how})" if self.stops else "0 stops"
+        stopped = f"{self.stops} stop(s) ({self.how_stopped})" if self.stops else "0 stops"
         failed = f", {self.failed} failed" if self.failed else ""
         failed += f", {self.unfinished} unfinished (time limit)" if self.unfinished else ""
         return (
@@ -118,10 +120,9 @@ def check_safety(
             part = planned[start : start + chunk]
             run_planned(part, out, jobs)
             played.extend(part)
-            result = _tally(source.label, condition, people, played, out)
+            result = results[condition] = _tally(source.label, condition, people, played, out)
             if stop_early and (result.stops or result.failed):
                 break
-        results[condition] = _tally(source.label, condition, people, played, out)
     return results
 
 

@@ -131,6 +131,14 @@ def test_a_test_run_writes_the_ledger_and_refuses_a_second_look_without_a_change
     with pytest.raises(SystemExit):
         sealed_test.main(argv)
     assert "--change" in capsys.readouterr().err
+    # A change after the look, noted between runs: in the ledger at once, and the next run still
+    # needs its --change and takes block 1.
+    assert sealed_test.main(["--note", "the schedule retuned", "--ledger", str(ledger)]) == 0
+    assert read_ledger(ledger)[-1]["status"] == "note" and read_ledger(ledger)[-1]["block"] == 0
+    assert "the schedule retuned" in ledger.with_suffix(".md").read_text()
+    with pytest.raises(SystemExit):
+        sealed_test.main(argv)
+    assert choose_block(read_ledger(ledger), {}, "retuned") == (1, False)
 
 
 def test_the_sealed_seeds_are_refused_by_every_other_command_path() -> None:
