@@ -160,9 +160,10 @@ def write_markdown(entries: list[dict], path: Path) -> None:
                 heads.append(f"{condition} {label} {figure} ({stops:.0f} stops)")
         policies = ", ".join(p["label"] for p in ident.get("policies", []))
         commit = str(ident.get("commit"))[:10]
+        size = f"{ident['operators']} x {ident['trials']}" if "operators" in ident else "-"  # a note
         lines.append(
             f"| {entry.get('date')} | {entry['block']} | {entry.get('status')} | {commit} | {policies} "
-            f"| {ident.get('operators')} x {ident.get('trials')} | {entry.get('change') or '-'} "
+            f"| {size} | {entry.get('change') or '-'} "
             f"| {'; '.join(heads) or '-'} |"
         )
     path.write_text("\n".join(lines) + "\n")
