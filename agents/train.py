@@ -84,6 +84,13 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--residual-factor", type=float, default=2.0, help="bound of the damping factor")
     parser.add_argument("--residual-mass-factor", type=float, default=5.0, help="bound of the mass factor")
     parser.add_argument(
+        "--residual-base",
+        type=Path,
+        default=None,
+        metavar="SCHEDULE",
+        help="a tuned schedule file (tuning's schedule.json) the residual scales instead of the paper's",
+    )
+    parser.add_argument(
         "--out", type=Path, default=None, help="run folder (default: runs/learned/ALGO-seedSEED)"
     )
     parser.add_argument(

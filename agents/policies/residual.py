@@ -1,4 +1,5 @@
-"""The residual action: the policy scales the paper's schedule instead of replacing it.
+"""The residual action: the policy scales a known schedule (the paper's, or a tuned one) instead of
+replacing it.
 
 A policy that sets the damping outright starts from a random schedule: early in training it
 drills at a few hundred N s/m, under the stability boundary of the sheet (~780 N s/m,
@@ -6,6 +7,11 @@ docs/stability.md), and most of its first episodes end in an oscillation stop. T
 policy starts from the paper's schedule (action 0 is exactly ``PaperSchedule``) and can move each
 value only within a bounded factor, so that what it learns is a correction of a schedule known to
 drill every hole, and its worst case stays near it.
+
+The base may instead be a tuned schedule (``agents.train --residual-base FILE``): action 0 is then
+exactly that schedule, passed by the population's safety check, and the learner has to find what
+it does not already do. A learned policy compared with the tuned schedule then starts level with
+it rather than from the paper's, and any saving it reports is its own.
 
 With a residual action ``r`` in [-1, 1] per entry the env is asked for
 
@@ -26,13 +32,17 @@ wrapper that trains through it, and :class:`ResidualPolicy` the loaded model tha
 
 from __future__ import annotations
 
+import json
 from dataclasses import asdict, dataclass
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
 
 from agents.policies.paper import PaperSchedule
+from agents.policies.tuned import ScheduleParameters, TunedSchedule, load_schedules
 from drill_env.checks import check_bool, check_number
+from drill_env.errors import BadValueError
 from drill_env.rl.actions import (
     DAMPING_ACTIONS,
     MASS_ACTIONS,
@@ -60,18 +70,41 @@ class ResidualSpec:
             translational range from the paper's 50 kg (10 kg to the 100 kg bound).
         policy_hz: the env's ``policy_hz``, for the schedule's ramps.
         control_mass: the env's ``control_mass``: the action also scales the virtual mass.
+        base: the schedule the factors scale: None for the paper's, or a damping schedule's points
+            (:func:`residual_base`, from a tuned schedule file). It is kept in the spec, so that a
+            saved model carries the schedule it corrects and does not depend on the file.
     """
 
     damping_factor: float = 2.0
     mass_factor: float = 5.0
     policy_hz: float = 10.0
     control_mass: bool = False
+    base: dict | None = None
 
     def __post_init__(self) -> None:
         check_number("damping_factor", self.damping_factor, low=1.0)
         check_number("mass_factor", self.mass_factor, low=1.0)
         check_number("policy_hz", self.policy_hz, positive=True)
         check_bool("control_mass", self.control_mass)
+        if self.base is not None:
+            self.base_schedule()  # a malformed base names itself here, not in a worker
+
+    def base_schedule(self) -> PaperSchedule | TunedSchedule:
+        """A fresh policy of the schedule the factors scale."""
+        if self.base is None:
+            return PaperSchedule(policy_hz=self.policy_hz, control_mass=False)
+        if not isinstance(self.base, dict) or set(self.base) != set(_BASE_KEYS):
+            keys = ", ".join(_BASE_KEYS)
+            raise BadValueError(f"a residual base must be a dict of {keys}, got {self.base!r}")
+        without = self.base["parameters_without_guidance"]
+        parameters = ScheduleParameters.from_dict(self.base["parameters"])
+        without = None if without is None else ScheduleParameters.from_dict(without)
+        if parameters.control_mass or (without is not None and without.control_mass):
+            raise BadValueError(
+                f"the residual base {self.base['source']!r} sets virtual masses; a residual scales "
+                "a damping schedule at the paper's mass (the mass factor scales the paper's mass)"
+            )
+        return TunedSchedule(parameters, policy_hz=self.policy_hz, without_guidance=without)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -81,13 +114,27 @@ class ResidualSpec:
         return cls(**values)
 
 
+_BASE_KEYS = ("parameters", "parameters_without_guidance", "source")
+
+
+def residual_base(path: Path | str) -> dict:
+    """A tuned schedule file (``agents.policies.tuned``) as a :class:`ResidualSpec` base: its
+    points as plain data (lists, not tuples, so that YAML and JSON keep them) and the file's name."""
+    parameters, without = load_schedules(path)
+    points = {
+        "parameters": parameters.to_dict(),
+        "parameters_without_guidance": None if without is None else without.to_dict(),
+    }
+    return {**json.loads(json.dumps(points)), "source": str(path)}
+
+
 class ResidualSchedule:
-    """The paper's schedule for one episode with the policy's factors on it: residual in, env action
-    out. Call :meth:`reset` at every episode start."""
+    """The base schedule (the paper's, or the spec's ``base``) for one episode with the policy's
+    factors on it: residual in, env action out. Call :meth:`reset` at every episode start."""
 
     def __init__(self, spec: ResidualSpec) -> None:
         self.spec = spec
-        self.schedule = PaperSchedule(policy_hz=spec.policy_hz, control_mass=False)
+        self.schedule = spec.base_schedule()
         self.reset()
 
     def reset(self) -> None:

@@ -14,7 +14,7 @@ import yaml
 
 import drill_env
 from agents.policies.paper import PaperSchedule
-from agents.policies.residual import ResidualSpec
+from agents.policies.residual import ResidualSpec, residual_base
 from agents.training.config import UsageError, load_hyperparams, normalize_kwargs, parse_env_kwargs
 from agents.training.envs import (
     VALIDATION_RESET_SEED,
@@ -54,7 +54,10 @@ def resolve(args: argparse.Namespace) -> dict:
             mass_factor=args.residual_mass_factor,
             policy_hz=float(env_kwargs.get("policy_hz", 10.0)),
             control_mass=bool(env_kwargs.get("control_mass", False)),
+            base=None if args.residual_base is None else _residual_base(args.residual_base),
         )
+    elif args.residual_base is not None:
+        raise UsageError("--residual-base needs --residual")
     check_env_kwargs(env_kwargs, residual)
     return {
         "hyperparams": hyperparams,
@@ -64,6 +67,13 @@ def resolve(args: argparse.Namespace) -> dict:
         "subprocess": subprocess,
         "residual": residual,
     }
+
+
+def _residual_base(path: Path) -> dict:
+    try:
+        return residual_base(path)
+    except ValueError as error:
+        raise UsageError(f"--residual-base: {error}") from error
 
 
 def check_env_kwargs(env_kwargs: dict, residual: ResidualSpec | None) -> None:

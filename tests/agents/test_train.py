@@ -26,10 +26,12 @@ import drill_env
 from agents import load_policy
 from agents.evaluation.episodes import Episode, run_episode
 from agents.policies.paper import PaperSchedule
-from agents.policies.residual import ResidualAction, ResidualSpec
+from agents.policies.residual import ResidualAction, ResidualSpec, residual_base
+from agents.policies.tuned import ScheduleParameters, TunedSchedule, save_schedule
 from agents.train import main
 from agents.training.config import load_hyperparams
 from agents.training.envs import EnvFactory, training_env_kwargs, validation_env_kwargs
+from drill_env.errors import BadValueError
 from drill_env.human import HELD_OUT_SEED_START, VALIDATION_SEED_START
 from tests.shared import SharedResults
 
@@ -164,6 +166,45 @@ def test_a_zero_residual_plays_exactly_the_papers_schedule(control_mass: bool) -
         if terminated or truncated:
             break
     assert {100, 600, 1000} <= set(np.round(np.array(damping)[:, 0]).astype(int))  # the table's values met
+
+
+@pytest.mark.parametrize("guidance", [True, False], ids=["WH", "WOH"])
+def test_a_zero_residual_on_a_tuned_base_plays_exactly_that_schedule(tmp_path, guidance: bool) -> None:
+    # Each condition's own point, with the speed law that lowers the free damping as the tip speeds up.
+    with_guidance = ScheduleParameters(free_damping=(60.0, 4.0), free_speed_gain=300.0, near_radius=0.15)
+    without = ScheduleParameters(near_damping_without_guidance=(1200.0, 15.0))  # above all else
+    path = save_schedule(tmp_path / "schedule.json", with_guidance, without)
+    kwargs = {"operator": 123, "time_limit": 15.0, "guidance": guidance, **V1_ROBOT}
+    spec = ResidualSpec(base=residual_base(path))
+    assert ResidualSpec.from_dict(yaml.safe_load(yaml.safe_dump(spec.to_dict()))) == spec
+    tuned_env, residual_env = EnvFactory(kwargs)(), EnvFactory(kwargs, spec)()
+    tuned, state = TunedSchedule(with_guidance, without_guidance=without), None
+    observation, _ = tuned_env.reset(seed=4)
+    residual_env.reset(seed=4)
+    damping = []
+    while True:
+        action, state = tuned.predict(observation, state)
+        observation, reward, terminated, truncated, info = tuned_env.step(action)
+        twin = residual_env.step(np.zeros(residual_env.action_space.shape))
+        np.testing.assert_allclose(twin[0], observation, rtol=1e-6, atol=1e-6)
+        assert twin[1] == pytest.approx(reward, rel=1e-6, abs=1e-9)
+        damping.append(info["damping"][0])
+        if terminated or truncated:
+            break
+    assert (max(damping) > 1100.0) != guidance  # the condition's own point was played
+    assert min(damping) < 60.0 if guidance else 100 in set(np.round(damping).astype(int))  # speed law
+
+
+def test_a_residual_base_that_sets_masses_or_is_malformed_is_refused(tmp_path) -> None:
+    masses = dict.fromkeys(("free", "near", "align", "drill", "retract"), (30.0, 8.0))
+    path = save_schedule(tmp_path / "mass.json", ScheduleParameters(virtual_mass=masses))
+    with pytest.raises(BadValueError, match="sets virtual masses"):
+        ResidualSpec(base=residual_base(path))
+    with pytest.raises(BadValueError, match="residual base must be a dict"):
+        ResidualSpec(base={"parameters": {}})
+    (tmp_path / "broken.json").write_text("{")
+    with pytest.raises(BadValueError, match="not valid JSON"):
+        residual_base(tmp_path / "broken.json")
 
 
 def test_the_residual_moves_the_damping_by_its_bounded_factor() -> None:
