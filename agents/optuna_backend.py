@@ -15,6 +15,10 @@ workers send heartbeats and Optuna fails a trial whose heartbeat is stale, then
 records the host and process that runs it (:func:`claim`), and before each trial a worker fails
 the RUNNING trials whose process on this host is gone and enqueues their parameters again
 (:func:`recover_dead_trials`): the journal's equivalent, for the one machine a journal serves.
+Only a trial whose whole point was drawn (:func:`point_drawn`) is enqueued again: a worker killed
+between two ``suggest`` calls left part of a point, and a retry of that part would draw the rest
+afresh, a new point under an old trial's name. Such a trial is failed and not retried; the sampler
+draws its next point as for any other trial.
 """
 
 from __future__ import annotations
@@ -124,6 +128,15 @@ def claim(trial: optuna.trial.Trial) -> None:
     trial.set_user_attr("worker", {"host": socket.gethostname(), "pid": pid, "start": _process_start(pid)})
 
 
+POINT_DRAWN = "point_drawn"
+"""The user attribute that says a trial's whole point has been drawn (its every ``suggest`` done)."""
+
+
+def point_drawn(trial: optuna.trial.Trial) -> None:
+    """Record that ``trial`` has drawn its whole point, so that a retry repeats all of it."""
+    trial.set_user_attr(POINT_DRAWN, True)
+
+
 def _alive(worker: dict) -> bool:
     pid = int(worker.get("pid", -1))
     if pid <= 0:
@@ -160,7 +173,7 @@ def recover_dead_trials(study: optuna.Study) -> list[int]:
         failed.append(trial.number)
         original = trial.user_attrs.get("retry_of", trial.number)
         retries = sum(1 for t in trials if t.user_attrs.get("retry_of") == original)
-        if retries < MAX_RETRY:
+        if retries < MAX_RETRY and trial.user_attrs.get(POINT_DRAWN):
             study.enqueue_trial(trial.params, user_attrs={"retry_of": original}, skip_if_exists=False)
     return failed
 

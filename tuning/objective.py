@@ -47,7 +47,7 @@ import numpy as np
 import optuna
 
 from agents.evaluation.episodes import Episode, run_episode
-from agents.optuna_backend import claim, recover_dead_trials
+from agents.optuna_backend import claim, point_drawn, recover_dead_trials
 from agents.policies.tuned import TunedSchedule
 from drill_env.sim.safety import SafetyLimits
 from tuning.space import suggest
@@ -155,6 +155,7 @@ class Objective:
         claim(trial)
         parameters = suggest(trial, self.space, self.guidance)
         trial.set_user_attr("schedule", parameters.to_dict())
+        point_drawn(trial)
         policy = TunedSchedule(parameters)
         env_kwargs = {**self.env_options, "guidance": self.guidance, **policy.env_kwargs}
         single = len(OBJECTIVES[self.objectives]) == 1

@@ -33,6 +33,7 @@ from agents.optuna_backend import (
     make_pruner,
     make_sampler,
     open_storage,
+    point_drawn,
     recover_dead_trials,
 )
 from agents.training.build import build_envs, make_logger, record, resolve
@@ -125,6 +126,7 @@ class Objective:
         hyperparams = {**run["hyperparams"], **sampled}
         check_hyperparams(args.algo, hyperparams, Path("the search space"))
         trial.set_user_attr("hyperparams", hyperparams)
+        point_drawn(trial)
         folder = args.out / "trials" / f"{trial.number:04d}"
         folder.mkdir(parents=True, exist_ok=True)
         trial_run = {**run, "hyperparams": hyperparams}

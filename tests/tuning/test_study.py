@@ -17,6 +17,7 @@ from optuna.trial import TrialState
 
 from agents import load_policy
 from agents.evaluation.episodes import Episode, run_episode, training_episodes
+from agents.optuna_backend import POINT_DRAWN, claim, point_drawn, recover_dead_trials
 from agents.policies.paper import PaperSchedule
 from agents.policies.tuned import (
     PAPER_PARAMETERS,
@@ -177,6 +178,34 @@ def _command(out: Path, n_trials: int) -> list[str]:
     ]
 
 
+@pytest.mark.parametrize("drawn", [True, False], ids=["whole point", "part of a point"])
+def test_a_dead_workers_trial_is_retried_only_with_its_whole_point(tmp_path: Path, drawn: bool) -> None:
+    study = optuna.create_study(
+        storage=optuna.storages.JournalStorage(
+            optuna.storages.journal.JournalFileBackend(str(tmp_path / "study.journal"))
+        )
+    )
+    trial = study.ask()
+    claim(trial)
+    trial.suggest_float("free_translational", 30.0, 300.0)
+    if drawn:
+        trial.suggest_float("near_radius", 0.05, 0.2)
+        point_drawn(trial)
+    gone = subprocess.Popen(["true"])
+    gone.wait()  # a process that has ended: the trial's worker, killed
+    worker = {**trial.user_attrs["worker"], "pid": gone.pid, "start": None}
+    study._storage.set_trial_user_attr(trial._trial_id, "worker", worker)
+    assert recover_dead_trials(study) == [trial.number]
+    trials = study.get_trials()
+    assert trials[0].state == TrialState.FAIL
+    waiting = [t for t in trials if t.state == TrialState.WAITING]
+    if drawn:
+        assert len(waiting) == 1 and waiting[0].system_attrs["fixed_params"] == trials[0].params
+        assert waiting[0].user_attrs["retry_of"] == trial.number
+    else:
+        assert waiting == []  # half a point is not repeated as if it were the trial
+
+
 @pytest.mark.slow
 def test_a_worker_killed_mid_trial_leaves_a_usable_study(tmp_path: Path) -> None:
     out = tmp_path / "run"
@@ -198,7 +227,7 @@ def test_a_worker_killed_mid_trial_leaves_a_usable_study(tmp_path: Path) -> None
                 except KeyError:
                     continue
                 running = next(
-                    (t for t in trials if t.state == TrialState.RUNNING and "worker" in t.user_attrs), None
+                    (t for t in trials if t.state == TrialState.RUNNING and POINT_DRAWN in t.user_attrs), None
                 )
     finally:
         os.killpg(process.pid, signal.SIGKILL)
