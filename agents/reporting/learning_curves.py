@@ -111,6 +111,13 @@ def plot_learning_curve(run: Path, title: str) -> Path | None:
                 linestyle="--",
                 label="paper's schedule, validation people",
             )
+        if name in reference.get("base", {}):
+            axis.axhline(
+                reference["base"][name],
+                color="tab:purple",
+                linestyle=":",
+                label="the residual's base schedule, validation people",
+            )
         axis.set_xlabel("training steps")
         axis.xaxis.set_major_formatter(_thousands)
         axis.set_ylabel(label)

@@ -140,19 +140,37 @@ def build_envs(run: dict, out: Path, seed: int, append_monitor: bool) -> tuple[V
 
 def validation_reference(run: dict, out: Path, n_episodes: int) -> dict:
     """The paper's schedule on the validation people every evaluation meets (the same reset seed,
-    the same env): the line a learning curve has to cross. Kept in ``validation_reference.yml``."""
+    the same env): the line a learning curve has to cross. A residual on a tuned schedule
+    (``--residual-base``) also has that schedule's figures under ``base``: what the learner starts
+    from, the line its own saving is measured from. Kept in ``validation_reference.yml``."""
     path = out / "validation_reference.yml"
-    if path.is_file():
-        return yaml.safe_load(path.read_text())
-    import numpy as np
-
+    reference = yaml.safe_load(path.read_text()) if path.is_file() else None
+    residual = run["residual"]
+    wants_base = residual is not None and residual.base is not None
+    if reference is not None and (not wants_base or "base" in reference):
+        return reference
     control_mass = bool(run["env_kwargs"].get("control_mass", False))
     policy_hz = float(run["env_kwargs"].get("policy_hz", 10.0))
+    if reference is None:
+        reference = _reference_figures(
+            run, n_episodes, lambda: PaperSchedule(policy_hz=policy_hz, control_mass=control_mass)
+        )
+    if wants_base:
+        base = _reference_figures(run, n_episodes, residual.base_schedule)
+        reference["base"] = {**base, "source": residual.base["source"]}
+    path.write_text(yaml.safe_dump(reference, sort_keys=False))
+    return reference
+
+
+def _reference_figures(run: dict, n_episodes: int, make_policy) -> dict:
+    """A schedule's mean figures on the evaluations' validation episodes (a fresh policy each)."""
+    import numpy as np
+
     env = EnvFactory(validation_env_kwargs(run["env_kwargs"]))()
     rows = []
     for episode in range(n_episodes):
         observation, _ = env.reset(seed=VALIDATION_RESET_SEED if episode == 0 else None)
-        policy, state, total = PaperSchedule(policy_hz=policy_hz, control_mass=control_mass), None, 0.0
+        policy, state, total = make_policy(), None, 0.0
         while True:
             action, state = policy.predict(observation, state)
             observation, reward, terminated, truncated, info = env.step(action)
@@ -174,7 +192,6 @@ def validation_reference(run: dict, out: Path, n_episodes: int) -> dict:
         for key in ("return", "E_tot", "safety_stop", "holes_drilled")
     }
     reference["operators"] = [int(row["operator_seed"]) for row in rows]
-    path.write_text(yaml.safe_dump(reference, sort_keys=False))
     return reference
 
 

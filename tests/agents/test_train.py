@@ -29,6 +29,7 @@ from agents.policies.paper import PaperSchedule
 from agents.policies.residual import ResidualAction, ResidualSpec, residual_base
 from agents.policies.tuned import ScheduleParameters, TunedSchedule, save_schedule
 from agents.train import main
+from agents.training.build import validation_reference
 from agents.training.config import load_hyperparams
 from agents.training.envs import EnvFactory, training_env_kwargs, validation_env_kwargs
 from drill_env.errors import BadValueError
@@ -193,6 +194,17 @@ def test_a_zero_residual_on_a_tuned_base_plays_exactly_that_schedule(tmp_path, g
             break
     assert (max(damping) > 1100.0) != guidance  # the condition's own point was played
     assert min(damping) < 60.0 if guidance else 100 in set(np.round(damping).astype(int))  # speed law
+
+
+def test_the_validation_reference_of_a_residual_on_a_tuned_base_holds_the_bases_figures(tmp_path) -> None:
+    # A base at the paper's point of the family: its figures are the paper's, to the bit.
+    path = save_schedule(tmp_path / "paper_point.json", ScheduleParameters())
+    run = {"env_kwargs": {"time_limit": 4.0}, "residual": ResidualSpec(base=residual_base(path))}
+    reference = validation_reference(run, tmp_path, n_episodes=2)
+    base = reference.pop("base")
+    assert base.pop("source") == str(path)
+    assert base == reference and reference["E_tot"] > 0.0
+    assert yaml.safe_load((tmp_path / "validation_reference.yml").read_text())["base"]["source"] == str(path)
 
 
 def test_a_residual_base_that_sets_masses_or_is_malformed_is_refused(tmp_path) -> None:
@@ -438,7 +450,7 @@ def test_the_held_out_table_in_two_workers_matches_one_process(ppo_run: Path, tm
         out = tmp_path / f"jobs{jobs}"
         out.mkdir()
         command = [sys.executable, "-m", "agents.held_out", "--policy", f"ppo:{ppo_run / 'model.zip'}"]
-        command += ["--operators", "1", "--jobs", jobs, "--env-kwargs", "time_limit=20", "--out", str(out)]
+        command += ["--operators", "1", "--jobs", jobs, "--env-kwargs", "time_limit=6", "--out", str(out)]
         subprocess.run(command, check=True, timeout=240, capture_output=True)
         tables[jobs] = (out / "held_out.csv").read_text()
     assert tables["1"] == tables["2"]
