@@ -36,6 +36,8 @@ from pathlib import Path
 import drill_env
 from agents.evaluate import GUIDANCE_CHOICES, run_evaluation
 from agents.evaluation.sources import resolve_policies
+from agents.reporting.evaluation_report import write_summary_csv
+from agents.reporting.tables import markdown, summarize
 from drill_env.errors import BadValueError
 from drill_env.human import HELD_OUT_SEED_START, open_test_block, sealed_block_seeds
 from drill_env.runinfo import git_commit, write_run_info
@@ -158,6 +160,12 @@ def write_markdown(entries: list[dict], path: Path) -> None:
                 else:
                     figure = f"{effort.get('mean', float('nan')):.2f} J"
                 heads.append(f"{condition} {label} {figure} ({stops:.0f} stops)")
+        for other, conditions in (entry.get("headline_against") or {}).items():
+            for condition, policies in conditions.items():
+                for label, metrics in policies.items():
+                    effort = metrics.get("E_tot", {})
+                    if "change_percent" in effort:
+                        heads.append(f"{condition} {label} {effort['change_percent']:+.1f} % against {other}")
         policies = ", ".join(p["label"] for p in ident.get("policies", []))
         commit = str(ident.get("commit"))[:10]
         size = f"{ident['operators']} x {ident['trials']}" if "operators" in ident else "-"  # a note
@@ -209,6 +217,13 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="TEXT",
         help="only write in the ledger what changed after the last look (no run; the next takes a new block)",
     )
+    parser.add_argument(
+        "--also-against",
+        nargs="*",
+        default=[],
+        metavar="LABEL",
+        help="more references: each policy paired with these too (the learned policy with the tuned)",
+    )
     parser.add_argument("--ledger", type=Path, default=LEDGER)
     parser.add_argument("--runs", type=Path, default=Path("results/test_runs"), help="where block folders go")
     parser.add_argument(
@@ -229,6 +244,14 @@ def main(argv: list[str] | None = None) -> int:
         sources = resolve_policies(args.policies)
     except BadValueError as error:
         parser.error(str(error))
+    labels = [s.label for s in sources]
+    first = "baseline" if "baseline" in labels else labels[0]
+    for label in args.also_against:
+        if label not in labels or label == first:
+            parser.error(
+                f"--also-against {label!r} must be one of the policies other than the reference "
+                f"{first!r}: {', '.join(x for x in labels if x != first) or 'none'}"
+            )
     commit, uncommitted = code_state()
     if uncommitted and not args.allow_uncommitted:
         parser.error(
@@ -272,6 +295,14 @@ def main(argv: list[str] | None = None) -> int:
             population=f"test people of block {block}",
         )
     status = "failed" if result["failed"] else "complete"
+    against = {}
+    for other in args.also_against:
+        summary = summarize(result["rows"], labels, other)
+        write_summary_csv(summary, out / f"summary_against_{other}.csv")
+        header = f"# Block {block}, each policy paired with {other} (the same people and episode seeds)"
+        table = markdown(summary, result["rows"], labels, other, header)
+        (out / f"summary_against_{other}.md").write_text(table)
+        against[other] = headline(summary, other)
     append(
         args.ledger,
         {
@@ -280,9 +311,12 @@ def main(argv: list[str] | None = None) -> int:
             "finished": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
             "seconds": result["seconds"],
             "headline": headline(result["summary"], reference),
+            **({"headline_against": against} if against else {}),
         },
     )
     print(result["table"])
+    for other in against:
+        print(f"each policy against {other}: {out / f'summary_against_{other}.md'}")
     print(
         f"block {block} ({status}) written to {args.ledger} and {args.ledger.with_suffix('.md')}; "
         f"episodes in {out}/"

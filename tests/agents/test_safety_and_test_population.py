@@ -14,6 +14,7 @@ from agents import sealed_test
 from agents.evaluation.jobs import PolicySource
 from agents.evaluation.safety import SAFETY_SEED_START, check_safety, safety_episodes, stop_rate_bound
 from agents.policies.paper import PaperSchedule
+from agents.policies.tuned import ScheduleParameters, save_schedule
 from agents.sealed_test import LedgerError, choose_block, read_ledger
 from drill_env.errors import SealedPopulationError
 from drill_env.human import TEST_SEED_START, open_test_block, sample_operator, sealed_block_seeds
@@ -139,6 +140,28 @@ def test_a_test_run_writes_the_ledger_and_refuses_a_second_look_without_a_change
     with pytest.raises(SystemExit):
         sealed_test.main(argv)
     assert choose_block(read_ledger(ledger), {}, "retuned") == (1, False)
+
+
+def test_a_test_run_pairs_each_policy_with_a_second_reference_too(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    # The paper's point of the tuned family plays the paper's schedule to the bit: against it, the
+    # paper's schedule changes nothing.
+    schedule = save_schedule(tmp_path / "paper_point.json", ScheduleParameters())
+    ledger = tmp_path / "ledger.jsonl"
+    argv = ["--policies", "baseline", f"tuned:{schedule}", "--operators", "1", "--guidance", "on"]
+    argv += ["--jobs", "1", "--ledger", str(ledger), "--runs", str(tmp_path / "runs"), "--allow-uncommitted"]
+    with pytest.raises(SystemExit):
+        sealed_test.main([*argv, "--also-against", "learned"])
+    assert "must be one of the policies other than the reference 'baseline': tuned" in capsys.readouterr().err
+    assert not ledger.exists()  # refused before the ledger was touched
+    assert sealed_test.main([*argv, "--also-against", "tuned"]) == 0
+    entry = read_ledger(ledger)[-1]
+    against = entry["headline_against"]["tuned"]["WH"]
+    assert against["baseline"]["E_tot"]["change_percent"] == 0.0
+    assert against["tuned"]["E_tot"]["mean"] == entry["headline"]["WH"]["baseline"]["E_tot"]["mean"]
+    assert (tmp_path / "runs" / "block0" / "summary_against_tuned.csv").is_file()
+    assert "WH baseline +0.0 % against tuned" in ledger.with_suffix(".md").read_text()
 
 
 def test_the_sealed_seeds_are_refused_by_every_other_command_path() -> None:
