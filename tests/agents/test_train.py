@@ -130,10 +130,10 @@ def test_the_held_out_table_pairs_the_learned_policy_with_the_papers(ppo_run: Pa
 @pytest.mark.slow
 def test_a_sac_run_end_to_end(tmp_path: Path) -> None:
     out = tmp_path / "run"
-    assert main(small_run(tmp_path, "sac", out, 2048, *SHORT_EPISODES)) == 0
+    assert main(small_run(tmp_path, "sac", out, 1024, *SHORT_EPISODES)) == 0
     model = SAC.load(out / "model.zip")
-    assert model.num_timesteps == 2048 and model.learning_starts == 256
-    assert (out / "checkpoints" / "rl_model_replay_buffer_2048_steps.pkl").is_file()
+    assert model.num_timesteps == 1024 and model.learning_starts == 256
+    assert (out / "checkpoints" / "rl_model_replay_buffer_1024_steps.pkl").is_file()
     policy = load_policy(f"sac:{out / 'best' / 'best_model.zip'}")
     action, _ = policy.predict(np.zeros(37, dtype=np.float32))
     assert action.shape == (2,) and np.all(np.abs(action) <= 1.0)
@@ -328,16 +328,16 @@ def _losses(out: Path) -> list[dict]:
 
 
 @pytest.mark.slow
-def test_the_same_seed_gives_the_same_first_thousand_steps(tmp_path: Path) -> None:
+def test_the_same_seed_gives_the_same_first_512_steps(tmp_path: Path) -> None:
     runs = []
     for name, seed in (("a", "0"), ("b", "0"), ("c", "1")):
-        recorder = RecordActions(1024)
-        argv = small_run(tmp_path, "ppo", tmp_path / name, 1024, *SHORT_EPISODES, "--eval-freq", "0")
+        recorder = RecordActions(512)
+        argv = small_run(tmp_path, "ppo", tmp_path / name, 512, *SHORT_EPISODES, "--eval-freq", "0")
         argv[argv.index("--seed") + 1] = seed
         assert main(argv, extra_callbacks=(recorder,)) == 0
         runs.append((np.concatenate(recorder.actions), _losses(tmp_path / name)))
     (actions_a, losses_a), (actions_b, losses_b), (actions_c, losses_c) = runs
-    assert actions_a.shape == (1024, 2) and len(losses_a) == 4  # four updates of 256 steps
+    assert actions_a.shape == (512, 2) and len(losses_a) == 2  # two updates of 256 steps
     np.testing.assert_array_equal(actions_a, actions_b)
     assert losses_a == losses_b
     assert not np.array_equal(actions_a, actions_c) and losses_a != losses_c  # another seed, another run

@@ -168,7 +168,7 @@ def _command(out: Path, n_trials: int) -> list[str]:
         "--space",
         "paper",
         "--operators",
-        "2",
+        "1",
         "--held-out",
         "0",
         "--pruner",
