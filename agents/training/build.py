@@ -145,7 +145,7 @@ def validation_reference(run: dict, out: Path, n_episodes: int) -> dict:
     from, the line its own saving is measured from. Kept in ``validation_reference.yml``."""
     path = out / "validation_reference.yml"
     reference = yaml.safe_load(path.read_text()) if path.is_file() else None
-    residual = run["residual"]
+    residual = run.get("residual")  # the zoo's run has none: its wrapper is the zoo's own
     wants_base = residual is not None and residual.base is not None
     if reference is not None and (not wants_base or "base" in reference):
         return reference
