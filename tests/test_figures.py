@@ -189,7 +189,14 @@ def test_the_readme_answer_is_the_ledgers_last_complete_run() -> None:
     readme = (root / "README.md").read_text()
     assert f"block {last['block']}" in readme[readme.index("## The answer so far") :].split("\n\n")[1]
     table = readme[readme.index("## The answer so far") :].split("\n\n")[2]
-    columns = (("WH", "baseline"), ("WH", "tuned"), ("WOH", "baseline"), ("WOH", "tuned"))
+    # The header names the columns: "with guidance: paper | tuned | ... | without guidance: paper | ...".
+    columns, condition = [], None
+    for cell in (c.strip() for c in table.splitlines()[0].strip("|").split("|")[1:]):
+        if ":" in cell:
+            named, cell = cell.split(": ")
+            condition = {"with guidance": "WH", "without guidance": "WOH"}[named]
+        columns.append((condition, "baseline" if cell == "paper" else cell))
+    assert {("WH", "tuned"), ("WOH", "tuned")} <= set(columns), columns
     cells = {}
     for line in table.splitlines()[2:]:
         label, *values = (cell.strip() for cell in line.strip("|").split("|"))
