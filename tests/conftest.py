@@ -3,32 +3,51 @@ results that several tests on several pytest-xdist workers need are computed onc
 the slow tests run first.
 
 Under pytest-xdist this file is imported by the controller before it starts the workers, and its
-import of the cell compiles the tick's kernels into numba's on-disk cache in a fresh clone (about
-80 s on one core here); ``pytest_configure`` adds the kernels a session's first step calls from
-Python (the person's and the guidance's, 9 s more). The workers, and the commands the tests
-start, then read the cache instead of each compiling the same kernels at once.
+``pytest_configure`` runs a session's first step, which compiles the tick's kernels into numba's
+on-disk cache in a fresh clone (about a minute on one core here) and the kernels the person and
+the guidance call from Python. The workers, and the commands the tests start, then read the
+cache instead of each compiling the same kernels at once. Meanwhile, on the other core, the
+modules the tests import from outside the project are byte-compiled (below).
 """
 
 from __future__ import annotations
 
 import os
-
-os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering, set before MuJoCo is imported
+import subprocess
+import sys
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pytest
 
-from drill_env.session import DrillingTask
-from drill_env.sim.cell import DrillingCell
-from drill_env.sim.operator_protocol import ScriptedWrench
+from tests import warm_imports
 from tests.shared import SharedResults
+
+if TYPE_CHECKING:
+    from drill_env.sim.cell import DrillingCell
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering, set before MuJoCo is imported
+
+# Bytecode: the test command installs without byte-compiling (``tests/warm_imports.py`` says
+# why), so the run writes what it imports, also where ``PYTHONDONTWRITEBYTECODE`` is set, and so
+# do the commands it starts. The controller starts the warm-up before ``pytest_configure``
+# compiles the tick (the project is imported there, not here): the two share the two cores.
+sys.dont_write_bytecode = False
+os.environ.pop("PYTHONDONTWRITEBYTECODE", None)
+_warm_up = None
+if "PYTEST_XDIST_WORKER" not in os.environ and not warm_imports.written():
+    _warm_up = subprocess.Popen([sys.executable, "-m", "tests.warm_imports"], stdout=subprocess.DEVNULL)
 
 
 def pytest_configure(config: pytest.Config) -> None:
     """In the controller, or a run without workers: a session's first step, whose kernels then
     wait in numba's cache (0.2 s once they are there)."""
     if not hasattr(config, "workerinput"):
+        from drill_env.session import DrillingTask
+
         DrillingTask(seed=0).step(1)
+        if _warm_up is not None:
+            _warm_up.wait()
 
 
 @pytest.hookimpl(trylast=True)
@@ -67,11 +86,16 @@ def shared(tmp_path_factory: pytest.TempPathFactory) -> SharedResults:
 @pytest.fixture(scope="session")
 def idle_cell() -> DrillingCell:
     """A cell nobody touches (reset it before use)."""
+    from drill_env.sim.cell import DrillingCell
+
     return DrillingCell(None, seed=0)
 
 
 @pytest.fixture
 def pushed_cell() -> DrillingCell:
+    from drill_env.sim.cell import DrillingCell
+    from drill_env.sim.operator_protocol import ScriptedWrench
+
     return DrillingCell(ScriptedWrench(np.array([-20.0, 0.0, 0.0, 0.0, 0.0, 0.0])), seed=0)
 
 

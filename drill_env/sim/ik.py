@@ -95,6 +95,15 @@ _empty_work = on_stack(_WORK_ROWS, N_JOINTS)
 
 
 @numba.njit(cache=True)
+def _copy_square(source: np.ndarray, out: np.ndarray) -> None:
+    """``out[:, :] = source`` element by element: numba's shape check of a slice assignment
+    compiles its error message's string formatting, seconds of a fresh clone's first compile."""
+    for r in range(source.shape[0]):
+        for c in range(source.shape[1]):
+            out[r, c] = source[r, c]
+
+
+@numba.njit(cache=True)
 def _manipulability_bound(manipulability: float, threshold: float) -> float:
     """The lower bound on dw/dt of item 3: an exponential approach to the floor, then no fall."""
     return min(-(manipulability - MANIPULABILITY_FLOOR * threshold) / MANIPULABILITY_TIME, 0.0)
@@ -313,7 +322,7 @@ def resolved_rate_step(
                 s += jacobian[p, j] * jacobian[r, j]
             gram[p, r] = s
             gram[r, p] = s
-    factor[:, :] = gram
+    _copy_square(gram, factor)
     manipulability = np.sqrt(max(cholesky(factor), 0.0))
     # 3. The arm's singularity as a constraint, near one.
     arm_bound = -np.inf
@@ -322,7 +331,7 @@ def resolved_rate_step(
         arm_bound = _manipulability_bound(manipulability, threshold)
     if manipulability < threshold:
         damping_sq = (ik_parameters[1] * (1.0 - manipulability / threshold)) ** 2
-        factor[:, :] = gram
+        _copy_square(gram, factor)
         for p in range(TASK_SIZE):
             factor[p, p] += damping_sq
         cholesky(factor)

@@ -151,9 +151,13 @@ def delay_twist(latency_ring: np.ndarray, slot: int, reference: np.ndarray, out:
     """The reference twist of ``latency_ring.shape[0]`` ticks ago into ``out``, this tick's into
     the ring at ``slot``; returns the next slot. An empty ring is no latency."""
     n_latency = latency_ring.shape[0]
+    # Element loops, not slice assignments: numba's shape check of an array assignment compiles
+    # its error message's string formatting, seconds of a fresh clone's first compile.
     if n_latency == 0:
-        out[:] = reference
+        for i in range(out.shape[0]):
+            out[i] = reference[i]
         return slot
-    out[:] = latency_ring[slot]
-    latency_ring[slot] = reference
+    for i in range(out.shape[0]):
+        out[i] = latency_ring[slot, i]
+        latency_ring[slot, i] = reference[i]
     return (slot + 1) % n_latency
