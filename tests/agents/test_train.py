@@ -25,6 +25,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 import drill_env
 from agents import load_policy
 from agents.evaluation.episodes import Episode, run_episode
+from agents.held_out import main as held_out_main
 from agents.policies.paper import PaperSchedule
 from agents.policies.residual import ResidualAction, ResidualSpec, residual_base
 from agents.policies.tuned import ScheduleParameters, TunedSchedule, save_schedule
@@ -444,13 +445,18 @@ def test_optimize_runs_a_two_trial_search(tmp_path: Path) -> None:
 @pytest.mark.slow
 def test_the_held_out_table_in_two_workers_matches_one_process(ppo_run: Path, tmp_path: Path) -> None:
     # The parent holds the learned policy's torch before the workers start: forked workers once
-    # inherited its thread pool locked and never finished. A subprocess, so a hang fails the test.
+    # inherited its thread pool locked and never finished. The two workers' run is a subprocess,
+    # so that a hang fails the test; the one-process run is this one (a process start less).
     tables = {}
     for jobs in ("1", "2"):
         out = tmp_path / f"jobs{jobs}"
         out.mkdir()
-        command = [sys.executable, "-m", "agents.held_out", "--policy", f"ppo:{ppo_run / 'model.zip'}"]
-        command += ["--operators", "1", "--jobs", jobs, "--env-kwargs", "time_limit=6", "--out", str(out)]
-        subprocess.run(command, check=True, timeout=240, capture_output=True)
+        argv = ["--policy", f"ppo:{ppo_run / 'model.zip'}", "--operators", "1", "--jobs", jobs]
+        argv += ["--env-kwargs", "time_limit=6", "--out", str(out)]
+        if jobs == "1":
+            assert held_out_main(argv) == 0
+        else:
+            command = [sys.executable, "-m", "agents.held_out", *argv]
+            subprocess.run(command, check=True, timeout=240, capture_output=True)
         tables[jobs] = (out / "held_out.csv").read_text()
     assert tables["1"] == tables["2"]
