@@ -1,4 +1,4 @@
-candidates: 2
+candidates: 4
 jobs: 2
 people: 300
 run: results/learned_on_tuned

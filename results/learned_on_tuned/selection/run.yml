@@ -1,5 +1,5 @@
 command: agents.select_model
-commit: 3901b5cd7f1f5420e8c05223c799d610e75f2b5f
+commit: 266b8815a9d1788cf2cfd772fa7a76fecedf2a6a
 env_id: drill_env/CurvedSurfaceDrilling-v2
 python: 3.11.7
 uncommitted_changes: true
