@@ -1,5 +1,5 @@
 command: agents.select_model
-commit: c25311a81e585275fedd5c9619b00a68bd1dd616
+commit: e84365f9f7196f2ade2a028291bc97ccddb64f20
 env_id: drill_env/CurvedSurfaceDrilling-v2
 python: 3.11.7
 uncommitted_changes: false
