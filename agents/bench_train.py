@@ -1,5 +1,6 @@
 """How fast the learners train here: training steps per second for PPO and SAC with one and two
-envs, in one process (``DummyVecEnv``) and in worker processes (``SubprocVecEnv``).
+envs, in one process (``DummyVecEnv``), in worker processes (``SubprocVecEnv``), and one in this
+process with one in a worker (``OverlappedVecEnv``, the default for two envs).
 
     python -m agents.bench_train [--algos ppo sac] [--ppo-steps 4096] [--sac-steps 2048] [--out FILE]
 
@@ -26,17 +27,22 @@ from stable_baselines3.common.vec_env import VecEnv
 
 from agents.policies.residual import ResidualSpec
 from agents.training.config import algorithm_kwargs, algorithms, load_hyperparams, normalize_kwargs
-from agents.training.envs import EnvFactory, training_env_kwargs
+from agents.training.envs import make_vec_env, training_env_kwargs
 
-CONFIGS = (("DummyVecEnv", 1), ("DummyVecEnv", 2), ("SubprocVecEnv", 1), ("SubprocVecEnv", 2))
+CONFIGS = (
+    ("DummyVecEnv", 1),
+    ("DummyVecEnv", 2),
+    ("SubprocVecEnv", 1),
+    ("SubprocVecEnv", 2),
+    ("OverlappedVecEnv", 2),
+)
 
 
 def make_envs(vec_env: str, n_envs: int, normalize: dict | None) -> VecEnv:
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+    from stable_baselines3.common.vec_env import VecNormalize
 
     kwargs = training_env_kwargs({"control_mass": True})
-    factories = [EnvFactory(kwargs, ResidualSpec(control_mass=True)) for _ in range(n_envs)]
-    envs = SubprocVecEnv(factories) if vec_env == "SubprocVecEnv" else DummyVecEnv(factories)
+    envs = make_vec_env(kwargs, ResidualSpec(control_mass=True), n_envs, vec_env, None, "bench")
     envs.seed(0)
     return VecNormalize(envs, **normalize) if normalize is not None else envs
 

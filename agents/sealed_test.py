@@ -1,5 +1,4 @@
-"""The final evaluation: the policies on the sealed test population, every run written to the
-ledger.
+"""The final evaluation: the policies on the sealed test population, each run in the ledger.
 
     python -m agents.sealed_test --policies baseline tuned:results/tuned_damping/schedule.json \\
         ppo:results/learned_on_tuned_f15/selected/model.zip --operators 40 --guidance both --jobs 2

@@ -66,8 +66,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--vec-env",
         default="auto",
-        choices=("auto", "dummy", "subproc"),
-        help="auto: SubprocVecEnv workers for 2 envs or more, DummyVecEnv for 1",
+        choices=("auto", "dummy", "subproc", "overlapped"),
+        help="auto: overlapped for 2 envs or more (the first env in this process, the rest in "
+        "workers, stepped at once), DummyVecEnv for 1",
     )
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument(

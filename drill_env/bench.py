@@ -43,6 +43,11 @@ from drill_env.session import DrillingTask
 from drill_env.sim.cell import DrillingCell
 from drill_env.sim.operator_protocol import ScriptedWrench
 
+try:  # stable-baselines3 is the optional ``learn`` extra; only the environment's figures need it
+    from drill_env.rl.vec_env import OverlappedVecEnv
+except ModuleNotFoundError:
+    OverlappedVecEnv = None
+
 
 def measure(ticks: int, rounds: int) -> dict[str, float]:
     cell = DrillingCell(ScriptedWrench([5.0, 0.0, 0.0, 0.0, 0.0, 0.0]), seed=0)
@@ -150,10 +155,12 @@ def measure_env(steps: int, processes: int = 2, rounds: int = 3) -> dict[str, fl
     raw_data.qpos[:] = env.unwrapped.task.cell.data.qpos
     raw_ticks = steps * ticks_per_step // 4
     vector = make_vec_env(f"drill_env:{ENV_ID}", n_envs=processes, seed=0, vec_env_cls=SubprocVecEnv)
-    vector.reset()
+    overlapped = make_vec_env(f"drill_env:{ENV_ID}", n_envs=processes, seed=0, vec_env_cls=OverlappedVecEnv)
     actions = np.tile(action, (processes, 1))
-    vector.step(actions)  # the workers' first step compiles nothing new but warms their caches
-    singles, parallels, raws, free = [], [], [], []
+    for venv in (vector, overlapped):
+        venv.reset()
+        venv.step(actions)  # the workers' first step compiles nothing new but warms their caches
+    singles, parallels, overlaps, raws, free = [], [], [], [], []
     context = multiprocessing.get_context("spawn")
     start_together = context.Barrier(processes)
     with ProcessPoolExecutor(
@@ -166,16 +173,25 @@ def measure_env(steps: int, processes: int = 2, rounds: int = 3) -> dict[str, fl
             for _ in range(steps):
                 vector.step(actions)
             parallels.append(processes * steps / (time.perf_counter() - start))
+            start = time.perf_counter()
+            for _ in range(steps):
+                overlapped.step(actions)
+            overlaps.append(processes * steps / (time.perf_counter() - start))
             raws.append(raw_physics_rate(model, raw_data, raw_ticks))
             free.append(sum(pool.map(_free_env_rate, [steps] * processes)))
     vector.close()
+    overlapped.close()
     env.close()
-    single, parallel, raw, free_rate = (float(np.median(r)) for r in (singles, parallels, raws, free))
+    single, parallel, overlap, raw, free_rate = (
+        float(np.median(r)) for r in (singles, parallels, overlaps, raws, free)
+    )
     return {
         "env_steps_per_s": single,
         "env_ticks_per_s": single * ticks_per_step,
         "vec_env_steps_per_s": parallel,
         "vec_env_ticks_per_s": parallel * ticks_per_step,
+        "overlapped_env_steps_per_s": overlap,
+        "overlapped_env_ticks_per_s": overlap * ticks_per_step,
         "free_env_steps_per_s": free_rate,
         "ticks_per_step": ticks_per_step,
         "raw_steps_per_s": raw,
@@ -262,6 +278,7 @@ def main(argv: list[str] | None = None) -> None:
         for label, steps, ticks in (
             ("env, 1 process  ", env["env_steps_per_s"], env["env_ticks_per_s"]),
             ("env, 2 processes", env["vec_env_steps_per_s"], env["vec_env_ticks_per_s"]),
+            ("env, overlapped ", env["overlapped_env_steps_per_s"], env["overlapped_env_ticks_per_s"]),
         ):
             print(
                 f"{label} : {steps:10.1f} steps/s at 10 Hz = {ticks / 1000:.1f}x real time, "
@@ -270,7 +287,12 @@ def main(argv: list[str] | None = None) -> None:
         print(f"raw mj_step      : {raw:10.0f} steps/s (alternating with the env rounds)")
         print(f"ratio env/raw    : {env['env_ticks_per_s'] / raw:10.2f}   (target >= 0.6, one process)")
         scaling = env["vec_env_steps_per_s"] / env["env_steps_per_s"]
-        print(f"ratio 2 processes/1: {scaling:8.2f}   (target >= 1.8)")
+        print(f"ratio 2 processes/1: {scaling:8.2f}   (SubprocVecEnv: both envs in workers, lockstep)")
+        overlap = env["overlapped_env_steps_per_s"] / env["env_steps_per_s"]
+        print(
+            f"ratio overlapped/1: {overlap:9.2f}   (target >= 1.8; OverlappedVecEnv, one env here and one "
+            "in a worker, the learners' default)"
+        )
         free = env["free_env_steps_per_s"] / env["env_steps_per_s"]
         print(f"2 free processes/1: {free:9.2f}   (each env in a process of its own, no lockstep)")
 

@@ -1,6 +1,6 @@
 """The search space of the damping-schedule family, with the reason for every range.
 
-Four spaces: ``paper`` moves only the numbers of the paper's Table I (free and near levels, the
+Five spaces: ``paper`` moves only the numbers of the paper's Table I (free and near levels, the
 drilling damping, one ramp time, the near radius), for a quick study; ``approach`` moves the
 damping of the reach and of the near zone only (their levels, the ramps into them, the near radius;
 the near zone's without guidance in a study without), the contact phases at the paper's: without
@@ -10,7 +10,9 @@ search over every phase spent its trials where a light contact phase oscillates;
 damping parameter of :class:`agents.policies.tuned.ScheduleParameters` (per-phase levels,
 per-transition ramps, the near radius, the free-motion speed law) at the paper's virtual mass (50
 kg, 10 kg m^2): the question the paper asks, and the headline's; ``full`` adds the per-phase virtual
-masses, an extension judged only on physics that limits a low mass (environment v2). Dampings and
+masses, an extension judged only on physics that limits a low mass (environment v2);
+``approach_mass`` is ``approach`` with the virtual masses of the reach and the near zone, the mass
+extension of the study without guidance (the contact phases at the paper's damping and mass). Dampings and
 masses are searched on a log scale: their effect on effort and stability goes with ratios, not
 differences.
 
@@ -44,7 +46,7 @@ import optuna
 
 from agents.policies.tuned import PAPER_MASS, PAPER_PARAMETERS, SCHEDULE_PHASES, ScheduleParameters
 
-SPACES = ("paper", "approach", "damping", "full")
+SPACES = ("paper", "approach", "damping", "full", "approach_mass")
 
 _LEVELS = {
     "free": ((30.0, 300.0), (1.0, 20.0)),
@@ -66,8 +68,8 @@ def suggest(trial: optuna.trial.BaseTrial, space: str, guidance: bool) -> Schedu
         raise ValueError(f"unknown search space {space!r}; the spaces are {', '.join(SPACES)}")
     if space == "paper":
         return _suggest_paper(trial, guidance)
-    if space == "approach":
-        return _suggest_approach(trial, guidance)
+    if space in ("approach", "approach_mass"):
+        return _suggest_approach(trial, guidance, masses=space == "approach_mass")
     levels = {}
     for phase in SCHEDULE_PHASES:
         (t_low, t_high), (r_low, r_high) = _LEVELS[phase]
@@ -107,7 +109,7 @@ def suggest(trial: optuna.trial.BaseTrial, space: str, guidance: bool) -> Schedu
     )
 
 
-def _suggest_approach(trial: optuna.trial.BaseTrial, guidance: bool) -> ScheduleParameters:
+def _suggest_approach(trial: optuna.trial.BaseTrial, guidance: bool, masses: bool) -> ScheduleParameters:
     near_name = "near" if guidance else "near_without_guidance"
     (t_low, t_high), (r_low, r_high) = _LEVELS["free"]
     free = (
@@ -123,11 +125,20 @@ def _suggest_approach(trial: optuna.trial.BaseTrial, guidance: bool) -> Schedule
     ramps["free"] = trial.suggest_float("ramp_free", *_RAMP)
     ramps["near"] = trial.suggest_float("ramp_near", *_RAMP)
     near_field = "near_damping" if guidance else "near_damping_without_guidance"
+    virtual_mass = None
+    if masses:
+        virtual_mass = dict.fromkeys(SCHEDULE_PHASES, PAPER_MASS)
+        for phase in ("free", "near"):
+            virtual_mass[phase] = (
+                trial.suggest_float(f"mass_{phase}_translational", *_MASS[0], log=True),
+                trial.suggest_float(f"mass_{phase}_rotational", *_MASS[1], log=True),
+            )
     return replace(
         PAPER_PARAMETERS,
         free_damping=free,
         ramp_times=ramps,
         near_radius=trial.suggest_float("near_radius", *_NEAR_RADIUS),
+        virtual_mass=virtual_mass,
         **{near_field: near},
     )
 
@@ -168,10 +179,10 @@ def paper_point(space: str, guidance: bool) -> dict[str, float]:
             "ramp": 1.0,
             "near_radius": paper.near_radius,
         }
-    if space == "approach":
+    if space in ("approach", "approach_mass"):
         near_name = "near" if guidance else "near_without_guidance"
         near = paper.near_damping if guidance else paper.near_damping_without_guidance
-        return {
+        point = {
             "free_translational": paper.free_damping[0],
             "free_rotational": paper.free_damping[1],
             f"{near_name}_translational": near[0],
@@ -180,6 +191,10 @@ def paper_point(space: str, guidance: bool) -> dict[str, float]:
             "ramp_near": paper.ramp_times["near"],
             "near_radius": paper.near_radius,
         }
+        if space == "approach_mass":
+            for phase in ("free", "near"):
+                point[f"mass_{phase}_translational"], point[f"mass_{phase}_rotational"] = PAPER_MASS
+        return point
     return schedule_point(paper, space, guidance)
 
 

@@ -23,6 +23,7 @@ from agents.training.envs import (
     make_vec_env,
     training_env_kwargs,
     validation_env_kwargs,
+    vec_env_kind,
 )
 
 if TYPE_CHECKING:
@@ -46,7 +47,10 @@ def resolve(args: argparse.Namespace) -> dict:
         raise UsageError(str(error)) from error
     timesteps = args.timesteps or int(hyperparams.get("n_timesteps", 1_000_000))
     n_envs = args.n_envs or int(hyperparams.get("n_envs", 1))
-    subprocess = args.vec_env == "subproc" or (args.vec_env == "auto" and n_envs > 1)
+    try:
+        vec_env = vec_env_kind(args.vec_env, n_envs)
+    except ValueError as error:
+        raise UsageError(str(error)) from error
     residual = None
     if args.residual:
         residual = ResidualSpec(
@@ -64,7 +68,7 @@ def resolve(args: argparse.Namespace) -> dict:
         "env_kwargs": env_kwargs,
         "timesteps": timesteps,
         "n_envs": n_envs,
-        "subprocess": subprocess,
+        "vec_env": vec_env,
         "residual": residual,
     }
 
@@ -101,7 +105,7 @@ def write_config(out: Path, args: argparse.Namespace, run: dict) -> None:
         "env_id": drill_env.ENV_ID,
         "timesteps": run["timesteps"],
         "n_envs": run["n_envs"],
-        "vec_env": "SubprocVecEnv" if run["subprocess"] else "DummyVecEnv",
+        "vec_env": run["vec_env"],
         # n_timesteps and n_envs are only defaults of the flags: what was used is above.
         "hyperparams": {k: v for k, v in run["hyperparams"].items() if k not in ("n_timesteps", "n_envs")},
         "env_kwargs": run["env_kwargs"],
@@ -120,14 +124,14 @@ def build_envs(run: dict, out: Path, seed: int, append_monitor: bool) -> tuple[V
         training_env_kwargs(run["env_kwargs"]),
         run["residual"],
         run["n_envs"],
-        run["subprocess"],
+        run["vec_env"],
         monitor,
         "train",
         monitor_append=append_monitor,
     )
     train_env.seed(seed)
     eval_env = make_vec_env(
-        validation_env_kwargs(run["env_kwargs"]), run["residual"], 1, False, None, "validation"
+        validation_env_kwargs(run["env_kwargs"]), run["residual"], 1, "DummyVecEnv", None, "validation"
     )
     normalize = normalize_kwargs(run["hyperparams"])
     if normalize is not None:

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
-from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv
 
 import drill_env
 from agents.policies.residual import ResidualAction, ResidualSpec
@@ -28,6 +28,7 @@ from drill_env.env import CurvedSurfaceDrillingEnv
 from drill_env.errors import SimulationDivergedError
 from drill_env.human import VALIDATION_SEED_START
 from drill_env.rl.reward import episode_end_cost
+from drill_env.rl.vec_env import OverlappedVecEnv
 
 ENV_ID = f"drill_env:{drill_env.ENV_ID}"
 """The id with its module prefix, so that a worker process imports the package that registers it."""
@@ -139,16 +140,36 @@ def check_training_operator(env_kwargs: dict) -> None:
         )
 
 
+VEC_ENVS = ("DummyVecEnv", "SubprocVecEnv", "OverlappedVecEnv")
+"""The vector envs a run may step its envs in: all in this process, all in workers, or the first
+here and the rest in workers (``drill_env.rl.vec_env``); the same envs and seed give the same
+episodes in each (SubprocVecEnv's rewards are float64, the others' float32)."""
+
+
+def vec_env_kind(choice: str, n_envs: int) -> str:
+    """The vector env of ``--vec-env`` (auto: overlapped for two envs or more, in-process for one)."""
+    kinds = {"dummy": "DummyVecEnv", "subproc": "SubprocVecEnv", "overlapped": "OverlappedVecEnv"}
+    if choice == "auto":
+        return "OverlappedVecEnv" if n_envs > 1 else "DummyVecEnv"
+    if choice not in kinds:
+        raise ValueError(f"unknown vector env {choice!r}; one of auto, {', '.join(kinds)}")
+    if choice == "overlapped" and n_envs < 2:
+        raise ValueError(f"--vec-env overlapped needs 2 envs or more, got --n-envs {n_envs}")
+    return kinds[choice]
+
+
 def make_vec_env(
     factory_kwargs: dict,
     residual: ResidualSpec | None,
     n_envs: int,
-    subprocess: bool,
+    vec_env: str,
     monitor_dir: Path | None,
     prefix: str,
     monitor_append: bool = False,
-) -> DummyVecEnv | SubprocVecEnv:
-    """``n_envs`` wrapped envs in a ``SubprocVecEnv`` (``subprocess``) or a ``DummyVecEnv``."""
+) -> VecEnv:
+    """``n_envs`` wrapped envs in the vector env named ``vec_env`` (one of :data:`VEC_ENVS`)."""
+    if vec_env not in VEC_ENVS:
+        raise ValueError(f"unknown vector env {vec_env!r}; one of {', '.join(VEC_ENVS)}")
     factories = [
         EnvFactory(
             env_kwargs=factory_kwargs,
@@ -158,6 +179,8 @@ def make_vec_env(
         )
         for rank in range(n_envs)
     ]
-    if subprocess:
+    if vec_env == "SubprocVecEnv":
         return SubprocVecEnv(factories)
+    if vec_env == "OverlappedVecEnv":
+        return OverlappedVecEnv(factories)
     return DummyVecEnv(factories)

@@ -219,7 +219,7 @@ class Validation(BaseCallback):
             return
         self.folder = folder
         eval_env: VecEnv = make_vec_env(
-            validation_env_kwargs(env_kwargs), residual, 1, False, None, "validation"
+            validation_env_kwargs(env_kwargs), residual, 1, "DummyVecEnv", None, "validation"
         )
         normalizer = self.model.get_vec_normalize_env()
         if normalizer is not None:

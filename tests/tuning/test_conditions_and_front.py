@@ -4,6 +4,7 @@ studies, and the Pareto front of effort, instability and time."""
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +14,7 @@ import pytest
 from agents import load_policy
 from agents.policies.tuned import (
     PAPER_PARAMETERS,
+    SCHEDULE_PHASES,
     ScheduleParameters,
     TunedSchedule,
     load_schedule,
@@ -68,6 +70,25 @@ def test_the_approach_space_moves_the_reach_and_the_near_zone_of_its_condition_o
     moved = "near_damping" if guidance else "near_damping_without_guidance"
     assert getattr(drawn, moved) != getattr(PAPER_PARAMETERS, moved)
     assert drawn.virtual_mass is None and drawn.free_speed_gain == 0.0
+
+
+@pytest.mark.parametrize("guidance", [True, False])
+def test_the_approach_mass_space_adds_the_reach_and_near_masses_only(guidance: bool) -> None:
+    """Its paper point is the paper's schedule at the paper's mass (50 kg, 10 kg m^2, Table I);
+    a draw moves the free and near masses within the env's bounds, the contact phases' stay."""
+    study = optuna.create_study(sampler=optuna.samplers.RandomSampler(seed=1))
+    study.enqueue_trial(paper_point("approach_mass", guidance))
+    first = suggest(study.ask(), "approach_mass", guidance)
+    assert first.virtual_mass == dict.fromkeys(SCHEDULE_PHASES, (50.0, 10.0))
+    assert replace(first, virtual_mass=None) == PAPER_PARAMETERS
+    drawn = suggest(study.ask(), "approach_mass", guidance)
+    for phase in ("align", "drill", "retract"):
+        assert drawn.virtual_mass[phase] == (50.0, 10.0)
+    for phase in ("free", "near"):
+        translational, rotational = drawn.virtual_mass[phase]
+        assert 10.0 <= translational <= 100.0 and 1.0 <= rotational <= 20.0
+        assert drawn.virtual_mass[phase] != (50.0, 10.0)
+    assert drawn.align_damping == PAPER_PARAMETERS.align_damping
 
 
 def test_a_schedule_found_before_becomes_a_point_of_the_space_within_its_ranges() -> None:
