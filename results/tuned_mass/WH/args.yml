@@ -1,0 +1,47 @@
+candidates: 3
+enqueue:
+- results/tuned_damping/WH/best_schedule.json
+enqueued:
+- align_rotational: 9.193680652465302
+  align_translational: 101.45318186444906
+  drill_rotational: 6.227138865901856
+  drill_translational: 898.4096980814238
+  free_damping_floor: 48.64339406169578
+  free_rotational: 12.07360087722985
+  free_speed_gain: 425.3108384729069
+  free_translational: 144.80132110074732
+  mass_align_rotational: 10.0
+  mass_align_translational: 50.0
+  mass_drill_rotational: 10.0
+  mass_drill_translational: 50.0
+  mass_free_rotational: 10.0
+  mass_free_translational: 50.0
+  mass_near_rotational: 10.0
+  mass_near_translational: 50.0
+  mass_retract_rotational: 10.0
+  mass_retract_translational: 50.0
+  near_radius: 0.08045543936307101
+  near_rotational: 10.900687893225001
+  near_translational: 207.53292237012855
+  ramp_align: 1.3447119865211687
+  ramp_drill: 1.4798599110731336
+  ramp_free: 0.013907926581957386
+  ramp_near: 1.0945818409559172
+  ramp_retract: 0.7389873448398308
+  retract_rotational: 17.34939359087192
+  retract_translational: 394.5120349922388
+guidance: true
+held_out: 0
+max_time_increase: 0.05
+n_jobs: 1
+n_trials: 120
+objectives: effort
+operators: 10
+out: results/tuned_mass/WH
+pruner: median
+safety_people: 300
+sampler: tpe
+seed: 0
+space: full
+storage: null
+study_name: drill-schedule-mass-WH

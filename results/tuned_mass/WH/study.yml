@@ -1,0 +1,9 @@
+env_id: drill_env/CurvedSurfaceDrilling-v2
+guidance: true
+max_time_increase: 0.05
+objectives: effort
+operators: 10
+seed: 0
+space: full
+storage: results/tuned_mass/WH/study.journal
+study_name: drill-schedule-mass-WH
