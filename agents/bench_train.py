@@ -80,7 +80,9 @@ def learner(algo: str, vec_env: str, n_envs: int, steps: int) -> float:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m agents.bench_train", description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(
+        prog="python -m agents.bench_train", description=__doc__.split("\n\n")[0]
+    )
     parser.add_argument("--algos", nargs="+", default=["ppo", "sac"], choices=("ppo", "sac"))
     parser.add_argument(
         "--ppo-steps", type=int, default=4096, help="PPO steps per row (4 rollouts of one env)"

@@ -50,7 +50,7 @@ GUIDANCE_CHOICES = {"on": ("WH",), "off": ("WOH",), "both": ("WH", "WOH")}
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="python -m agents.evaluate",
-        description=__doc__.split("\n")[0],
+        description=__doc__.split("\n\n")[0],
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     parser.add_argument(

@@ -157,7 +157,7 @@ def guarded_sessions(
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("case", choices=CASES)
     parser.add_argument(
         "--guard", default="{}", help="StabilityGuard keywords as JSON (default: its defaults)"

@@ -26,7 +26,9 @@ from drill_env.runinfo import write_run_info
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m agents.safety_check", description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(
+        prog="python -m agents.safety_check", description=__doc__.split("\n\n")[0]
+    )
     parser.add_argument(
         "--policy", required=True, metavar="[LABEL=]SPEC", help="baseline, tuned:PATH, ppo:PATH"
     )

@@ -203,7 +203,9 @@ def write_note(ledger: Path, text: str, parser: argparse.ArgumentParser) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m agents.sealed_test", description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(
+        prog="python -m agents.sealed_test", description=__doc__.split("\n\n")[0]
+    )
     parser.add_argument("--policies", nargs="+", default=["baseline"], metavar="[LABEL=]SPEC")
     parser.add_argument("--operators", type=int, default=40, help="test people per condition")
     parser.add_argument("--trials", type=int, default=1, help="episodes per person and condition")

@@ -52,7 +52,9 @@ def checkpoint_of(run: Path, steps: int) -> Path | None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m agents.select_model", description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(
+        prog="python -m agents.select_model", description=__doc__.split("\n\n")[0]
+    )
     parser.add_argument("--run", type=Path, required=True, help="a training run's folder")
     parser.add_argument("--candidates", type=int, default=3, help="best evaluations checked, best first")
     parser.add_argument("--people", type=int, default=SAFETY_PEOPLE, help="validation people per condition")

@@ -57,7 +57,7 @@ COMMAND = "agents.train"
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m agents.train", description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m agents.train", description=__doc__.split("\n\n")[0])
     parser.add_argument("--algo", default="ppo", choices=ALGORITHM_NAMES, help="stable-baselines3 algorithm")
     parser.add_argument(
         "--timesteps", type=int, default=None, help="training steps (default: the YAML's n_timesteps)"

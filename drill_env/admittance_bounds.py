@@ -93,7 +93,7 @@ def table(rows: list[dict[str, float | str]], virtual_masses: list[float]) -> st
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument(
         "--virtual-mass",
         type=float,

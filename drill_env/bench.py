@@ -232,7 +232,7 @@ _FREE_WORKER: tuple[threading.Barrier, gym.Env, np.ndarray]
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--ticks", type=int, default=20000, help="ticks per timed round")
     parser.add_argument("--rounds", type=int, default=5, help="alternating rounds; medians reported")
     parser.add_argument(

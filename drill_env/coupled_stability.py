@@ -271,7 +271,7 @@ def _write(path: Path, rows: list[dict]) -> None:
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--damping", type=float, nargs="+", default=[30.0, 300.0, 3000.0], help="[N s/m]")
     parser.add_argument(
         "--grasp-stiffness",

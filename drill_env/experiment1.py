@@ -268,7 +268,7 @@ def per_target(records: list[dict]) -> list[dict]:
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--operators", type=int, default=10, help="simulated operators (paper: 3)")
     parser.add_argument("--trials", type=int, default=2, help="sessions per condition per operator")
     parser.add_argument(

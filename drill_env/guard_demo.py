@@ -143,7 +143,7 @@ def plot(data: dict[str, np.ndarray], guard: StabilityGuard, out: Path, damping:
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", type=Path, default=Path("docs/figures/guard_caught.png"))
     parser.add_argument("--damping", type=float, default=600.0, help="drilling damping [N s/m]")
     parser.add_argument("--seconds", type=float, default=20.0, help="longest simulated time traced")

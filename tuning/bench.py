@@ -33,7 +33,7 @@ def trials_per_hour(out: Path) -> tuple[float, int, int]:
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(prog="python -m tuning.bench", description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m tuning.bench", description=__doc__.split("\n\n")[0])
     parser.add_argument("--trials", type=int, default=12)
     parser.add_argument("--operators", type=int, default=8)
     parser.add_argument("--out", type=Path, default=Path("runs/tuning_bench"))

@@ -43,7 +43,7 @@ def _one_point(path: Path, condition: str):
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m tuning.combine", description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m tuning.combine", description=__doc__.split("\n\n")[0])
     parser.add_argument("--with-guidance", type=Path, required=True, help="the schedule tuned with guidance")
     parser.add_argument("--without-guidance", type=Path, required=True, help="the schedule tuned without")
     parser.add_argument("--out", type=Path, required=True)

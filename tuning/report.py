@@ -293,7 +293,7 @@ def write_report(study: optuna.Study, args: argparse.Namespace, reference: Paper
 
 def main(argv: list[str] | None = None) -> int:
     """``python -m tuning.report --out DIR [--held-out N] [--n-jobs J]``."""
-    parser = argparse.ArgumentParser(prog="python -m tuning.report", description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m tuning.report", description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", type=Path, required=True, help="the study's run folder")
     parser.add_argument(
         "--held-out", type=int, default=None, help="held-out operators (default: the study's)"

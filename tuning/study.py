@@ -67,7 +67,7 @@ class UsageError(Exception):
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
-    parser = argparse.ArgumentParser(prog="python -m tuning.study", description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m tuning.study", description=__doc__.split("\n\n")[0])
     parser.add_argument("--n-trials", type=int, default=100, help="trials to add in this run (all workers)")
     parser.add_argument("--sampler", default="tpe", help=f"one of {', '.join(SAMPLERS)}")
     parser.add_argument("--pruner", default="median", help=f"one of {', '.join(PRUNERS)} (effort only)")

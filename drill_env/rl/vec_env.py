@@ -144,6 +144,10 @@ class OverlappedVecEnv(VecEnv):
     def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
         return self._gather(indices, lambda venv, ids: venv.get_attr(attr_name, ids))
 
+    def has_attr(self, attr_name: str) -> bool:
+        # Each half's own: a worker asked by get_attr for an attribute it lacks would die of it.
+        return self.local.has_attr(attr_name) and self.workers.has_attr(attr_name)
+
     def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
         local, workers = self._split(indices)
         if local:

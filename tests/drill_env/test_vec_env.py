@@ -6,6 +6,7 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from drill_env import ENV_ID
@@ -14,6 +15,10 @@ from drill_env.rl.vec_env import OverlappedVecEnv
 
 def _cartpole() -> gym.Env:
     return gym.make("CartPole-v1")
+
+
+def _monitored_cartpole() -> gym.Env:
+    return Monitor(gym.make("CartPole-v1"))
 
 
 def _drilling() -> gym.Env:
@@ -74,7 +79,7 @@ def test_drilling_env_gives_the_same_steps_and_normalisation() -> None:
 
 
 def test_attributes_and_methods_by_index() -> None:
-    venv = OverlappedVecEnv([_cartpole] * 3)
+    venv = OverlappedVecEnv([_monitored_cartpole, _cartpole, _monitored_cartpole])
     try:
         venv.set_attr("probe", 5, indices=[0, 2])
         venv.set_attr("probe", 9, indices=1)
@@ -82,7 +87,9 @@ def test_attributes_and_methods_by_index() -> None:
         assert venv.get_attr("probe", indices=[2, 0]) == [5, 5]
         spaces = venv.env_method("get_wrapper_attr", "observation_space", indices=[1, 2])
         assert all(space == venv.observation_space for space in spaces)
-        assert venv.env_is_wrapped(gym.wrappers.TimeLimit) == [True, True, True]
+        assert venv.has_attr("probe") and not venv.has_attr("no_such_attribute")
+        assert venv.env_is_wrapped(Monitor) == [True, False, True]
+        assert venv.env_is_wrapped(Monitor, indices=[2, 1]) == [True, False]
     finally:
         venv.close()
 

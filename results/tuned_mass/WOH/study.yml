@@ -1,0 +1,9 @@
+env_id: drill_env/CurvedSurfaceDrilling-v2
+guidance: false
+max_time_increase: 0.05
+objectives: effort
+operators: 10
+seed: 0
+space: approach_mass
+storage: results/tuned_mass/WOH/study.journal
+study_name: drill-schedule-approach-mass-WOH
