@@ -173,7 +173,7 @@ def test_a_small_tilt_is_a_large_azimuth_error_at_five_degrees() -> None:
 
 
 def test_the_readme_answer_is_the_ledgers_last_complete_run() -> None:
-    """README "The answer so far": every mean, change, hole count and stop count in its table is
+    """README "The answer so far": every mean, change, hole count and stop count in its tables is
     what the last complete run of the sealed test (``results/test_ledger.jsonl``) wrote to its
     ``summary.csv`` (so that the table cannot drift from the run)."""
     import csv
@@ -187,8 +187,19 @@ def test_the_readme_answer_is_the_ledgers_last_complete_run() -> None:
     with open(root / last["out"] / "summary.csv") as handle:
         summary = {(r["guidance"], r["metric"], r["policy"]): r for r in csv.DictReader(handle)}
     readme = (root / "README.md").read_text()
-    assert f"block {last['block']}" in readme[readme.index("## The answer so far") :].split("\n\n")[1]
-    table = readme[readme.index("## The answer so far") :].split("\n\n")[2]
+    section = readme[readme.index("## The answer so far") :]
+    section = section[: section.index("\n## ", 1)]
+    assert f"block {last['block']}" in section.split("\n\n")[1]
+    tables = [block for block in section.split("\n\n") if block.startswith("| metric | with guidance:")]
+    assert tables, "the answer has no table"
+    checked = set()
+    for table in tables:
+        checked |= _check_answer_table(table, summary)
+    assert {("WH", "tuned"), ("WOH", "tuned")} <= checked, checked
+
+
+def _check_answer_table(table: str, summary: dict) -> set[tuple[str, str]]:
+    """One table of the answer against the run's summary; the (condition, policy) columns it has."""
     # The header names the columns: "with guidance: paper | tuned | ... | without guidance: paper | ...".
     columns, condition = [], None
     for cell in (c.strip() for c in table.splitlines()[0].strip("|").split("|")[1:]):
@@ -196,7 +207,6 @@ def test_the_readme_answer_is_the_ledgers_last_complete_run() -> None:
             named, cell = cell.split(": ")
             condition = {"with guidance": "WH", "without guidance": "WOH"}[named]
         columns.append((condition, "baseline" if cell == "paper" else cell))
-    assert {("WH", "tuned"), ("WOH", "tuned")} <= set(columns), columns
     cells = {}
     for line in table.splitlines()[2:]:
         label, *values = (cell.strip() for cell in line.strip("|").split("|"))
@@ -213,3 +223,4 @@ def test_the_readme_answer_is_the_ledgers_last_complete_run() -> None:
         assert cells["holes drilled"][column] == f"{holes} of {3 * episodes}"
         stops = round(float(summary[(column[0], "stopped", column[1])]["mean"]) * episodes)
         assert cells["safety stops"][column].startswith(f"{stops} of {episodes}")
+    return set(columns)

@@ -1,8 +1,8 @@
 command: agents.evaluate
-commit: ea71cf93fc9ff31b933888976f9d96a24062d25a
+commit: fad495fb98320cacc1613b8e54839e6e54d941fe
 env_id: drill_env/CurvedSurfaceDrilling-v2
 python: 3.11.7
-uncommitted_changes: false
+uncommitted_changes: true
 versions:
   drill_env: 0.1.0
   gymnasium: 1.4.0
