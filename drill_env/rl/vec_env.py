@@ -75,6 +75,7 @@ class OverlappedVecEnv(VecEnv):
         self.workers = _PollingSubprocVecEnv(list(env_fns[1:]), start_method, spin_seconds)
         super().__init__(len(env_fns), self.local.observation_space, self.local.action_space)
         if self.workers.observation_space != self.observation_space:
+            self.close()
             raise ValueError(
                 "the envs' observation spaces differ: "
                 f"{self.observation_space} in this process, {self.workers.observation_space} in the workers"
@@ -87,7 +88,8 @@ class OverlappedVecEnv(VecEnv):
         self._local_action = actions[:1]
 
     def step_wait(self) -> VecEnvStepReturn:
-        assert self._local_action is not None, "step_wait without step_async"
+        if self._local_action is None:
+            raise RuntimeError("OverlappedVecEnv.step_wait without step_async: call step(actions)")
         self.local.step_async(self._local_action)
         self._local_action = None
         local_obs, local_rewards, local_dones, local_infos = self.local.step_wait()
