@@ -199,11 +199,16 @@ def paper_point(space: str, guidance: bool) -> dict[str, float]:
 
 
 def schedule_point(parameters: ScheduleParameters, space: str, guidance: bool) -> dict[str, float]:
-    """The trial parameters of ``space`` (``damping`` or ``full``) nearest to a schedule, each
-    clipped into its range: to start a study from a schedule found before (``--enqueue``). A
-    schedule without masses takes the paper's in ``full``; ``damping`` drops its masses."""
-    if space not in ("damping", "full"):
-        raise ValueError(f"a schedule is a point of the damping or full space, not of {space!r}")
+    """The trial parameters of ``space`` (any but ``paper``) nearest to a schedule, each clipped
+    into its range: to start a study from a schedule found before (``--enqueue``). A schedule
+    without masses takes the paper's in ``full`` and ``approach_mass``; ``damping`` and
+    ``approach`` drop its masses (what a study at the paper's mass makes of a schedule that also
+    set them); ``approach`` and ``approach_mass`` keep only the reach and the near zone of the
+    condition, the rest of their schedules being the paper's."""
+    if space not in SPACES or space == "paper":
+        raise ValueError(f"a schedule is a point of the damping, full or approach spaces, not of {space!r}")
+    if space in ("approach", "approach_mass"):
+        return _approach_point(parameters, space, guidance)
     point: dict[str, float] = {}
     for phase in SCHEDULE_PHASES:
         (t_range, r_range), (translational, rotational) = _LEVELS[phase], parameters.damping(phase, True)
@@ -223,6 +228,27 @@ def schedule_point(parameters: ScheduleParameters, space: str, guidance: bool) -
     point["near_radius"] = _clip(parameters.near_radius, _NEAR_RADIUS)
     point["free_speed_gain"] = _clip(parameters.free_speed_gain, _SPEED_GAIN)
     point["free_damping_floor"] = _clip(parameters.free_damping_floor, _FLOOR)
+    return point
+
+
+def _approach_point(parameters: ScheduleParameters, space: str, guidance: bool) -> dict[str, float]:
+    near_name = "near" if guidance else "near_without_guidance"
+    near = parameters.near_damping if guidance else parameters.near_damping_without_guidance
+    (free_t, free_r), (near_t, near_r) = _LEVELS["free"], _LEVELS["near"]
+    point = {
+        "free_translational": _clip(parameters.free_damping[0], free_t),
+        "free_rotational": _clip(parameters.free_damping[1], free_r),
+        f"{near_name}_translational": _clip(near[0], near_t),
+        f"{near_name}_rotational": _clip(near[1], near_r),
+        "ramp_free": _clip(parameters.ramp_times["free"], _RAMP),
+        "ramp_near": _clip(parameters.ramp_times["near"], _RAMP),
+        "near_radius": _clip(parameters.near_radius, _NEAR_RADIUS),
+    }
+    if space == "approach_mass":
+        for phase in ("free", "near"):
+            masses = parameters.virtual_mass[phase] if parameters.virtual_mass is not None else PAPER_MASS
+            point[f"mass_{phase}_translational"] = _clip(masses[0], _MASS[0])
+            point[f"mass_{phase}_rotational"] = _clip(masses[1], _MASS[1])
     return point
 
 

@@ -102,7 +102,8 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         nargs="*",
         default=[],
         metavar="SCHEDULE.json",
-        help="schedules found before, tried after the paper's when the study is created (damping, full)",
+        help="schedules found before, tried after the paper's when the study is created (any space "
+        "but paper; the approach spaces take only their reach and near zone)",
     )
     parser.add_argument(
         "--held-out", type=int, default=20, help="held-out operators for the final check (0: none)"
@@ -145,9 +146,10 @@ def _check(args: argparse.Namespace) -> None:
         )
     if multi and args.sampler == "cmaes":
         raise UsageError("--sampler cmaes has a single objective: use tpe, nsgaii or random with pareto")
-    if args.enqueue and args.space not in ("damping", "full"):
+    if args.enqueue and args.space == "paper":
         raise UsageError(
-            f"--enqueue needs --space damping or full (a schedule file is no point of {args.space!r})"
+            "--enqueue needs --space damping, full, approach or approach_mass "
+            "(a schedule file is no point of 'paper')"
         )
     try:
         args.enqueued = [

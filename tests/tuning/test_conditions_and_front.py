@@ -91,6 +91,42 @@ def test_the_approach_mass_space_adds_the_reach_and_near_masses_only(guidance: b
     assert drawn.align_damping == PAPER_PARAMETERS.align_damping
 
 
+@pytest.mark.parametrize("guidance", [True, False])
+def test_a_schedule_with_masses_enqueued_in_the_approach_space_keeps_its_approach_at_the_papers_mass(
+    guidance: bool,
+) -> None:
+    """What a damping-only study of the reach and the near zone makes of a schedule that also set
+    the masses: its free and near damping, ramps and radius for the condition, everything else the
+    paper's (Table I), no masses."""
+    found = replace(
+        PAPER_PARAMETERS,
+        free_damping=(74.0, 3.3),
+        near_damping=(250.0, 9.0),
+        near_damping_without_guidance=(636.0, 33.0),
+        ramp_times={**PAPER_PARAMETERS.ramp_times, "free": 0.43, "near": 1.15},
+        near_radius=0.115,
+        virtual_mass={**dict.fromkeys(SCHEDULE_PHASES, (50.0, 10.0)), "free": (71.0, 15.4)},
+    )
+    study = optuna.create_study()
+    study.enqueue_trial(schedule_point(found, "approach", guidance))
+    drawn = suggest(study.ask(), "approach", guidance)
+    near_field = "near_damping" if guidance else "near_damping_without_guidance"
+    other_field = "near_damping_without_guidance" if guidance else "near_damping"
+    expected = replace(
+        PAPER_PARAMETERS,
+        free_damping=(74.0, 3.3),
+        ramp_times={**PAPER_PARAMETERS.ramp_times, "free": 0.43, "near": 1.15},
+        near_radius=0.115,
+        **{near_field: getattr(found, near_field), other_field: getattr(PAPER_PARAMETERS, other_field)},
+    )
+    assert drawn == expected
+    with_masses = optuna.create_study()
+    with_masses.enqueue_trial(schedule_point(found, "approach_mass", guidance))
+    assert suggest(with_masses.ask(), "approach_mass", guidance).virtual_mass["free"] == (71.0, 15.4)
+    with pytest.raises(ValueError, match="not of 'paper'"):
+        schedule_point(found, "paper", guidance)
+
+
 def test_a_schedule_found_before_becomes_a_point_of_the_space_within_its_ranges() -> None:
     found = ScheduleParameters(
         free_damping=(97.7, 2.26),

@@ -252,7 +252,7 @@ def test_a_worker_killed_mid_trial_leaves_a_usable_study(tmp_path: Path) -> None
         (["--pruner", "median", "--objectives", "pareto"], "cannot be pruned"),
         (["--storage", "postgresql+psycopg://nobody@127.0.0.1:9/none"], "cannot open the storage"),
         (["--storage", "study.db"], "neither an Optuna database URL"),
-        (["--space", "approach", "--enqueue", "results/tuned/best_schedule.json"], "--enqueue needs"),
+        (["--space", "paper", "--enqueue", "results/tuned/best_schedule.json"], "--enqueue needs"),
         (["--enqueue", "no/such/schedule.json"], "does not exist"),
     ],
 )
