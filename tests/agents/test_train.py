@@ -354,6 +354,7 @@ def test_the_same_seed_gives_the_same_first_512_steps(tmp_path: Path) -> None:
         (["--env-kwargs", "time_limit=-3"], "time_limit"),
         (["--env-kwargs", "population=held_out"], "trains on the training population only"),
         (["--env-kwargs", f"operator={HELD_OUT_SEED_START + 4}"], "never trained on"),
+        (["--vec-env", "overlapped", "--n-envs", "1"], "overlapped needs 2 envs or more"),
     ],
     ids=[
         "algorithm",
@@ -363,6 +364,7 @@ def test_the_same_seed_gives_the_same_first_512_steps(tmp_path: Path) -> None:
         "env-value",
         "population",
         "held-out",
+        "overlapped-one-env",
     ],
 )
 def test_bad_input_names_itself_and_exits_with_code_2(
