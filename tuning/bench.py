@@ -4,9 +4,10 @@
 
 Runs ``python -m tuning.study`` four times on fresh studies (``--n-jobs`` 1 and 2, ``--pruner``
 none and median; random sampler, so that every configuration tries the same schedules, the paper's
-first) and prints trials per hour, timed from the first trial's start to the last one's end as
-the study records them (the paper's reference episodes before the first trial are not counted).
-Figures of one run are comparable with each other; across runs, machines are noisy.
+first; no safety check after the trials, ``--safety-people 0``) and prints trials per hour,
+timed from the first trial's start to the last one's end as the study records them (the paper's
+reference episodes before the first trial are not counted). Figures of one run are comparable
+with each other; across runs, machines are noisy.
 """
 
 from __future__ import annotations
@@ -54,6 +55,8 @@ def main(argv: list[str] | None = None) -> None:
                 "tuning.study",
                 *("--n-trials", str(args.trials), "--n-jobs", str(jobs), "--pruner", pruner),
                 *("--sampler", "random", "--operators", str(args.operators), "--held-out", "0"),
+                # Trials are what is timed: the 300-person safety check after them is not a trial.
+                *("--safety-people", "0"),
                 *("--study-name", "bench", "--out", str(out)),
             ]
             subprocess.run(command, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
