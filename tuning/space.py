@@ -179,23 +179,7 @@ def paper_point(space: str, guidance: bool) -> dict[str, float]:
             "ramp": 1.0,
             "near_radius": paper.near_radius,
         }
-    if space in ("approach", "approach_mass"):
-        near_name = "near" if guidance else "near_without_guidance"
-        near = paper.near_damping if guidance else paper.near_damping_without_guidance
-        point = {
-            "free_translational": paper.free_damping[0],
-            "free_rotational": paper.free_damping[1],
-            f"{near_name}_translational": near[0],
-            f"{near_name}_rotational": near[1],
-            "ramp_free": paper.ramp_times["free"],
-            "ramp_near": paper.ramp_times["near"],
-            "near_radius": paper.near_radius,
-        }
-        if space == "approach_mass":
-            for phase in ("free", "near"):
-                point[f"mass_{phase}_translational"], point[f"mass_{phase}_rotational"] = PAPER_MASS
-        return point
-    return schedule_point(paper, space, guidance)
+    return schedule_point(paper, space, guidance)  # Table I lies within every range: no clipping
 
 
 def schedule_point(parameters: ScheduleParameters, space: str, guidance: bool) -> dict[str, float]:
