@@ -16,11 +16,16 @@ it rather than from the paper's, and any saving it reports is its own.
 With a residual action ``r`` in [-1, 1] per entry the env is asked for
 
     damping = schedule's damping * damping_factor ** r      (translational, rotational)
-    mass    = paper's virtual mass * mass_factor ** r       (with ``control_mass``)
+    mass    = schedule's virtual mass * mass_factor ** r    (with ``control_mass``)
 
 so that ``r = -1`` divides by the factor, ``r = 1`` multiplies by it, and each decade of the
 factor gets the same share of the action, as in the env's own log-uniform damping map. The env
 clips what it is asked for to its bounds and lets a mass rise only as fast as passivity allows.
+
+The schedule's virtual mass is the paper's 50 kg and 10 kg m^2 unless the base sets masses of its
+own (a tuned schedule of the mass extension, ``results/tuned_mass/schedule.json``); such a base
+needs ``control_mass``, since a policy that could not set the mass would drill at the paper's and
+be compared with a schedule it does not play.
 
 The schedule follows its own ramps: it is shown the damping it asked for itself, not the scaled
 damping the env applied, so that a factor is not compounded into the next ramp's start.
@@ -49,6 +54,7 @@ from drill_env.rl.actions import (
     action_from_damping,
     action_from_mass,
     damping_from_action,
+    mass_from_action,
 )
 from drill_env.rl.observation import OBSERVATION_NAMES
 
@@ -67,11 +73,14 @@ class ResidualSpec:
             2 lets the free-motion damping fall to 50 N s/m and keeps the drilling damping at
             500 N s/m or more, where a stop is rare and costly enough to be learnt quickly.
         mass_factor: the same for the virtual mass (``control_mass``); 5 spans the env's whole
-            translational range from the paper's 50 kg (10 kg to the 100 kg bound).
+            translational range from the paper's 50 kg (10 kg to the 100 kg bound). On a base
+            with masses of its own a small factor keeps the policy near masses the population's
+            safety check has passed.
         policy_hz: the env's ``policy_hz``, for the schedule's ramps.
         control_mass: the env's ``control_mass``: the action also scales the virtual mass.
-        base: the schedule the factors scale: None for the paper's, or a damping schedule's points
-            (:func:`residual_base`, from a tuned schedule file). It is kept in the spec, so that a
+        base: the schedule the factors scale: None for the paper's, or a tuned schedule's points
+            (:func:`residual_base`, from a tuned schedule file), with masses only if
+            ``control_mass``. It is kept in the spec, so that a
             saved model carries the schedule it corrects and does not depend on the file.
     """
 
@@ -99,10 +108,11 @@ class ResidualSpec:
         without = self.base["parameters_without_guidance"]
         parameters = ScheduleParameters.from_dict(self.base["parameters"])
         without = None if without is None else ScheduleParameters.from_dict(without)
-        if parameters.control_mass or (without is not None and without.control_mass):
+        sets_masses = parameters.control_mass or (without is not None and without.control_mass)
+        if sets_masses and not self.control_mass:
             raise BadValueError(
-                f"the residual base {self.base['source']!r} sets virtual masses; a residual scales "
-                "a damping schedule at the paper's mass (the mass factor scales the paper's mass)"
+                f"the residual base {self.base['source']!r} sets virtual masses; a residual on it "
+                "needs the env's control_mass=True, or a policy would drill at the paper's mass"
             )
         return TunedSchedule(parameters, policy_hz=self.policy_hz, without_guidance=without)
 
@@ -153,7 +163,13 @@ class ResidualSchedule:
         damping = base * self.spec.damping_factor ** residual[DAMPING_ACTIONS]
         action = action_from_damping(*damping)
         if self.spec.control_mass:
-            mass = np.array(PAPER_VIRTUAL_MASS) * self.spec.mass_factor ** residual[MASS_ACTIONS]
+            # The base's own masses when it sets them (its action has a mass part), else the paper's.
+            base_mass = (
+                mass_from_action(base_action[MASS_ACTIONS])[[0, 3]]
+                if len(base_action) > MASS_ACTIONS.start
+                else np.array(PAPER_VIRTUAL_MASS)
+            )
+            mass = base_mass * self.spec.mass_factor ** residual[MASS_ACTIONS]
             action = np.concatenate([action, action_from_mass(*mass)])
         return action.astype(np.float32)
 

@@ -208,10 +208,43 @@ def test_the_validation_reference_of_a_residual_on_a_tuned_base_holds_the_bases_
     assert yaml.safe_load((tmp_path / "validation_reference.yml").read_text())["base"]["source"] == str(path)
 
 
+def test_a_zero_residual_on_a_mass_base_plays_its_masses_and_a_factor_scales_them(tmp_path) -> None:
+    masses = {"free": (20.0, 3.0), "near": (30.0, 4.0), "align": (15.0, 2.0), "drill": (60.0, 6.0)}
+    parameters = ScheduleParameters(virtual_mass={**masses, "retract": (40.0, 5.0)})
+    path = save_schedule(tmp_path / "mass.json", parameters)
+    kwargs = {"operator": 123, "time_limit": 12.0, "control_mass": True, **V1_ROBOT}
+    tuned_env = EnvFactory(kwargs)()
+    zero_env = EnvFactory(kwargs, ResidualSpec(control_mass=True, base=residual_base(path)))()
+    heavier_spec = ResidualSpec(control_mass=True, mass_factor=1.5, base=residual_base(path))
+    heavier_env = EnvFactory(kwargs, heavier_spec)()
+    tuned, state = TunedSchedule(parameters), None
+    observation, _ = tuned_env.reset(seed=4)
+    zero_env.reset(seed=4)
+    heavier_env.reset(seed=4)
+    heavier_action = np.array([0.0, 0.0, 1.0, -1.0])
+    seen: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    while True:
+        action, state = tuned.predict(observation, state)
+        observation, reward, terminated, truncated, info = tuned_env.step(action)
+        twin = zero_env.step(np.zeros(4))
+        np.testing.assert_allclose(twin[0], observation, rtol=1e-6, atol=1e-6)
+        assert twin[1] == pytest.approx(reward, rel=1e-6, abs=1e-9)
+        heavier = heavier_env.step(heavier_action)
+        masses = (tuned_env.unwrapped.task.virtual_mass, heavier_env.unwrapped.task.virtual_mass)
+        seen[info["phase"]] = tuple(np.array(mass) for mass in masses)
+        if terminated or truncated or heavier[2] or heavier[3]:
+            break
+    # Held long enough in free motion for the passive rise to reach the asked mass: the schedule's
+    # 20 kg and 3 kg m^2, and 1.5 times and 1/1.5 times them with the factors at +1 and -1.
+    played, scaled = seen["free"]
+    assert played[[0, 3]] == pytest.approx([20.0, 3.0], rel=1e-4)
+    assert scaled[[0, 3]] == pytest.approx([30.0, 2.0], rel=1e-4)
+
+
 def test_a_residual_base_that_sets_masses_or_is_malformed_is_refused(tmp_path) -> None:
     masses = dict.fromkeys(("free", "near", "align", "drill", "retract"), (30.0, 8.0))
     path = save_schedule(tmp_path / "mass.json", ScheduleParameters(virtual_mass=masses))
-    with pytest.raises(BadValueError, match="sets virtual masses"):
+    with pytest.raises(BadValueError, match="needs the env's control_mass=True"):
         ResidualSpec(base=residual_base(path))
     with pytest.raises(BadValueError, match="residual base must be a dict"):
         ResidualSpec(base={"parameters": {}})
