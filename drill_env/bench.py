@@ -14,6 +14,9 @@ ticks per second:
   ratio the elastic joints of v2 are to keep 0.8x of;
 * raw ``mj_step`` on the same model: one call of ``--ticks`` steps with no control callback,
   physics alone (the cell's ticks run inside ``mj_step`` too, as its callback);
+* the compiled tick alone, run ``--ticks`` times on a frozen state with no physics between: its
+  own cost a tick, and the core loop's ceiling ``raw / (raw + tick)`` that it sets, whatever
+  the loop around it does;
 
 their ratios to raw, and the real-time factors (the process pinned to one core); then the
 Gymnasium environment's steps per second at its default 10 Hz, in one process and in two
@@ -41,6 +44,7 @@ from drill_env.human import HumanOperator
 from drill_env.rl.actions import action_from_damping
 from drill_env.session import DrillingTask
 from drill_env.sim.cell import DrillingCell
+from drill_env.sim.control_callback import run_ticks_alone
 from drill_env.sim.operator_protocol import ScriptedWrench
 
 try:  # stable-baselines3 is the optional ``learn`` extra; only the environment's figures need it
@@ -66,7 +70,11 @@ def measure(ticks: int, rounds: int) -> dict[str, float]:
     raw_data.qpos[:] = cell.data.qpos
     raw_data.ctrl[:] = cell.data.ctrl
     mujoco.mj_step(cell.model, raw_data)
+    alone = DrillingCell(ScriptedWrench([5.0, 0.0, 0.0, 0.0, 0.0, 0.0]), seed=0)
+    alone.step(200)
+    run_ticks_alone(alone._context.context, 10)  # compile
     loop_rates, guarded_rates, task_rates, adaptive_rates, raw_rates = [], [], [], [], []
+    tick_costs = []
     rigid_rates, rigid_raw_rates = [], []
     for _ in range(rounds):
         cell.reset()
@@ -86,6 +94,11 @@ def measure(ticks: int, rounds: int) -> dict[str, float]:
         adaptive.step(periods)
         adaptive_rates.append(adaptive.cell.ticks / (time.perf_counter() - start))
         raw_rates.append(raw_physics_rate(cell.model, raw_data, ticks))
+        alone.reset()
+        alone.step(200)
+        start = time.perf_counter()
+        run_ticks_alone(alone._context.context, ticks)
+        tick_costs.append((time.perf_counter() - start) / ticks)
         rigid.reset()
         start = time.perf_counter()
         rigid.step(ticks)
@@ -116,6 +129,8 @@ def measure(ticks: int, rounds: int) -> dict[str, float]:
         "adaptive_task_ratio": adaptive_rate / raw,
         "rigid_ticks_per_s": rigid_loop,
         "rigid_ratio": rigid_loop / rigid_raw,
+        "tick_alone_us": float(np.median(tick_costs)) * 1e6,
+        "ceiling_ratio": 1.0 / (1.0 + raw * float(np.median(tick_costs))),
         "real_time_factor": loop * cell.dt,
         "task_real_time_factor": task_rate * cell.dt,
     }
@@ -255,6 +270,10 @@ def main(argv: list[str] | None = None) -> None:
     print(f"task 1 kHz loop  : {figures['task_ticks_per_s']:10.0f} ticks/s  (operator, guidance, drilling)")
     print(f"raw mj_step      : {figures['raw_steps_per_s']:10.0f} steps/s (same scene, physics alone)")
     print(f"ratio core/raw   : {figures['ratio']:10.2f}   (target >= 0.85)")
+    print(
+        f"tick alone       : {figures['tick_alone_us']:10.2f} us a tick (compiled, no physics): "
+        f"the core loop's ceiling raw/(raw+tick) is {figures['ceiling_ratio']:.2f}"
+    )
     print(
         f"rigid joints (v1): {figures['rigid_ticks_per_s']:10.0f} ticks/s, ratio to its raw mj_step "
         f"{figures['rigid_ratio']:.2f}; elastic keeps {figures['ratio'] / figures['rigid_ratio']:.2f}x of it "

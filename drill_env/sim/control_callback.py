@@ -161,6 +161,18 @@ def _run_tick(context: np.ndarray) -> int:
     )  # fmt: skip
 
 
+@numba.njit(cache=True)
+def run_ticks_alone(context: np.ndarray, ticks: int) -> int:
+    """``ticks`` ticks of the context's arrays with no physics between them (the state frozen):
+    the tick's own cost, for ``drill_env.bench``. It moves the cell's controller, so the cell
+    must be reset after. Returns the number of ticks that were not ``tick.OK``."""
+    not_ok = 0
+    for _ in range(ticks):
+        if _run_tick(context) != tick.OK:
+            not_ok += 1
+    return not_ok
+
+
 @numba.cfunc(types.void(types.voidptr, types.voidptr), cache=True)
 def control_callback(model, data):  # type: ignore[no-untyped-def]
     """``mjcb_control``: the tick of the cell that owns ``data``, if it armed its context."""
