@@ -16,10 +16,6 @@ def test_benchmark_reports_consistent_figures() -> None:
     assert figures["task_ratio"] == figures["task_ticks_per_s"] / figures["raw_steps_per_s"]
     assert figures["adaptive_task_ratio"] == figures["adaptive_task_ticks_per_s"] / figures["raw_steps_per_s"]
     assert figures["real_time_factor"] == figures["loop_ticks_per_s"] * 0.001
-
-
-def test_the_compiled_tick_alone_runs_and_is_not_free() -> None:
-    # The ceiling it sets is below 1 whenever the tick costs anything at all.
-    figures = bench.measure(ticks=2000, rounds=1)
+    # The compiled tick alone costs something, so the ceiling it sets on the core loop is below 1.
     assert figures["tick_alone_us"] > 0.0
     assert 0.0 < figures["ceiling_ratio"] < 1.0
