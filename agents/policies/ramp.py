@@ -55,24 +55,41 @@ class RampedSchedule(ABC):
         observation = np.asarray(observation, dtype=float)
         batch = observation.reshape(-1, observation.shape[-1])
         n = batch.shape[0]
-        applied = 10.0 ** batch[:, APPLIED_DAMPING]
+        applied = (10.0 ** batch[:, APPLIED_DAMPING]).tolist()
         # At rest: the ramp has ended at the applied damping.
-        fresh = np.concatenate([applied, applied, np.full((n, 1), np.inf), np.zeros((n, 1))], axis=1)
         if state is None or np.shape(state) != (n, STATE_SIZE):
-            state = fresh
-        state = np.array(state, dtype=float)
-        if episode_start is not None:
-            restart = np.asarray(episode_start, dtype=bool).reshape(n)
-            state[restart] = fresh[restart]
+            rows = [_at_rest(row) for row in applied]
+        else:
+            rows = np.asarray(state, dtype=float).tolist()
+            if episode_start is not None:
+                restart = np.asarray(episode_start, dtype=bool).reshape(n).tolist()
+                rows = [_at_rest(a) if r else row for row, a, r in zip(rows, applied, restart, strict=True)]
+        # Plain floats row by row (numpy's per-call cost was most of a step's time here), with
+        # numpy's own arithmetic and np.allclose's test, so that the values are the same.
         actions = []
-        for row in range(n):
-            wanted, ramp_time, context = self.target(batch[row])
-            if not np.allclose(wanted, state[row, 2:4]):
-                state[row] = [*applied[row], *wanted, 0.0, ramp_time]  # from where the damping is
-            state[row, 4] += self.dt
-            ramp = state[row, 5]
-            fraction = 1.0 if ramp == 0.0 else min(state[row, 4] / ramp, 1.0)
-            value = state[row, 0:2] + fraction * (state[row, 2:4] - state[row, 0:2])
-            actions.append(self.action(batch[row], value, context))
-        actions = np.stack(actions)
-        return (actions if observation.ndim > 1 else actions[0]), state
+        for k, row in enumerate(rows):
+            wanted, ramp_time, context = self.target(batch[k])
+            wanted = [float(w) for w in wanted]
+            if not all(_close(w, previous) for w, previous in zip(wanted, row[2:4], strict=True)):
+                row[:] = [*applied[k], *wanted, 0.0, float(ramp_time)]  # from where the damping is
+            row[4] += self.dt
+            ramp = row[5]
+            fraction = 1.0 if ramp == 0.0 else min(row[4] / ramp, 1.0)
+            value = np.array([row[0] + fraction * (row[2] - row[0]), row[1] + fraction * (row[3] - row[1])])
+            actions.append(self.action(batch[k], value, context))
+        state = np.array(rows, dtype=float)
+        if observation.ndim > 1:
+            return np.stack(actions), state
+        return actions[0], state
+
+
+def _at_rest(applied: list[float]) -> list[float]:
+    """A ramp that has ended at the ``applied`` (translational, rotational) damping."""
+    return [*applied, *applied, np.inf, 0.0]
+
+
+def _close(value: float, reference: float) -> bool:
+    """``np.allclose``'s test for one pair (rtol 1e-5, atol 1e-8, equal infinities close)."""
+    if value == reference:
+        return True
+    return abs(value - reference) <= 1e-8 + 1e-5 * abs(reference)

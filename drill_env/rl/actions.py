@@ -79,13 +79,20 @@ def damping_from_action(action: np.ndarray) -> tuple[float, float]:
 
 
 def action_from_damping(translational: float, rotational: float) -> np.ndarray:
-    """The action in [-1, 1]^2 that asks for this damping (clipped to the bounds)."""
+    """The action in [-1, 1]^2 that asks for this damping (clipped to the bounds).
+
+    On plain floats, as :func:`damping_from_action`: a schedule asks for an action every step,
+    and numpy's per-call cost was most of its time."""
     out = []
-    for value, (low, high) in zip(
-        (translational, rotational), (TRANSLATIONAL_DAMPING_BOUNDS, ROTATIONAL_DAMPING_BOUNDS), strict=True
+    for value, (log_low, span), (low, high) in zip(
+        (translational, rotational),
+        _DAMPING_LOGS,
+        (TRANSLATIONAL_DAMPING_BOUNDS, ROTATIONAL_DAMPING_BOUNDS),
+        strict=True,
     ):
-        value = float(np.clip(value, low, high))
-        out.append(2.0 * (np.log(value) - np.log(low)) / (np.log(high) - np.log(low)) - 1.0)
+        value = float(value)
+        value = value if value != value else min(max(value, low), high)  # np.clip: NaN stays
+        out.append(2.0 * (math.log(value) - log_low) / span - 1.0)
     return np.array(out, dtype=np.float32)
 
 
@@ -105,7 +112,8 @@ def action_from_mass(translational: float, rotational: float) -> np.ndarray:
     for value, (low, high) in zip(
         (translational, rotational), (TRANSLATIONAL_MASS_BOUNDS, ROTATIONAL_MASS_BOUNDS), strict=True
     ):
-        value = float(np.clip(value, low, high))
+        value = float(value)
+        value = value if value != value else min(max(value, low), high)  # np.clip: NaN stays
         out.append(2.0 * (value - low) / (high - low) - 1.0)
     return np.array(out, dtype=np.float32)
 
