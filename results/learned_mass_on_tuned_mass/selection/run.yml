@@ -1,0 +1,12 @@
+command: agents.select_model
+commit: 2135a4ba1ab3d68138d9140775acd0e69416f074
+env_id: drill_env/CurvedSurfaceDrilling-v2
+python: 3.11.7
+uncommitted_changes: true
+versions:
+  drill_env: 0.1.0
+  gymnasium: 1.4.0
+  mujoco: 4.0.0
+  numba: 0.68.1
+  numpy: 2.4.6
+  scipy: 1.17.1
