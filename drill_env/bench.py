@@ -70,9 +70,7 @@ def measure(ticks: int, rounds: int) -> dict[str, float]:
     raw_data.qpos[:] = cell.data.qpos
     raw_data.ctrl[:] = cell.data.ctrl
     mujoco.mj_step(cell.model, raw_data)
-    alone = DrillingCell(ScriptedWrench([5.0, 0.0, 0.0, 0.0, 0.0, 0.0]), seed=0)
-    alone.step(200)
-    run_ticks_alone(alone._context.context, 10)  # compile
+    run_ticks_alone(cell._context.context, 10)  # compile (each round resets the cell first)
     loop_rates, guarded_rates, task_rates, adaptive_rates, raw_rates = [], [], [], [], []
     tick_costs = []
     rigid_rates, rigid_raw_rates = [], []
@@ -94,10 +92,9 @@ def measure(ticks: int, rounds: int) -> dict[str, float]:
         adaptive.step(periods)
         adaptive_rates.append(adaptive.cell.ticks / (time.perf_counter() - start))
         raw_rates.append(raw_physics_rate(cell.model, raw_data, ticks))
-        alone.reset()
-        alone.step(200)
+        # The tick alone, on the state the cell's timed round left; the next round resets it.
         start = time.perf_counter()
-        run_ticks_alone(alone._context.context, ticks)
+        run_ticks_alone(cell._context.context, ticks)
         tick_costs.append((time.perf_counter() - start) / ticks)
         rigid.reset()
         start = time.perf_counter()
