@@ -85,6 +85,13 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--residual-factor", type=float, default=2.0, help="bound of the damping factor")
     parser.add_argument("--residual-mass-factor", type=float, default=5.0, help="bound of the mass factor")
     parser.add_argument(
+        "--residual-floor-phases",
+        nargs="+",
+        default=[],
+        metavar="PHASE",
+        help="guidance phases where the factors may raise the base schedule but not lower it (align drill)",
+    )
+    parser.add_argument(
         "--residual-base",
         type=Path,
         default=None,

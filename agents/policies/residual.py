@@ -27,6 +27,12 @@ own (a tuned schedule of the mass extension, ``results/tuned_mass/schedule.json`
 needs ``control_mass``, since a policy that could not set the mass would drill at the paper's and
 be compared with a schedule it does not play.
 
+In the spec's ``floor_phases`` the factor may raise the base but not lower it (``r`` is clipped to
+[0, 1] there): the base is what the population's safety check passed, and the phases where a
+person couples into an oscillation or a contact's force (the alignment with guidance, the cut)
+are where a learned policy's lower damping stopped validation and test people
+(docs/learning.md), while its saving comes from the free motion, the approach and the retraction.
+
 The schedule follows its own ramps: it is shown the damping it asked for itself, not the scaled
 damping the env applied, so that a factor is not compounded into the next ramp's start.
 
@@ -57,9 +63,13 @@ from drill_env.rl.actions import (
     mass_from_action,
 )
 from drill_env.rl.observation import OBSERVATION_NAMES
+from drill_env.task.guidance import PHASE_NAMES
 
 PAPER_VIRTUAL_MASS = (50.0, 10.0)
 """The paper's virtual mass (translational [kg], rotational [kg m^2]), the base of a mass residual."""
+
+_PHASE_ENTRY = {name: OBSERVATION_NAMES.index(f"phase_{name}") for name in PHASE_NAMES}
+"""Where each guidance phase's one-hot entry sits in the observation."""
 
 _APPLIED_DAMPING = [OBSERVATION_NAMES.index("log_damping"), OBSERVATION_NAMES.index("log_rotational_damping")]
 
@@ -82,6 +92,8 @@ class ResidualSpec:
             (:func:`residual_base`, from a tuned schedule file), with masses only if
             ``control_mass``. It is kept in the spec, so that a
             saved model carries the schedule it corrects and does not depend on the file.
+        floor_phases: guidance phases (``PHASE_NAMES``) in which the factors are at least 1, so
+            that the damping and the mass never fall below the base's there.
     """
 
     damping_factor: float = 2.0
@@ -89,8 +101,15 @@ class ResidualSpec:
     policy_hz: float = 10.0
     control_mass: bool = False
     base: dict | None = None
+    floor_phases: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
+        if isinstance(self.floor_phases, str) or not all(isinstance(p, str) for p in self.floor_phases):
+            raise BadValueError(f"floor_phases must be a list of phase names, got {self.floor_phases!r}")
+        unknown = [p for p in self.floor_phases if p not in PHASE_NAMES]
+        if unknown:
+            raise BadValueError(f"unknown floor phase(s) {unknown}; the phases are {', '.join(PHASE_NAMES)}")
+        object.__setattr__(self, "floor_phases", tuple(self.floor_phases))
         check_number("damping_factor", self.damping_factor, low=1.0)
         check_number("mass_factor", self.mass_factor, low=1.0)
         check_number("policy_hz", self.policy_hz, positive=True)
@@ -117,7 +136,7 @@ class ResidualSpec:
         return TunedSchedule(parameters, policy_hz=self.policy_hz, without_guidance=without)
 
     def to_dict(self) -> dict:
-        return asdict(self)
+        return {**asdict(self), "floor_phases": list(self.floor_phases)}
 
     @classmethod
     def from_dict(cls, values: dict) -> ResidualSpec:
@@ -147,14 +166,18 @@ class ResidualSchedule:
         self.schedule = spec.base_schedule()
         self.reset()
 
+        self._floor_entries = [_PHASE_ENTRY[name] for name in spec.floor_phases]
+
     def reset(self) -> None:
         self._state: np.ndarray | None = None
         self._own_log_damping: np.ndarray | None = None
 
     def env_action(self, observation: np.ndarray, residual: np.ndarray) -> np.ndarray:
-        """The env's action for this observation and residual action (clipped to [-1, 1])."""
-        residual = np.clip(np.asarray(residual, dtype=float), -1.0, 1.0)
+        """The env's action for this observation and residual action (clipped to [-1, 1], and to
+        [0, 1] in the spec's ``floor_phases``)."""
         seen = np.array(observation, dtype=float)
+        in_floor_phase = any(seen[entry] > 0.5 for entry in self._floor_entries)
+        residual = np.clip(np.asarray(residual, dtype=float), 0.0 if in_floor_phase else -1.0, 1.0)
         if self._own_log_damping is not None:
             seen[_APPLIED_DAMPING] = self._own_log_damping
         base_action, self._state = self.schedule.predict(seen, self._state)

@@ -25,6 +25,7 @@ from agents.training.envs import (
     validation_env_kwargs,
     vec_env_kind,
 )
+from drill_env.errors import BadValueError
 
 if TYPE_CHECKING:
     from stable_baselines3.common.logger import Logger
@@ -53,15 +54,21 @@ def resolve(args: argparse.Namespace) -> dict:
         raise UsageError(str(error)) from error
     residual = None
     if args.residual:
-        residual = ResidualSpec(
-            damping_factor=args.residual_factor,
-            mass_factor=args.residual_mass_factor,
-            policy_hz=float(env_kwargs.get("policy_hz", 10.0)),
-            control_mass=bool(env_kwargs.get("control_mass", False)),
-            base=None if args.residual_base is None else _residual_base(args.residual_base),
-        )
+        try:
+            residual = ResidualSpec(
+                damping_factor=args.residual_factor,
+                mass_factor=args.residual_mass_factor,
+                policy_hz=float(env_kwargs.get("policy_hz", 10.0)),
+                control_mass=bool(env_kwargs.get("control_mass", False)),
+                base=None if args.residual_base is None else _residual_base(args.residual_base),
+                floor_phases=tuple(args.residual_floor_phases),
+            )
+        except BadValueError as error:
+            raise UsageError(f"the residual action: {error}") from error
     elif args.residual_base is not None:
         raise UsageError("--residual-base needs --residual")
+    elif args.residual_floor_phases:
+        raise UsageError("--residual-floor-phases needs --residual")
     check_env_kwargs(env_kwargs, residual)
     return {
         "hyperparams": hyperparams,

@@ -267,6 +267,24 @@ def test_the_residual_moves_the_damping_by_its_bounded_factor() -> None:
     np.testing.assert_allclose(info["damping"], [200.0, 2.5], rtol=1e-6)
 
 
+def test_in_a_floor_phase_the_residual_raises_the_schedule_but_never_lowers_it() -> None:
+    free_for_long = {"operator": 5, "time_limit": 5.0, "operator_model": "fixed"}
+    spec = ResidualSpec(damping_factor=2.0, floor_phases=("free",))
+    assert ResidualSpec.from_dict(yaml.safe_load(yaml.safe_dump(spec.to_dict()))) == spec  # as saved
+    env = ResidualAction(EnvFactory(free_for_long)(), spec)
+    env.reset(seed=0)
+    for _ in range(10):
+        *_, info = env.step(np.array([1.0, 0.5]))
+    assert info["phase"] == "free"
+    np.testing.assert_allclose(info["damping"], [200.0, 5.0 * 2**0.5], rtol=1e-6)  # the paper's 100, 5
+    for _ in range(3):
+        *_, info = env.step(np.array([-1.0, -1.0]))
+    assert info["phase"] == "free"
+    np.testing.assert_allclose(info["damping"], [100.0, 5.0], rtol=1e-6)  # not 50, 2.5
+    with pytest.raises(BadValueError, match="floor_phases must be a list"):
+        ResidualSpec(floor_phases="drill")
+
+
 def test_training_meets_new_training_people_and_validation_its_own() -> None:
     training = EnvFactory(training_env_kwargs({"time_limit": 1.0}))()
     seeds = {training.reset(seed=0 if i == 0 else None)[1]["operator_seed"] for i in range(5)}
@@ -388,6 +406,8 @@ def test_the_same_seed_gives_the_same_first_512_steps(tmp_path: Path) -> None:
         (["--env-kwargs", "population=held_out"], "trains on the training population only"),
         (["--env-kwargs", f"operator={HELD_OUT_SEED_START + 4}"], "never trained on"),
         (["--vec-env", "overlapped", "--n-envs", "1"], "overlapped needs 2 envs or more"),
+        (["--residual", "--residual-floor-phases", "drilling"], "unknown floor phase(s) ['drilling']"),
+        (["--residual-floor-phases", "drill"], "--residual-floor-phases needs --residual"),
     ],
     ids=[
         "algorithm",
@@ -398,6 +418,8 @@ def test_the_same_seed_gives_the_same_first_512_steps(tmp_path: Path) -> None:
         "population",
         "held-out",
         "overlapped-one-env",
+        "floor-phase",
+        "floor-without-residual",
     ],
 )
 def test_bad_input_names_itself_and_exits_with_code_2(
