@@ -1,0 +1,56 @@
+"""``python -m agents.replay``: one person's session told phase by phase, the evaluation's own
+episode, and the sealed population refused."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from agents.evaluation.episodes import Episode, run_episode
+from agents.policies.paper import PaperSchedule
+from agents.replay import main, segments
+from drill_env.task.guidance import PHASE_NAMES, Phase
+
+
+def test_segments_group_the_steps_by_phase_and_count_a_hole_per_retraction() -> None:
+    order = [Phase.FREE, Phase.NEAR, Phase.RETRACT, Phase.FREE, Phase.RETRACT, Phase.DONE]
+    phase = np.repeat(np.array([int(p) for p in order]), 2)
+    time = np.arange(len(phase)) * 0.1
+    damping = np.arange(len(phase), dtype=float) * 10.0
+    found = segments(time, phase, damping)
+    assert [(s.phase, s.hole) for s in found] == [
+        ("free", 1),
+        ("near", 1),
+        ("retract", 1),
+        ("free", 2),
+        ("retract", 2),
+        ("done", 2),
+    ]
+    assert (found[1].start, found[1].end) == pytest.approx((0.2, 0.3))
+    assert (found[1].damping_low, found[1].damping_high) == (20.0, 30.0)
+
+
+def test_a_replay_is_the_evaluations_episode_and_walks_the_guidance_phases(capsys) -> None:
+    operator = 1_000_003
+    assert main(["--policy", "baseline", "--operator", str(operator), "--guidance", "on"]) == 0
+    text = capsys.readouterr().out
+    record = run_episode(PaperSchedule(), Episode(operator, operator * 100), {"guidance": True})
+    assert record["termination"] == "done"
+    assert f"done at {record['t_tot']:.2f} s" in text
+    assert f"E_tot {record['E_tot']:.2f} J" in text
+    rows = [line.split(" | ") for line in text.splitlines() if line.startswith("| ") and "[s]" not in line]
+    phases = [(row[2], int(row[3])) for row in rows]
+    # With guidance every hole is approached, locked and aligned, drilled and left (the paper's Sec. III).
+    holes = [(name, hole) for hole in (1, 2, 3) for name in PHASE_NAMES[:-1]]
+    assert phases == [*holes, ("done", 3)]
+
+
+def test_a_person_of_the_sealed_test_population_is_refused(capsys) -> None:
+    assert main(["--policy", "baseline", "--operator", "10000005"]) == 2
+    assert "sealed test population" in capsys.readouterr().err
+
+
+def test_an_unknown_policy_names_itself() -> None:
+    with pytest.raises(SystemExit) as exited:
+        main(["--policy", "nonesuch", "--operator", "1000000"])
+    assert exited.value.code == 2
