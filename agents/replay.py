@@ -36,9 +36,12 @@ class Segment:
     end: float
     damping_low: float
     damping_high: float
+    peak_oscillation_power: float
 
 
-def segments(time: np.ndarray, phase: np.ndarray, damping: np.ndarray) -> list[Segment]:
+def segments(
+    time: np.ndarray, phase: np.ndarray, damping: np.ndarray, oscillation_power: np.ndarray
+) -> list[Segment]:
     """The trace's policy steps grouped into phases; the next hole starts with the free motion
     after a retraction."""
     found: list[Segment] = []
@@ -48,8 +51,10 @@ def segments(time: np.ndarray, phase: np.ndarray, damping: np.ndarray) -> list[S
             continue
         name = PHASE_NAMES[int(phase[start])]
         hole += bool(found) and found[-1].phase == "retract" and name != "done"
-        part = damping[start:i]
-        found.append(Segment(name, hole, float(time[start]), float(time[i - 1]), part.min(), part.max()))
+        part, power = damping[start:i], oscillation_power[start:i]
+        found.append(
+            Segment(name, hole, float(time[start]), float(time[i - 1]), part.min(), part.max(), power.max())
+        )
         start = i
     return found
 
@@ -57,7 +62,7 @@ def segments(time: np.ndarray, phase: np.ndarray, damping: np.ndarray) -> list[S
 def describe(label: str, condition: str, operator: int, result: dict) -> str:
     """The replay as text: how the session ended, then its phases."""
     record, trace = result["record"], result["trace"]
-    parts = segments(trace["time"], trace["phase"], trace["damping"][:, 0])
+    parts = segments(trace["time"], trace["phase"], trace["damping"][:, 0], trace["oscillation_power"])
     last = parts[-1]
     ended = record["termination"]
     holes = int(record["holes_total"])
@@ -69,13 +74,13 @@ def describe(label: str, condition: str, operator: int, result: dict) -> str:
         f"peak oscillation power {record['peak_oscillation_power']:.1f}, "
         f"peak force {record['peak_force']:.1f} N, peak tip speed {record['peak_tip_speed']:.3f} m/s",
         "",
-        "| from [s] | to [s] | phase | hole | translational damping [N s/m] |",
-        "|---|---|---|---|---|",
+        "| from [s] | to [s] | phase | hole | translational damping [N s/m] | peak oscillation power [N^2] |",
+        "|---|---|---|---|---|---|",
     ]
     for part in parts:
         lines.append(
             f"| {part.start:.1f} | {part.end:.1f} | {part.phase} | {part.hole} | "
-            f"{part.damping_low:.0f}-{part.damping_high:.0f} |"
+            f"{part.damping_low:.0f}-{part.damping_high:.0f} | {part.peak_oscillation_power:.1f} |"
         )
     return "\n".join(lines)
 

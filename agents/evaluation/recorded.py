@@ -54,10 +54,11 @@ def run_recorded_episode(
 
     The trace (numpy arrays, under ``"trace"``): at each policy step ``time`` [s], ``damping``
     (translational, rotational), ``phase`` (``drill_env.task.guidance.Phase``), ``human_force`` (norm,
-    N); and the interaction force ``force`` (x, y, z, N) at ``force_time``, 200 Hz.
+    N), ``oscillation_power`` (the oscillation stop's measure, its
+    window's mean, N^2); and the interaction force ``force`` (x, y, z, N) at ``force_time``, 200 Hz.
     """
     env = make_env({**(env_kwargs or {}), "operator": episode.operator})
-    steps: list[tuple[float, float, float, int, float]] = []
+    steps: list[tuple[float, float, float, int, float, float]] = []
 
     def keep(info: dict) -> None:
         steps.append(
@@ -66,6 +67,7 @@ def run_recorded_episode(
                 *info["damping"],
                 int(env.task.phase),
                 float(np.linalg.norm(info["human_wrench"][:3])),
+                env.cell.oscillation_window_power,
             )
         )
 
@@ -78,7 +80,7 @@ def run_recorded_episode(
     }
     result = {"record": record, **extra}
     if keep_trace:
-        table = np.array(steps, dtype=float).reshape(-1, 5)
+        table = np.array(steps, dtype=float).reshape(-1, 6)
         kept = force_log[::TRACE_DECIMATION] if force_log.size else np.zeros((0, 3))
         if force_log.shape[0] >= 64:
             from scipy import signal
@@ -89,6 +91,7 @@ def run_recorded_episode(
             "damping": table[:, 1:3],
             "phase": table[:, 3].astype(np.int8),
             "human_force": table[:, 4],
+            "oscillation_power": table[:, 5],
             "force_time": np.arange(kept.shape[0]) * TRACE_DECIMATION / CONTROL_RATE,
             "force": kept.astype(np.float32),
         }

@@ -17,7 +17,7 @@ def test_segments_group_the_steps_by_phase_and_count_a_hole_per_retraction() -> 
     phase = np.repeat(np.array([int(p) for p in order]), 2)
     time = np.arange(len(phase)) * 0.1
     damping = np.arange(len(phase), dtype=float) * 10.0
-    found = segments(time, phase, damping)
+    found = segments(time, phase, damping, damping / 100.0)
     assert [(s.phase, s.hole) for s in found] == [
         ("free", 1),
         ("near", 1),
@@ -28,6 +28,7 @@ def test_segments_group_the_steps_by_phase_and_count_a_hole_per_retraction() -> 
     ]
     assert (found[1].start, found[1].end) == pytest.approx((0.2, 0.3))
     assert (found[1].damping_low, found[1].damping_high) == (20.0, 30.0)
+    assert found[1].peak_oscillation_power == 0.3
 
 
 def test_a_replay_is_the_evaluations_episode_and_walks_the_guidance_phases(capsys) -> None:
@@ -43,6 +44,10 @@ def test_a_replay_is_the_evaluations_episode_and_walks_the_guidance_phases(capsy
     # With guidance every hole is approached, locked and aligned, drilled and left (the paper's Sec. III).
     holes = [(name, hole) for hole in (1, 2, 3) for name in PHASE_NAMES[:-1]]
     assert phases == [*holes, ("done", 3)]
+    # Sampled at the policy's 10 Hz, the 1 s window's mean peaks within a step's change of the
+    # metric's peak over every tick, and never above it.
+    sampled_peak = max(float(row[5].strip(" |")) for row in rows)
+    assert 0.8 * record["peak_oscillation_power"] <= sampled_peak <= record["peak_oscillation_power"] + 0.05
 
 
 def test_a_person_of_the_sealed_test_population_is_refused(capsys) -> None:
