@@ -32,7 +32,7 @@ def test_segments_group_the_steps_by_phase_and_count_a_hole_per_retraction() -> 
 
 
 def test_a_replay_is_the_evaluations_episode_and_walks_the_guidance_phases(capsys) -> None:
-    operator = 1_000_003
+    operator = 1_100_814  # a fast, strong person: the paper's schedule rings to 35 N^2 at a lock
     assert main(["--policy", "baseline", "--operator", str(operator), "--guidance", "on"]) == 0
     text = capsys.readouterr().out
     record = run_episode(PaperSchedule(), Episode(operator, operator * 100), {"guidance": True})
