@@ -94,8 +94,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--guidance", choices=("on", "off"), default="on")
     parser.add_argument("--trial", type=int, default=0, help="the episode seed is operator * 100 + trial")
     args = parser.parse_args(argv)
-    if args.operator < 0 or args.trial < 0:
-        parser.error("--operator and --trial must be non-negative")
+    if args.operator < 0 or not 0 <= args.trial < 100:
+        parser.error("--operator must be non-negative and --trial in 0-99 (the evaluation's episode seeds)")
     try:
         (source,) = resolve_policies([args.policy])
     except BadValueError as error:

@@ -55,7 +55,12 @@ def test_a_person_of_the_sealed_test_population_is_refused(capsys) -> None:
     assert "sealed test population" in capsys.readouterr().err
 
 
-def test_an_unknown_policy_names_itself() -> None:
+def test_an_unknown_policy_and_a_trial_out_of_range_name_themselves(capsys) -> None:
     with pytest.raises(SystemExit) as exited:
         main(["--policy", "nonesuch", "--operator", "1000000"])
     assert exited.value.code == 2
+    assert "nonesuch" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exited:
+        main(["--policy", "baseline", "--operator", "1000000", "--trial", "100"])
+    assert exited.value.code == 2
+    assert "--trial in 0-99" in capsys.readouterr().err
