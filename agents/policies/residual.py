@@ -28,10 +28,11 @@ needs ``control_mass``, since a policy that could not set the mass would drill a
 be compared with a schedule it does not play.
 
 In the spec's ``floor_phases`` the factor may raise the base but not lower it (``r`` is clipped to
-[0, 1] there): the base is what the population's safety check passed, and the phases where a
-person couples into an oscillation or a contact's force (the alignment with guidance, the cut)
-are where a learned policy's lower damping stopped validation and test people
-(docs/learning.md), while its saving comes from the free motion, the approach and the retraction.
+[0, 1] there). The base is what the population's safety check passed, so a floor keeps the policy
+at or above it in phases where lowering it saves nothing; a learned policy's saving lies in the
+free motion, the approach and the retraction. How far that reaches is in docs/learning.md: the
+learned policy's stop at a lock was set by how the person arrived there, and a floor on the
+alignment and the cut did not remove it.
 
 The schedule follows its own ramps: it is shown the damping it asked for itself, not the scaled
 damping the env applied, so that a factor is not compounded into the next ramp's start.
@@ -164,9 +165,8 @@ class ResidualSchedule:
     def __init__(self, spec: ResidualSpec) -> None:
         self.spec = spec
         self.schedule = spec.base_schedule()
-        self.reset()
-
         self._floor_entries = [_PHASE_ENTRY[name] for name in spec.floor_phases]
+        self.reset()
 
     def reset(self) -> None:
         self._state: np.ndarray | None = None
