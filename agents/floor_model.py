@@ -18,32 +18,32 @@ import shutil
 import sys
 from pathlib import Path
 
-from agents.policies.residual import ResidualSpec
+from agents.policies.loading import load_policy, statistics_file
+from agents.policies.residual import ResidualPolicy, ResidualSpec
 from drill_env.errors import BadValueError
 from drill_env.runinfo import write_run_info
 
-KEPT_BESIDE = ("vecnormalize.pkl", "config.yml", "args.yml")
-"""The files of a run folder that the loader and the evaluation read beside a model."""
+KEPT_BESIDE = ("config.yml", "args.yml")
+"""The run's records beside a model, which the evaluation reads for the env keywords."""
 
 
 def floor_model(model_file: Path, phases: tuple[str, ...], out: Path, algo: str = "ppo") -> Path:
     """Write ``model_file`` (an ``algo`` model) with its residual's ``floor_phases`` set to
-    ``phases`` into ``out``, with the files beside it that a loaded model needs; the new model's
-    path."""
-    from stable_baselines3 import PPO, SAC  # torch's import only for this command's work
-
-    try:
-        model = {"ppo": PPO, "sac": SAC}[algo].load(model_file, device="cpu")
-    except Exception as error:
-        raise BadValueError(f"cannot read {model_file} as a stable-baselines3 model: {error}") from error
-    record = dict(getattr(model, "drill_env_run", None) or {})
-    if record.get("residual") is None:
+    ``phases`` into ``out``, with its normalisation (``vecnormalize.pkl``, also a checkpoint's) and
+    the run's records beside it; the new model's path. The model is read by ``load_policy``, so
+    that what it refuses is refused here with the same words."""
+    policy = load_policy(f"{algo}:{model_file}")
+    if not isinstance(policy, ResidualPolicy):
         raise BadValueError(f"{model_file} has no residual action: floor phases apply to a residual model")
-    spec = ResidualSpec.from_dict({**record["residual"], "floor_phases": tuple(phases)})
-    model.drill_env_run = {**record, "residual": spec.to_dict()}
+    model = policy.policy.model
+    spec = ResidualSpec.from_dict({**policy.spec.to_dict(), "floor_phases": tuple(phases)})
+    model.drill_env_run = {**model.drill_env_run, "residual": spec.to_dict()}
     out.mkdir(parents=True, exist_ok=True)
     target = out / "model.zip"
     model.save(target)
+    statistics = statistics_file(model_file)
+    if statistics is not None:
+        shutil.copy2(statistics, out / "vecnormalize.pkl")
     for name in KEPT_BESIDE:
         if (model_file.parent / name).is_file():
             shutil.copy2(model_file.parent / name, out / name)

@@ -125,7 +125,7 @@ def load_policy(spec: str, **options):
             f"cannot read {file} as a stable-baselines3 {kind.upper()} model: {error}"
         ) from error
     normalizer = None
-    statistics = _statistics_file(file)
+    statistics = statistics_file(file)
     if statistics is not None:
         try:
             with open(statistics, "rb") as handle:
@@ -145,7 +145,7 @@ def load_policy(spec: str, **options):
     return policy
 
 
-def _statistics_file(model_file: Path) -> Path | None:
+def statistics_file(model_file: Path) -> Path | None:
     """The ``VecNormalize`` statistics saved with ``model_file``, if any (see the module docstring)."""
     beside = model_file.with_name("vecnormalize.pkl")
     checkpoint = re.fullmatch(r"(.+)_(\d+)_steps\.zip", model_file.name)

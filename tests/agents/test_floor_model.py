@@ -52,6 +52,18 @@ def test_a_floored_model_is_its_model_outside_the_floor_and_never_below_the_base
     assert raised > 0  # the floor acted at some step, so the check above is not idle
 
 
+def test_a_floored_checkpoint_keeps_the_checkpoints_own_normalisation(
+    residual_model: Path, tmp_path: Path
+) -> None:
+    checkpoint = residual_model.parent / "checkpoints" / "rl_model_1024_steps.zip"
+    statistics = checkpoint.with_name("rl_model_vecnormalize_1024_steps.pkl")
+    assert main(["--model", str(checkpoint), "--phases", "drill", "--out", str(tmp_path / "c")]) == 0
+    assert (tmp_path / "c" / "vecnormalize.pkl").read_bytes() == statistics.read_bytes()
+    assert (tmp_path / "c" / "vecnormalize.pkl").read_bytes() != (
+        residual_model.parent / "vecnormalize.pkl"
+    ).read_bytes()
+
+
 def test_a_wrong_phase_and_a_missing_model_are_refused(residual_model: Path, tmp_path: Path, capsys) -> None:
     with pytest.raises(SystemExit) as exited:
         main(["--model", str(residual_model), "--phases", "cutting", "--out", str(tmp_path / "g")])
