@@ -1,6 +1,6 @@
 """The search space of the damping-schedule family, with the reason for every range.
 
-Five spaces: ``paper`` moves only the numbers of the paper's Table I (free and near levels, the
+Six spaces: ``paper`` moves only the numbers of the paper's Table I (free and near levels, the
 drilling damping, one ramp time, the near radius), for a quick study; ``approach`` moves the
 damping of the reach and of the near zone only (their levels, the ramps into them, the near radius;
 the near zone's without guidance in a study without), the contact phases at the paper's: without
@@ -12,7 +12,12 @@ per-transition ramps, the near radius, the free-motion speed law) at the paper's
 kg, 10 kg m^2): the question the paper asks, and the headline's; ``full`` adds the per-phase virtual
 masses, an extension judged only on physics that limits a low mass (environment v2);
 ``approach_mass`` is ``approach`` with the virtual masses of the reach and the near zone, the mass
-extension of the study without guidance (the contact phases at the paper's damping and mass). Dampings and
+extension of the study without guidance (the contact phases at the paper's damping and mass);
+``approach_contact`` is ``approach`` without guidance with the near zone split by the tip's height
+above the target (:class:`~agents.policies.tuned.ScheduleParameters`' contact law): without
+guidance the person spends nearly all of the near zone's effort aligning the bit by hand 1-3 cm
+above the sheet, while the near level the studies found too light was light at the contact, where
+the sheet's stability needs it (a trial's stop at the hole's start, at 708-840 N s/m). Dampings and
 masses are searched on a log scale: their effect on effort and stability goes with ratios, not
 differences.
 
@@ -36,6 +41,19 @@ Ranges, and why (dampings translational [N s/m] / rotational [N m s/rad]):
 * free speed gain: 0-1000 N s^2/m^2. 0 is the paper (no law); 1000 takes 200 N s/m off at
   0.2 m/s, an operator's brisk reach.
 * free damping floor: 30-100 N s/m: the env's floor up to the paper's free level.
+* near air level (without guidance): as near.
+* contact height: 3-40 mm: from the sheet's bare contact up to above the highest the person holds
+  the bit while aligning it (30 mm).
+* contact time: 0-0.6 s: at 0.3 m/s, a brisk approach, 0.6 s of travel is 18 cm, the whole
+  near zone.
+* contact ramp: 0-1 s: 0 is a step (rising damping only takes energy out), 1 s the paper's.
+* ``approach_armed``: the same law with the contact level armed in time, a contact time of
+  0.3-0.6 s (0.3 s is the stability guard's ``arm_time``) and a contact ramp of 0-0.2 s. The
+  first study of ``approach_contact`` (``results/tuned_damping/WOH_contact``) chose contact times
+  near 0 and ramps near 1 s, which its ten training people never punished, and its candidates
+  met the sheet at 275-431 N s/m with validation people who drive the bit straight into the first
+  hole at 0.26-0.29 m/s (force stops of 1 100 182 and 1 100 199): the law's protection of a fast
+  approach is a range here, not a choice left to people who do not approach fast.
 """
 
 from __future__ import annotations
@@ -46,7 +64,7 @@ import optuna
 
 from agents.policies.tuned import PAPER_MASS, PAPER_PARAMETERS, SCHEDULE_PHASES, ScheduleParameters
 
-SPACES = ("paper", "approach", "damping", "full", "approach_mass")
+SPACES = ("paper", "approach", "damping", "full", "approach_mass", "approach_contact", "approach_armed")
 
 _LEVELS = {
     "free": ((30.0, 300.0), (1.0, 20.0)),
@@ -60,6 +78,11 @@ _NEAR_RADIUS = (0.05, 0.20)
 _MASS = ((10.0, 100.0), (1.0, 20.0))
 _SPEED_GAIN = (0.0, 1000.0)
 _FLOOR = (30.0, 100.0)
+_CONTACT_HEIGHT = (0.003, 0.04)
+_CONTACT_TIME = (0.0, 0.6)
+_CONTACT_RAMP = (0.0, 1.0)
+_ARMED_TIME = (0.3, 0.6)
+_ARMED_RAMP = (0.0, 0.2)
 
 
 def suggest(trial: optuna.trial.BaseTrial, space: str, guidance: bool) -> ScheduleParameters:
@@ -70,6 +93,8 @@ def suggest(trial: optuna.trial.BaseTrial, space: str, guidance: bool) -> Schedu
         return _suggest_paper(trial, guidance)
     if space in ("approach", "approach_mass"):
         return _suggest_approach(trial, guidance, masses=space == "approach_mass")
+    if space in ("approach_contact", "approach_armed"):
+        return _suggest_contact(trial, guidance, armed=space == "approach_armed")
     levels = {}
     for phase in SCHEDULE_PHASES:
         (t_low, t_high), (r_low, r_high) = _LEVELS[phase]
@@ -143,6 +168,27 @@ def _suggest_approach(trial: optuna.trial.BaseTrial, guidance: bool, masses: boo
     )
 
 
+def _suggest_contact(trial: optuna.trial.BaseTrial, guidance: bool, armed: bool) -> ScheduleParameters:
+    if guidance:
+        raise ValueError("the contact law's spaces are for studies without guidance (--guidance false)")
+    (t_low, t_high), (r_low, r_high) = _LEVELS["near"]
+    air = (
+        trial.suggest_float("near_air_translational", t_low, t_high, log=True),
+        trial.suggest_float("near_air_rotational", r_low, r_high, log=True),
+    )
+    return replace(
+        _suggest_approach(trial, guidance, masses=False),
+        near_air_damping_without_guidance=air,
+        near_contact_height=trial.suggest_float("near_contact_height", *_CONTACT_HEIGHT),
+        near_contact_time=trial.suggest_float(
+            "near_contact_time", *(_ARMED_TIME if armed else _CONTACT_TIME)
+        ),
+        near_contact_ramp_time=trial.suggest_float(
+            "near_contact_ramp", *(_ARMED_RAMP if armed else _CONTACT_RAMP)
+        ),
+    )
+
+
 def _suggest_paper(trial: optuna.trial.BaseTrial, guidance: bool) -> ScheduleParameters:
     free = (
         trial.suggest_float("free_translational", *_LEVELS["free"][0], log=True),
@@ -191,7 +237,7 @@ def schedule_point(parameters: ScheduleParameters, space: str, guidance: bool) -
     condition, the rest of their schedules being the paper's."""
     if space not in SPACES or space == "paper":
         raise ValueError(f"a schedule is a point of the damping, full or approach spaces, not of {space!r}")
-    if space in ("approach", "approach_mass"):
+    if space in ("approach", "approach_mass", "approach_contact", "approach_armed"):
         return _approach_point(parameters, space, guidance)
     point: dict[str, float] = {}
     for phase in SCHEDULE_PHASES:
@@ -233,6 +279,19 @@ def _approach_point(parameters: ScheduleParameters, space: str, guidance: bool) 
             masses = parameters.virtual_mass[phase] if parameters.virtual_mass is not None else PAPER_MASS
             point[f"mass_{phase}_translational"] = _clip(masses[0], _MASS[0])
             point[f"mass_{phase}_rotational"] = _clip(masses[1], _MASS[1])
+    if space in ("approach_contact", "approach_armed"):
+        armed = space == "approach_armed"
+        # A schedule without the contact law is its near level in the air too (at any height).
+        law = parameters.near_contact_height > 0.0
+        air = parameters.near_air_damping_without_guidance if law else near
+        point["near_air_translational"] = _clip(air[0], near_t)
+        point["near_air_rotational"] = _clip(air[1], near_r)
+        point["near_contact_height"] = _clip(parameters.near_contact_height, _CONTACT_HEIGHT)
+        point["near_contact_time"] = _clip(
+            parameters.near_contact_time, _ARMED_TIME if armed else _CONTACT_TIME
+        )
+        ramp = parameters.near_contact_ramp_time if law else parameters.ramp_times["near"]
+        point["near_contact_ramp"] = _clip(ramp, _ARMED_RAMP if armed else _CONTACT_RAMP)
     return point
 
 

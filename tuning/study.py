@@ -146,9 +146,13 @@ def _check(args: argparse.Namespace) -> None:
         )
     if multi and args.sampler == "cmaes":
         raise UsageError("--sampler cmaes has a single objective: use tpe, nsgaii or random with pareto")
+    if args.space in ("approach_contact", "approach_armed") and args.guidance:
+        raise UsageError(
+            f"--space {args.space} moves the near zone without guidance: use it with --guidance false"
+        )
     if args.enqueue and args.space == "paper":
         raise UsageError(
-            "--enqueue needs --space damping, full, approach or approach_mass "
+            "--enqueue needs --space damping, full or one of the approach spaces "
             "(a schedule file is no point of 'paper')"
         )
     try:

@@ -58,6 +58,7 @@ READABLE_VERSIONS = (1, 2)
 _INDEX = {name: i for i, name in enumerate(OBSERVATION_NAMES)}
 _PHASES = [_INDEX[f"phase_{phase.name.lower()}"] for phase in Phase]
 _VELOCITY = [_INDEX[name] for name in ("tip_vx", "tip_vy", "tip_vz")]
+_HEIGHT = _INDEX["tip_z"]
 
 _PAPER_DRILL = (1000.0, 20.0)
 PAPER_MASS = (50.0, 10.0)
@@ -79,7 +80,20 @@ class ScheduleParameters:
     drill_damping: tuple[float, float] = _PAPER_DRILL
     retract_damping: tuple[float, float] = _PAPER_DRILL
     near_damping_without_guidance: tuple[float, float] = _PAPER_DRILL
-    """Within the near radius without guidance (the paper goes to its high value there)."""
+    """Within the near radius without guidance (the paper goes to its high value there); with
+    ``near_contact_height`` set, only within that height of the target."""
+    near_air_damping_without_guidance: tuple[float, float] = _PAPER_DRILL
+    """Without guidance, the near zone's level while the tip is more than ``near_contact_height``
+    above the target: the person aligns the bit by hand there, in the air."""
+    near_contact_height: float = 0.0
+    """Height above the target [m] below which the near zone without guidance takes its contact
+    level ``near_damping_without_guidance``; 0 keeps that level throughout the zone (the paper)."""
+    near_contact_time: float = 0.0
+    """With ``near_contact_height``: the contact level also applies while the tip, at its speed,
+    would come within that height in this time [s], so that a fast approach meets the sheet at it."""
+    near_contact_ramp_time: float = 0.0
+    """Length of the ramp up to the contact level as the tip comes within ``near_contact_height``
+    [s]: the sheet's contact needs its damping before the bit meets it."""
     ramp_times: dict[str, float] = field(default_factory=lambda: dict.fromkeys(SCHEDULE_PHASES, 1.0))
     """Length of the linear ramp into each phase's damping [s] (the paper: 1 s everywhere)."""
     near_radius: float = 0.10
@@ -99,6 +113,7 @@ class ScheduleParameters:
             "drill_damping",
             "retract_damping",
             "near_damping_without_guidance",
+            "near_air_damping_without_guidance",
         ):
             value = check_array(f"{name} (translational, rotational)", getattr(self, name), (2,), low=0.0)
             object.__setattr__(self, name, (float(value[0]), float(value[1])))
@@ -116,6 +131,9 @@ class ScheduleParameters:
             },
         )
         check_number("near_radius", self.near_radius, low=0.0)
+        check_number("near_contact_height", self.near_contact_height, low=0.0)
+        check_number("near_contact_time", self.near_contact_time, low=0.0)
+        check_number("near_contact_ramp_time", self.near_contact_ramp_time, low=0.0)
         check_number("free_speed_gain", self.free_speed_gain, low=0.0)
         check_number("free_damping_floor", self.free_damping_floor, low=0.0)
         if self.virtual_mass is not None:
@@ -164,7 +182,7 @@ class ScheduleParameters:
             )
         values = dict(values)
         for name in (f.name for f in fields(cls)):
-            if name.endswith("_damping") or name == "near_damping_without_guidance":
+            if name.endswith(("_damping", "_damping_without_guidance")):
                 if name in values:
                     values[name] = tuple(values[name])
         if values.get("virtual_mass") is not None:
@@ -238,16 +256,24 @@ class TunedSchedule(RampedSchedule):
             return self.parameters, guided
         return self.without_guidance, guided
 
-    def wanted(self, observation: np.ndarray) -> tuple[str, np.ndarray]:
-        """The schedule's phase and level for this observation."""
+    def wanted(self, observation: np.ndarray) -> tuple[str, np.ndarray, float]:
+        """The schedule's phase, its level for this observation and the ramp into that level."""
         parameters, guided = self.parameters_for(observation)
         phase = schedule_phase(observation, parameters.near_radius)
-        return phase, np.array(parameters.damping(phase, guided), dtype=float)
+        level, ramp = parameters.damping(phase, guided), parameters.ramp_times[phase]
+        if phase == "near" and not guided and parameters.near_contact_height > 0.0:
+            speed = math.sqrt(sum(float(observation[i]) ** 2 for i in _VELOCITY))
+            reach = parameters.near_contact_height + speed * parameters.near_contact_time
+            if observation[_HEIGHT] > reach:
+                level = parameters.near_air_damping_without_guidance
+            else:
+                ramp = parameters.near_contact_ramp_time
+        return phase, np.array(level, dtype=float), ramp
 
     def target(self, observation: np.ndarray) -> tuple[np.ndarray, float, str]:
-        """The level of the observation's schedule phase, and the ramp into that phase."""
-        phase, wanted = self.wanted(observation)
-        return wanted, self.parameters_for(observation)[0].ramp_times[phase], phase
+        """The level of the observation's schedule phase, and the ramp into it."""
+        phase, wanted, ramp = self.wanted(observation)
+        return wanted, ramp, phase
 
     def action(self, observation: np.ndarray, damping: np.ndarray, context: str) -> np.ndarray:
         parameters = self.parameters_for(observation)[0]

@@ -1,0 +1,9 @@
+env_id: drill_env/CurvedSurfaceDrilling-v2
+guidance: false
+max_time_increase: 0.05
+objectives: effort
+operators: 10
+seed: 0
+space: approach_contact
+storage: results/tuned_damping/WOH_contact/study.journal
+study_name: drill-schedule-contact-WOH
