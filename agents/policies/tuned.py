@@ -15,7 +15,11 @@ every number an optimiser could sensibly move:
   operator's speed, ``b = max(floor, b_free - speed_gain * |v|)``, bounded below. Variable
   admittance of this kind (Duchaine and Gosselin, WHC 2007; Lecours, Mayer-St-Onge and Gosselin,
   ICRA 2012) lowers the resistance when the operator clearly wants to move and keeps it when they
-  slow down to place the tool: a fast movement costs less, a fine one stays damped.
+  slow down to place the tool: a fast movement costs less, a fine one stays damped;
+* the near zone without guidance split by the tip's height above the target (the contact law):
+  an air level while the person aligns the bit by hand above the sheet, and a contact level once
+  the tip is within a height plus what it covers in a contact time at its speed, so that the
+  sheet is met at the contact level however fast the bit comes (0 height: the paper's one level).
 
 A :class:`ScheduleParameters` is a point of the family; :class:`TunedSchedule` is the policy that
 plays it, with ``PaperSchedule``'s (stable-baselines3's) ``predict`` interface, from the observation
@@ -81,7 +85,8 @@ class ScheduleParameters:
     retract_damping: tuple[float, float] = _PAPER_DRILL
     near_damping_without_guidance: tuple[float, float] = _PAPER_DRILL
     """Within the near radius without guidance (the paper goes to its high value there); with
-    ``near_contact_height`` set, only within that height of the target."""
+    ``near_contact_height`` set, the contact level: only within the contact law's reach of the
+    target (that height plus ``near_contact_time`` of travel)."""
     near_air_damping_without_guidance: tuple[float, float] = _PAPER_DRILL
     """Without guidance, the near zone's level while the tip is more than ``near_contact_height``
     above the target: the person aligns the bit by hand there, in the air."""
