@@ -1,8 +1,8 @@
 command: agents.evaluate
-commit: fad495fb98320cacc1613b8e54839e6e54d941fe
+commit: 823a7bdee8eee527c1e6dcb7a471697eb3076d50
 env_id: drill_env/CurvedSurfaceDrilling-v2
 python: 3.11.7
-uncommitted_changes: true
+uncommitted_changes: false
 versions:
   drill_env: 0.1.0
   gymnasium: 1.4.0
