@@ -15,11 +15,11 @@ masses, an extension judged only on physics that limits a low mass (environment 
 extension of the study without guidance (the contact phases at the paper's damping and mass);
 ``approach_contact`` is ``approach`` without guidance with the near zone split by the tip's height
 above the target (:class:`~agents.policies.tuned.ScheduleParameters`' contact law): without
-guidance the person spends nearly all of the near zone's effort aligning the bit by hand 1-3 cm
-above the sheet, while the near level the studies found too light was light at the contact, where
-the sheet's stability needs it (a trial's stop at the hole's start, at 708-840 N s/m). Dampings and
-masses are searched on a log scale: their effect on effort and stability goes with ratios, not
-differences.
+guidance the person spends most of the near zone's effort aligning the bit by hand over the mark,
+before it touches (an ad-hoc look, docs/tuning.md), while the near level the studies found too
+light was light at the contact, where the sheet's stability needs it (a trial's stop at the
+hole's start, at 708-840 N s/m). Dampings and masses are searched on a log scale: their effect on
+effort and stability goes with ratios, not differences.
 
 Ranges, and why (dampings translational [N s/m] / rotational [N m s/rad]):
 
@@ -42,8 +42,8 @@ Ranges, and why (dampings translational [N s/m] / rotational [N m s/rad]):
   0.2 m/s, an operator's brisk reach.
 * free damping floor: 30-100 N s/m: the env's floor up to the paper's free level.
 * near air level (without guidance): as near.
-* contact height: 3-40 mm: from the sheet's bare contact up to above the highest the person holds
-  the bit while aligning it (30 mm).
+* contact height: 3-40 mm: from the sheet's bare contact up to above where the person holds the
+  bit while aligning it (up to 30 mm in the ad-hoc look).
 * contact time: 0-0.6 s: at 0.3 m/s, a brisk approach, 0.6 s of travel is 18 cm, the whole
   near zone.
 * contact ramp: 0-1 s: 0 is a step (rising damping only takes energy out), 1 s the paper's.
@@ -51,7 +51,7 @@ Ranges, and why (dampings translational [N s/m] / rotational [N m s/rad]):
   0.3-0.6 s (0.3 s is the stability guard's ``arm_time``) and a contact ramp of 0-0.2 s. The
   first study of ``approach_contact`` (``results/tuned_damping/WOH_contact``) chose contact times
   near 0 and ramps near 1 s, which its ten training people never punished, and its candidates
-  met the sheet at 275-431 N s/m with validation people who drive the bit straight into the first
+  met the sheet at 317-431 N s/m with validation people who drive the bit straight into the first
   hole at 0.26-0.29 m/s (force stops of 1 100 182 and 1 100 199): the law's protection of a fast
   approach is a range here, not a choice left to people who do not approach fast.
 """
