@@ -64,7 +64,11 @@ import optuna
 
 from agents.policies.tuned import PAPER_MASS, PAPER_PARAMETERS, SCHEDULE_PHASES, ScheduleParameters
 
-SPACES = ("paper", "approach", "damping", "full", "approach_mass", "approach_contact", "approach_armed")
+CONTACT_SPACES = ("approach_contact", "approach_armed")
+"""The spaces of the near zone's contact law: studies without guidance only."""
+APPROACH_SPACES = ("approach", "approach_mass", *CONTACT_SPACES)
+"""The spaces of the reach and the near zone only, the rest of a schedule the paper's."""
+SPACES = ("paper", "damping", "full", *APPROACH_SPACES)
 
 _LEVELS = {
     "free": ((30.0, 300.0), (1.0, 20.0)),
@@ -93,7 +97,7 @@ def suggest(trial: optuna.trial.BaseTrial, space: str, guidance: bool) -> Schedu
         return _suggest_paper(trial, guidance)
     if space in ("approach", "approach_mass"):
         return _suggest_approach(trial, guidance, masses=space == "approach_mass")
-    if space in ("approach_contact", "approach_armed"):
+    if space in CONTACT_SPACES:
         return _suggest_contact(trial, guidance, armed=space == "approach_armed")
     levels = {}
     for phase in SCHEDULE_PHASES:
@@ -237,7 +241,7 @@ def schedule_point(parameters: ScheduleParameters, space: str, guidance: bool) -
     condition, the rest of their schedules being the paper's."""
     if space not in SPACES or space == "paper":
         raise ValueError(f"a schedule is a point of the damping, full or approach spaces, not of {space!r}")
-    if space in ("approach", "approach_mass", "approach_contact", "approach_armed"):
+    if space in APPROACH_SPACES:
         return _approach_point(parameters, space, guidance)
     point: dict[str, float] = {}
     for phase in SCHEDULE_PHASES:
@@ -279,7 +283,7 @@ def _approach_point(parameters: ScheduleParameters, space: str, guidance: bool) 
             masses = parameters.virtual_mass[phase] if parameters.virtual_mass is not None else PAPER_MASS
             point[f"mass_{phase}_translational"] = _clip(masses[0], _MASS[0])
             point[f"mass_{phase}_rotational"] = _clip(masses[1], _MASS[1])
-    if space in ("approach_contact", "approach_armed"):
+    if space in CONTACT_SPACES:
         armed = space == "approach_armed"
         # A schedule without the contact law is its near level in the air too (at any height).
         law = parameters.near_contact_height > 0.0

@@ -45,7 +45,7 @@ from drill_env.errors import BadValueError
 from drill_env.runinfo import write_run_info
 from tuning.objective import OBJECTIVES, Objective, PaperReference
 from tuning.report import write_report
-from tuning.space import SPACES, paper_point, schedule_point
+from tuning.space import CONTACT_SPACES, SPACES, paper_point, schedule_point
 from tuning.stored_study import load_study, open_study
 
 DEFAULT_STUDY = "drill-schedule"
@@ -146,7 +146,7 @@ def _check(args: argparse.Namespace) -> None:
         )
     if multi and args.sampler == "cmaes":
         raise UsageError("--sampler cmaes has a single objective: use tpe, nsgaii or random with pareto")
-    if args.space in ("approach_contact", "approach_armed") and args.guidance:
+    if args.space in CONTACT_SPACES and args.guidance:
         raise UsageError(
             f"--space {args.space} moves the near zone without guidance: use it with --guidance false"
         )
