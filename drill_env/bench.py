@@ -23,7 +23,8 @@ Gymnasium environment's steps per second at its default 10 Hz, in one process an
 (SubprocVecEnv), and the two processes' rate against one's, in rounds that alternate with raw
 ``mj_step`` and with two envs stepping freely in processes of their own: the env's figures are
 read against raw physics measured beside them, and SubprocVecEnv's lockstep against what two free
-processes give on this machine.
+processes give on this machine; last, where an env step's time goes (``drill_env.step_split``) and
+the env's ratio to raw if the person, the guidance and the env's own Python cost nothing.
 """
 
 from __future__ import annotations
@@ -46,6 +47,7 @@ from drill_env.session import DrillingTask
 from drill_env.sim.cell import DrillingCell
 from drill_env.sim.control_callback import run_ticks_alone
 from drill_env.sim.operator_protocol import ScriptedWrench
+from drill_env.step_split import describe, split_env_step
 
 try:  # stable-baselines3 is the optional ``learn`` extra; only the environment's figures need it
     from drill_env.rl.vec_env import OverlappedVecEnv
@@ -311,6 +313,11 @@ def main(argv: list[str] | None = None) -> None:
         )
         free = env["free_env_steps_per_s"] / env["env_steps_per_s"]
         print(f"2 free processes/1: {free:9.2f}   (each env in a process of its own, no lockstep)")
+        split_env, action = _bench_env()
+        _env_rate(split_env, action, 20)  # past the first steps' caches
+        for line in describe(split_env_step(split_env, action, args.env_steps), raw):
+            print(line)
+        split_env.close()
 
 
 if __name__ == "__main__":
