@@ -92,6 +92,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="guidance phases where the factors may raise the base schedule but not lower it (align drill)",
     )
     parser.add_argument(
+        "--residual-speed-shield",
+        type=float,
+        default=0.0,
+        metavar="M_PER_S",
+        help="tip speed above which the factors may raise the base schedule but not lower it (0: none)",
+    )
+    parser.add_argument(
         "--residual-base",
         type=Path,
         default=None,

@@ -32,7 +32,9 @@ In the spec's ``floor_phases`` the factor may raise the base but not lower it (`
 at or above it in phases where lowering it saves nothing; a learned policy's saving lies in the
 free motion, the approach and the retraction. How far that reaches is in docs/learning.md: the
 learned policy's stop at a lock was set by how the person arrived there, and a floor on the
-alignment and the cut did not remove it.
+alignment and the cut did not remove it. Above the spec's ``speed_shield`` (a tip speed) the same
+clip holds in every phase: the person who moves fast under a lowered damping is the one who
+arrives at the lock or the sheet faster than any the base was checked on.
 
 The schedule follows its own ramps: it is shown the damping it asked for itself, not the scaled
 damping the env applied, so that a factor is not compounded into the next ramp's start.
@@ -45,6 +47,7 @@ wrapper that trains through it, and :class:`ResidualPolicy` the loaded model tha
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -72,6 +75,9 @@ PAPER_VIRTUAL_MASS = (50.0, 10.0)
 _PHASE_ENTRY = {name: OBSERVATION_NAMES.index(f"phase_{name}") for name in PHASE_NAMES}
 """Where each guidance phase's one-hot entry sits in the observation."""
 
+_TIP_VELOCITY = slice(OBSERVATION_NAMES.index("tip_vx"), OBSERVATION_NAMES.index("tip_vz") + 1)
+"""The tip's linear velocity in the observation (world axes)."""
+
 _APPLIED_DAMPING = [OBSERVATION_NAMES.index("log_damping"), OBSERVATION_NAMES.index("log_rotational_damping")]
 
 
@@ -95,6 +101,10 @@ class ResidualSpec:
             saved model carries the schedule it corrects and does not depend on the file.
         floor_phases: guidance phases (``PHASE_NAMES``) in which the factors are at least 1, so
             that the damping and the mass never fall below the base's there.
+        speed_shield: a tip speed [m/s] above which the factors are at least 1 whatever the
+            phase (0: no shield). The person answers the controller: lower damping, a faster
+            person, who then meets the lock or the sheet at a speed the base's safety check never
+            saw. Above the shield's speed the policy may only add damping.
     """
 
     damping_factor: float = 2.0
@@ -103,6 +113,7 @@ class ResidualSpec:
     control_mass: bool = False
     base: dict | None = None
     floor_phases: tuple[str, ...] = ()
+    speed_shield: float = 0.0
 
     def __post_init__(self) -> None:
         if isinstance(self.floor_phases, str) or not all(isinstance(p, str) for p in self.floor_phases):
@@ -112,6 +123,7 @@ class ResidualSpec:
             raise BadValueError(f"unknown floor phase(s) {unknown}; the phases are {', '.join(PHASE_NAMES)}")
         object.__setattr__(self, "floor_phases", tuple(self.floor_phases))
         check_number("damping_factor", self.damping_factor, low=1.0)
+        check_number("speed_shield (m/s, 0 for none)", self.speed_shield, low=0.0)
         check_number("mass_factor", self.mass_factor, low=1.0)
         check_number("policy_hz", self.policy_hz, positive=True)
         check_bool("control_mass", self.control_mass)
@@ -174,10 +186,13 @@ class ResidualSchedule:
 
     def env_action(self, observation: np.ndarray, residual: np.ndarray) -> np.ndarray:
         """The env's action for this observation and residual action (clipped to [-1, 1], and to
-        [0, 1] in the spec's ``floor_phases``)."""
+        [0, 1] in the spec's ``floor_phases`` and above its ``speed_shield``)."""
         seen = np.array(observation, dtype=float)
-        in_floor_phase = any(seen[entry] > 0.5 for entry in self._floor_entries)
-        residual = np.clip(np.asarray(residual, dtype=float), 0.0 if in_floor_phase else -1.0, 1.0)
+        floored = any(seen[entry] > 0.5 for entry in self._floor_entries)
+        shield = self.spec.speed_shield
+        if shield > 0.0 and not floored:
+            floored = math.sqrt(sum(v * v for v in seen[_TIP_VELOCITY].tolist())) > shield
+        residual = np.clip(np.asarray(residual, dtype=float), 0.0 if floored else -1.0, 1.0)
         if self._own_log_damping is not None:
             seen[_APPLIED_DAMPING] = self._own_log_damping
         base_action, self._state = self.schedule.predict(seen, self._state)

@@ -62,6 +62,7 @@ def resolve(args: argparse.Namespace) -> dict:
                 control_mass=bool(env_kwargs.get("control_mass", False)),
                 base=None if args.residual_base is None else _residual_base(args.residual_base),
                 floor_phases=tuple(args.residual_floor_phases),
+                speed_shield=args.residual_speed_shield,
             )
         except BadValueError as error:
             raise UsageError(f"the residual action: {error}") from error
@@ -69,6 +70,8 @@ def resolve(args: argparse.Namespace) -> dict:
         raise UsageError("--residual-base needs --residual")
     elif args.residual_floor_phases:
         raise UsageError("--residual-floor-phases needs --residual")
+    elif args.residual_speed_shield:
+        raise UsageError("--residual-speed-shield needs --residual")
     check_env_kwargs(env_kwargs, residual)
     return {
         "hyperparams": hyperparams,

@@ -27,7 +27,7 @@ from agents import load_policy
 from agents.evaluation.episodes import Episode, run_episode
 from agents.held_out import main as held_out_main
 from agents.policies.paper import PaperSchedule
-from agents.policies.residual import ResidualAction, ResidualSpec, residual_base
+from agents.policies.residual import ResidualAction, ResidualSchedule, ResidualSpec, residual_base
 from agents.policies.tuned import ScheduleParameters, TunedSchedule, save_schedule
 from agents.train import main
 from agents.training.build import validation_reference
@@ -35,6 +35,8 @@ from agents.training.config import load_hyperparams
 from agents.training.envs import EnvFactory, training_env_kwargs, validation_env_kwargs
 from drill_env.errors import BadValueError
 from drill_env.human import HELD_OUT_SEED_START, VALIDATION_SEED_START
+from drill_env.rl.actions import damping_from_action
+from drill_env.rl.observation import OBSERVATION_NAMES
 from tests.shared import SharedResults
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -285,6 +287,29 @@ def test_in_a_floor_phase_the_residual_raises_the_schedule_but_never_lowers_it()
         ResidualSpec(floor_phases="drill")
 
 
+def test_above_the_speed_shield_the_residual_may_raise_the_schedule_but_not_lower_it() -> None:
+    spec = ResidualSpec(damping_factor=2.0, speed_shield=0.25)
+    assert ResidualSpec.from_dict(yaml.safe_load(yaml.safe_dump(spec.to_dict()))) == spec  # as saved
+    names = list(OBSERVATION_NAMES)
+    observation = np.zeros(len(names), dtype=np.float32)
+    observation[names.index("phase_free")] = 1.0
+    observation[names.index("log_damping")] = 2.0
+    observation[names.index("log_rotational_damping")] = np.log10(5.0)
+
+    def damping(residual: list[float]) -> np.ndarray:
+        action = ResidualSchedule(spec).env_action(observation, np.array(residual))
+        return np.array(damping_from_action(action))
+
+    # 0.2 m/s and 0.3 m/s, split over x and z so that only their norm crosses 0.25 m/s.
+    for speed, lowest in ((0.2, 0.5), (0.3, 1.0)):
+        observation[names.index("tip_vx")] = observation[names.index("tip_vz")] = speed / np.sqrt(2.0)
+        base = damping([0.0, 0.0])
+        np.testing.assert_allclose(damping([-1.0, -1.0]), lowest * base, rtol=1e-6, err_msg=f"{speed} m/s")
+        np.testing.assert_allclose(damping([1.0, 1.0]), 2.0 * base, rtol=1e-6, err_msg=f"{speed} m/s")
+    with pytest.raises(BadValueError, match="speed_shield"):
+        ResidualSpec(speed_shield=-0.1)
+
+
 def test_training_meets_new_training_people_and_validation_its_own() -> None:
     training = EnvFactory(training_env_kwargs({"time_limit": 1.0}))()
     seeds = {training.reset(seed=0 if i == 0 else None)[1]["operator_seed"] for i in range(5)}
@@ -408,6 +433,8 @@ def test_the_same_seed_gives_the_same_first_512_steps(tmp_path: Path) -> None:
         (["--vec-env", "overlapped", "--n-envs", "1"], "overlapped needs 2 envs or more"),
         (["--residual", "--residual-floor-phases", "drilling"], "unknown floor phase(s) ['drilling']"),
         (["--residual-floor-phases", "drill"], "--residual-floor-phases needs --residual"),
+        (["--residual-speed-shield", "0.3"], "--residual-speed-shield needs --residual"),
+        (["--residual", "--residual-speed-shield", "-1"], "speed_shield"),
     ],
     ids=[
         "algorithm",
@@ -420,6 +447,8 @@ def test_the_same_seed_gives_the_same_first_512_steps(tmp_path: Path) -> None:
         "overlapped-one-env",
         "floor-phase",
         "floor-without-residual",
+        "shield-without-residual",
+        "negative-shield",
     ],
 )
 def test_bad_input_names_itself_and_exits_with_code_2(
