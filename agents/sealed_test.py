@@ -1,7 +1,7 @@
 """The final evaluation: the policies on the sealed test population, each run in the ledger.
 
     python -m agents.sealed_test --policies baseline tuned:results/tuned_damping/schedule.json \\
-        ppo:results/learned_on_tuned_f15_t025/selected/model.zip --operators 40 --guidance both --jobs 2
+        ppo:results/learned_on_tuned_armed_shield/selected/model.zip --operators 150 --guidance both --jobs 2
 
 The only command that draws people of the test population (``drill_env.human.TEST_SEED_START``
 on, in blocks of 100 000; ``open_test_block``). It runs ``agents.evaluate``'s comparison on the

@@ -6,7 +6,7 @@ out: results/evaluation
 policies:
 - baseline
 - tuned:results/tuned_damping/schedule.json
-- ppo:results/learned_on_tuned_f15_t025/selected/model.zip
+- ppo:results/learned_on_tuned_armed_shield/selected/model.zip
 reference: null
 trials: 1
 video: true

@@ -1,8 +1,8 @@
 command: agents.evaluate
-commit: 823a7bdee8eee527c1e6dcb7a471697eb3076d50
+commit: d97afb6d4a0832bdeed0c47fb43fed96445fa963
 env_id: drill_env/CurvedSurfaceDrilling-v2
 python: 3.11.7
-uncommitted_changes: false
+uncommitted_changes: true
 versions:
   drill_env: 0.1.0
   gymnasium: 1.4.0
