@@ -1,6 +1,6 @@
 """The search space of the damping-schedule family, with the reason for every range.
 
-Six spaces: ``paper`` moves only the numbers of the paper's Table I (free and near levels, the
+Eight spaces: ``paper`` moves only the numbers of the paper's Table I (free and near levels, the
 drilling damping, one ramp time, the near radius), for a quick study; ``approach`` moves the
 damping of the reach and of the near zone only (their levels, the ramps into them, the near radius;
 the near zone's without guidance in a study without), the contact phases at the paper's: without
@@ -9,7 +9,11 @@ guidance the person spends 27 of 44 J in the near zone aligning by hand and 9 J 
 search over every phase spent its trials where a light contact phase oscillates; ``damping`` moves every
 damping parameter of :class:`agents.policies.tuned.ScheduleParameters` (per-phase levels,
 per-transition ramps, the near radius, the free-motion speed law) at the paper's virtual mass (50
-kg, 10 kg m^2): the question the paper asks, and the headline's; ``full`` adds the per-phase virtual
+kg, 10 kg m^2): the question the paper asks, and the headline's; ``damping_steady`` is
+``damping`` without the free-motion speed law (its gain 0, the paper's), so that faster motion
+never lowers the damping: the law the ``damping`` study chose with guidance took up to 200 N s/m off
+a brisk reach, a positive feedback on a fast person that its 300-person check passed and a sealed
+block's tip-speed stop rode (docs/evaluation.md); ``full`` adds the per-phase virtual
 masses, an extension judged only on physics that limits a low mass (environment v2);
 ``approach_mass`` is ``approach`` with the virtual masses of the reach and the near zone, the mass
 extension of the study without guidance (the contact phases at the paper's damping and mass);
@@ -68,7 +72,9 @@ CONTACT_SPACES = ("approach_contact", "approach_armed")
 """The spaces of the near zone's contact law: studies without guidance only."""
 APPROACH_SPACES = ("approach", "approach_mass", *CONTACT_SPACES)
 """The spaces of the reach and the near zone only, the rest of a schedule the paper's."""
-SPACES = ("paper", "damping", "full", *APPROACH_SPACES)
+STEADY_SPACES = ("damping_steady",)
+"""The spaces whose free-motion damping does not fall with the person's speed."""
+SPACES = ("paper", "damping", *STEADY_SPACES, "full", *APPROACH_SPACES)
 
 _LEVELS = {
     "free": ((30.0, 300.0), (1.0, 20.0)),
@@ -133,9 +139,21 @@ def suggest(trial: optuna.trial.BaseTrial, space: str, guidance: bool) -> Schedu
         ramp_times=ramps,
         near_radius=trial.suggest_float("near_radius", *_NEAR_RADIUS),
         virtual_mass=masses,
-        free_speed_gain=trial.suggest_float("free_speed_gain", *_SPEED_GAIN),
-        free_damping_floor=trial.suggest_float("free_damping_floor", *_FLOOR),
+        **_speed_law(trial, space),
     )
+
+
+def _speed_law(trial: optuna.trial.BaseTrial, space: str) -> dict[str, float]:
+    """The free-motion speed law's parameters; none in a steady space (the paper's: no law)."""
+    if space in STEADY_SPACES:
+        return {
+            "free_speed_gain": PAPER_PARAMETERS.free_speed_gain,
+            "free_damping_floor": PAPER_PARAMETERS.free_damping_floor,
+        }
+    return {
+        "free_speed_gain": trial.suggest_float("free_speed_gain", *_SPEED_GAIN),
+        "free_damping_floor": trial.suggest_float("free_damping_floor", *_FLOOR),
+    }
 
 
 def _suggest_approach(trial: optuna.trial.BaseTrial, guidance: bool, masses: bool) -> ScheduleParameters:
@@ -260,8 +278,9 @@ def schedule_point(parameters: ScheduleParameters, space: str, guidance: bool) -
             point[f"mass_{phase}_translational"] = _clip(masses[0], _MASS[0])
             point[f"mass_{phase}_rotational"] = _clip(masses[1], _MASS[1])
     point["near_radius"] = _clip(parameters.near_radius, _NEAR_RADIUS)
-    point["free_speed_gain"] = _clip(parameters.free_speed_gain, _SPEED_GAIN)
-    point["free_damping_floor"] = _clip(parameters.free_damping_floor, _FLOOR)
+    if space not in STEADY_SPACES:  # a steady space drops a schedule's speed law
+        point["free_speed_gain"] = _clip(parameters.free_speed_gain, _SPEED_GAIN)
+        point["free_damping_floor"] = _clip(parameters.free_damping_floor, _FLOOR)
     return point
 
 

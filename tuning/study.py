@@ -38,6 +38,7 @@ import yaml
 
 import drill_env
 from agents.evaluation.episodes import run_episodes, training_episodes
+from agents.evaluation.safety import SAFETY_PEOPLE
 from agents.optuna_backend import PRUNERS, SAMPLERS, StorageError, describe, recover_dead_trials
 from agents.policies.paper import PaperSchedule
 from agents.policies.tuned import load_schedule
@@ -90,7 +91,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument(
         "--safety-people",
         type=int,
-        default=300,
+        default=SAFETY_PEOPLE,
         help="validation people a candidate must complete without a stop before it is named (0: no check)",
     )
     parser.add_argument(

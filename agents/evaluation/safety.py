@@ -8,7 +8,14 @@ that a study or a learner would name is first played by ``people`` validation op
 from :data:`SAFETY_SEED_START` on, one episode each, the same people for every policy) in each
 condition, and accepted only with no stop of any kind (a safety limit, the oscillation stop, a
 diverged simulation). The stop rate's one-sided 95 % upper bound (Clopper-Pearson) is reported
-with it: 0 stops in 300 bounds the rate below 1.0 %.
+with it: 0 stops in 300 bounds the rate below 1.0 %, 0 in 1000 below 0.3 %.
+
+The default is 1000 people, not the 300 that bound a rate below 1 %: a gate of 300 cannot see the
+rates that matter here. The tuned schedule of the sealed blocks 3-5 with guidance passed 0 of 300
+and then stopped 3 of 1000 validation people (``results/safety/tuned_WH_1000``), a rate of about
+0.3 %, which 300 people pass 4 times in 10 (0.997^300 = 0.41) and a block of 150 catches about a
+third of the time (1 - 0.997^150 = 0.36): blocks 3 and 5 did. 1000 people pass it 5 times in 100
+(0.997^1000 = 0.05).
 
 The episodes run in chunks: a candidate that stops is rejected at the end of the chunk that found
 the stop, without playing the rest; each episode is a file (``agents.evaluation.jobs``), so that an
@@ -27,8 +34,8 @@ from agents.evaluation.jobs import CONDITIONS, PlannedEpisode, PolicySource, rea
 from agents.evaluation.plan import run_planned
 from drill_env.human import HELD_OUT_SEED_START
 
-SAFETY_PEOPLE = 300
-"""Validation people per condition a candidate must complete without a stop (bound < 1 %)."""
+SAFETY_PEOPLE = 1000
+"""Validation people per condition a candidate must complete without a stop (bound < 0.3 %)."""
 SAFETY_SEED_START = HELD_OUT_SEED_START + 100_000
 """The first person of the check: seeds 1 100 000 onwards, validation people that no report,
 calibration or development run has used."""

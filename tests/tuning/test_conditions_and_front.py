@@ -55,6 +55,31 @@ def test_the_damping_space_leaves_the_papers_mass_and_holds_the_papers_schedule(
     assert drawn.virtual_mass is None and not drawn.control_mass
 
 
+def test_the_steady_space_never_lowers_the_free_damping_as_the_person_speeds_up() -> None:
+    """Every schedule it draws plays the same free-motion damping at rest and at 0.4 m/s (the
+    ``damping`` space's law took up to 200 N s/m off there), and a schedule with a law enqueued
+    into it loses the law but keeps its levels."""
+    study = optuna.create_study(sampler=optuna.samplers.RandomSampler(seed=3))
+    at_rest, fast = _observation(True), _observation(True)
+    fast[INDEX["tip_vx"]] = 0.4
+    for _ in range(20):
+        trial = study.ask()
+        drawn = suggest(trial, "damping_steady", True)
+        assert "free_speed_gain" not in trial.params and drawn.free_speed_gain == 0.0
+        policy = TunedSchedule(drawn)
+        levels = [damping_from_action(policy.predict(o, deterministic=True)[0]) for o in (at_rest, fast)]
+        np.testing.assert_array_equal(levels[0], levels[1])
+    with_law = ScheduleParameters(free_damping=(150.0, 12.0), free_speed_gain=425.0, free_damping_floor=48.0)
+    point = schedule_point(with_law, "damping_steady", True)
+    assert "free_speed_gain" not in point and point["free_translational"] == 150.0
+    # The comparison above can fail: played by the same rule, the law's schedule slows with speed.
+    law = [
+        damping_from_action(TunedSchedule(with_law).predict(o, deterministic=True)[0])[0]
+        for o in (at_rest, fast)
+    ]
+    assert law[0] > 100.0 and law[1] == pytest.approx(48.0, rel=1e-6)  # 425 x 0.4 m/s: down to its floor
+
+
 @pytest.mark.parametrize("guidance", [True, False])
 def test_the_approach_space_moves_the_reach_and_the_near_zone_of_its_condition_only(guidance: bool) -> None:
     study = optuna.create_study()
