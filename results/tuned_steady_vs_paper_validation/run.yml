@@ -1,0 +1,12 @@
+command: agents.evaluate
+commit: 4834f4868a9e6b39d5bd5f12d1d618944aabfcf7
+env_id: drill_env/CurvedSurfaceDrilling-v2
+python: 3.11.7
+uncommitted_changes: true
+versions:
+  drill_env: 0.1.0
+  gymnasium: 1.4.0
+  mujoco: 4.0.0
+  numba: 0.68.1
+  numpy: 2.4.6
+  scipy: 1.17.1
