@@ -1,5 +1,5 @@
 command: agents.evaluate
-commit: d97afb6d4a0832bdeed0c47fb43fed96445fa963
+commit: 24718566f7770cfecb97ffd30f50f3618a62b15b
 env_id: drill_env/CurvedSurfaceDrilling-v2
 python: 3.11.7
 uncommitted_changes: true
