@@ -2,7 +2,7 @@
 people in each condition (``agents.evaluation.safety``).
 
     python -m agents.safety_check --policy tuned:results/tuned_damping/schedule.json \\
-        [--people 300] [--guidance both] [--jobs 2] [--all] [--out runs/safety/NAME]
+        [--people 1000] [--guidance both] [--jobs 2] [--all] [--out runs/safety/NAME]
 
 Prints, per condition, the stops (and how each ended), the people played and the stop rate's 95 %
 upper bound, and writes them to ``--out`` (``safety.md``, ``safety.json``, the episodes). Without

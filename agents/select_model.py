@@ -1,13 +1,13 @@
 """Which model of a training run to use: the best on its validation people that also completes
 without a stop for hundreds of validation people in each condition.
 
-    python -m agents.select_model --run results/learned_both [--candidates 3] [--people 300] [--jobs 2]
+    python -m agents.select_model --run results/learned_both [--candidates 3] [--people 1000] [--jobs 2]
 
 A run keeps the model that scored best on its validation people (``best/``), a dozen episodes
 every few tens of thousands of steps: enough to rank models, too few to say that one is safe. So
 the run's evaluations are ranked by their mean validation return (an evaluation with a stop is
 skipped), the checkpoint of each of the best ``--candidates`` is played by the safety check's
-people (``agents.evaluation.safety``: 300 per condition, seeds from 1 100 000), best first, and the
+people (``agents.evaluation.safety``: 1000 per condition, seeds from 1 100 000), best first, and the
 first with no stop is copied to ``RUN/selected/`` (its model, its normalisation statistics and the
 run's ``config.yml``, so that ``ppo:RUN/selected/model.zip`` loads as it trained). ``selection.md``
 says what each candidate did. Exit code 0 when a model was selected, 1 when none passed.

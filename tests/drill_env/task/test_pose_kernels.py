@@ -2,11 +2,17 @@
 and the guidance's, the person's and the observation's own), on random poses and the edge cases
 of the rotations (no turn, a tiny one, a half turn, zero components).
 
-Where numpy's BLAS sums 3 x 3 products as the kernels do (OpenBLAS on x86-64 with FMA: checked
-on a probe first), the kernels must give numpy's numbers to the bit, signed zeros included, as
-the behaviour fingerprint needs; elsewhere they must agree to rounding."""
+Where numpy's BLAS sums 3 x 3 products as the kernels do (OpenBLAS on x86-64 with FMA) and its
+``arctan2``, ``hypot`` and ``arccos`` are the C library's, which the kernels call (both checked on a
+probe first), the kernels must give numpy's numbers to the bit, signed zeros included, as the
+behaviour fingerprint needs; elsewhere they must agree to rounding. On a CPU with AVX-512 numpy
+dispatches those three to SIMD loops of its own that differ from the C library's in the last bit
+for some inputs (an AMD EPYC with AVX-512: 133, 11 and 190 of 2000 random inputs); the kernels
+are then held to rounding, and the fingerprint, recorded with the kernels, to the bit."""
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 import pytest
@@ -29,7 +35,23 @@ def _blas_sums_as_the_kernels() -> bool:
     return True
 
 
-EXACT = _blas_sums_as_the_kernels()
+def _numpy_math_is_the_c_librarys() -> bool:
+    """Whether numpy's scalar ``arctan2``, ``hypot`` and ``arccos`` here are ``math``'s (the C
+    library's, as the compiled kernels call it)."""
+    rng = np.random.default_rng(0)
+    for _ in range(500):
+        y, x = rng.normal(size=2)
+        cosine = math.tanh(y)
+        if (
+            np.arctan2(np.float64(y), np.float64(x)) != math.atan2(y, x)
+            or np.hypot(np.float64(y), np.float64(x)) != math.hypot(y, x)
+            or np.arccos(np.float64(cosine)) != math.acos(cosine)
+        ):
+            return False
+    return True
+
+
+EXACT = _blas_sums_as_the_kernels() and _numpy_math_is_the_c_librarys()
 
 
 def same(got: object, want: object) -> None:
