@@ -1,6 +1,6 @@
 """The search space of the damping-schedule family, with the reason for every range.
 
-Eight spaces: ``paper`` moves only the numbers of the paper's Table I (free and near levels, the
+Nine spaces: ``paper`` moves only the numbers of the paper's Table I (free and near levels, the
 drilling damping, one ramp time, the near radius), for a quick study; ``approach`` moves the
 damping of the reach and of the near zone only (their levels, the ramps into them, the near radius;
 the near zone's without guidance in a study without), the contact phases at the paper's: without
@@ -13,7 +13,11 @@ kg, 10 kg m^2): the question the paper asks, and the headline's; ``damping_stead
 ``damping`` without the free-motion speed law (its gain 0, the paper's), so that faster motion
 never lowers the damping: the law the ``damping`` study chose with guidance took up to 200 N s/m off
 a brisk reach, a positive feedback on a fast person that its 300-person check passed and a sealed
-block's tip-speed stop rode (docs/evaluation.md); ``full`` adds the per-phase virtual
+block's tip-speed stop rode (docs/evaluation.md); ``damping_steady_armed`` is ``damping_steady``
+with the ramp into the near zone at most 0.3 s (the stability guard's arm time): the steady
+study's trial 397 ramps into its near zone over 2 s, and the learned policies on it stopped
+validation people whose bit met the sheet in the near zone with the damping at half its level
+(docs/learning.md); ``full`` adds the per-phase virtual
 masses, an extension judged only on physics that limits a low mass (environment v2);
 ``approach_mass`` is ``approach`` with the virtual masses of the reach and the near zone, the mass
 extension of the study without guidance (the contact phases at the paper's damping and mass);
@@ -72,7 +76,7 @@ CONTACT_SPACES = ("approach_contact", "approach_armed")
 """The spaces of the near zone's contact law: studies without guidance only."""
 APPROACH_SPACES = ("approach", "approach_mass", *CONTACT_SPACES)
 """The spaces of the reach and the near zone only, the rest of a schedule the paper's."""
-STEADY_SPACES = ("damping_steady",)
+STEADY_SPACES = ("damping_steady", "damping_steady_armed")
 """The spaces whose free-motion damping does not fall with the person's speed."""
 SPACES = ("paper", "damping", *STEADY_SPACES, "full", *APPROACH_SPACES)
 
@@ -93,6 +97,7 @@ _CONTACT_TIME = (0.0, 0.6)
 _CONTACT_RAMP = (0.0, 1.0)
 _ARMED_TIME = (0.3, 0.6)
 _ARMED_RAMP = (0.0, 0.2)
+_ARMED_RAMP_NEAR = (0.0, 0.3)
 
 
 def suggest(trial: optuna.trial.BaseTrial, space: str, guidance: bool) -> ScheduleParameters:
@@ -119,7 +124,13 @@ def suggest(trial: optuna.trial.BaseTrial, space: str, guidance: bool) -> Schedu
             trial.suggest_float("near_without_guidance_translational", t_low, t_high, log=True),
             trial.suggest_float("near_without_guidance_rotational", r_low, r_high, log=True),
         )
-    ramps = {phase: trial.suggest_float(f"ramp_{phase}", *_RAMP) for phase in SCHEDULE_PHASES}
+    ramps = {
+        phase: trial.suggest_float(
+            f"ramp_{phase}",
+            *(_ARMED_RAMP_NEAR if phase == "near" and space == "damping_steady_armed" else _RAMP),
+        )
+        for phase in SCHEDULE_PHASES
+    }
     masses = None
     if space == "full":
         masses = {
@@ -247,7 +258,14 @@ def paper_point(space: str, guidance: bool) -> dict[str, float]:
             "ramp": 1.0,
             "near_radius": paper.near_radius,
         }
-    return schedule_point(paper, space, guidance)  # Table I lies within every range: no clipping
+    return schedule_point(paper, space, guidance)  # clipped only where holds_paper says so
+
+
+def holds_paper(space: str, guidance: bool) -> bool:
+    """Whether ``space`` holds the paper's schedule: not ``damping_steady_armed``, whose ramp into
+    the near zone stops at 0.3 s where the paper's takes 1 s (its :func:`paper_point` is the
+    nearest schedule, not the paper's, and a study must not score it as the paper's)."""
+    return suggest(optuna.trial.FixedTrial(paper_point(space, guidance)), space, guidance) == PAPER_PARAMETERS
 
 
 def schedule_point(parameters: ScheduleParameters, space: str, guidance: bool) -> dict[str, float]:
@@ -272,7 +290,8 @@ def schedule_point(parameters: ScheduleParameters, space: str, guidance: bool) -
         point["near_without_guidance_translational"] = _clip(translational, t_range)
         point["near_without_guidance_rotational"] = _clip(rotational, r_range)
     for phase in SCHEDULE_PHASES:
-        point[f"ramp_{phase}"] = _clip(parameters.ramp_times[phase], _RAMP)
+        armed = phase == "near" and space == "damping_steady_armed"
+        point[f"ramp_{phase}"] = _clip(parameters.ramp_times[phase], _ARMED_RAMP_NEAR if armed else _RAMP)
         if space == "full":
             masses = parameters.virtual_mass[phase] if parameters.virtual_mass is not None else PAPER_MASS
             point[f"mass_{phase}_translational"] = _clip(masses[0], _MASS[0])

@@ -46,7 +46,7 @@ from drill_env.errors import BadValueError
 from drill_env.runinfo import write_run_info
 from tuning.objective import OBJECTIVES, Objective, PaperReference
 from tuning.report import write_report
-from tuning.space import CONTACT_SPACES, SPACES, paper_point, schedule_point
+from tuning.space import CONTACT_SPACES, SPACES, holds_paper, paper_point, schedule_point
 from tuning.stored_study import load_study, open_study
 
 DEFAULT_STUDY = "drill-schedule"
@@ -290,7 +290,9 @@ def main(argv: list[str] | None = None) -> int:
     if recovered:
         print(f"trials {recovered} of a dead worker failed and enqueued again")
     if created:
-        study.enqueue_trial(paper_point(args.space, args.guidance), user_attrs={"paper": True})
+        # A space that cannot hold the paper's schedule starts from the nearest one, not named the paper.
+        tag = "paper" if holds_paper(args.space, args.guidance) else "nearest_to_paper"
+        study.enqueue_trial(paper_point(args.space, args.guidance), user_attrs={tag: True})
         for path, point in zip(args.enqueue, args.enqueued, strict=True):
             study.enqueue_trial(point, user_attrs={"enqueued": str(path)})
     reference = _paper_reference(study, args)

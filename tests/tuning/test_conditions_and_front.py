@@ -25,7 +25,7 @@ from drill_env.rl.actions import damping_from_action
 from drill_env.rl.observation import OBSERVATION_NAMES
 from tuning.combine import main as combine_main
 from tuning.pareto import non_dominated
-from tuning.space import paper_point, schedule_point, suggest
+from tuning.space import holds_paper, paper_point, schedule_point, suggest
 
 INDEX = {name: i for i, name in enumerate(OBSERVATION_NAMES)}
 
@@ -78,6 +78,18 @@ def test_the_steady_space_never_lowers_the_free_damping_as_the_person_speeds_up(
         for o in (at_rest, fast)
     ]
     assert law[0] > 100.0 and law[1] == pytest.approx(48.0, rel=1e-6)  # 425 x 0.4 m/s: down to its floor
+
+
+def test_the_armed_steady_space_ramps_into_the_near_zone_within_0_3_s_and_does_not_hold_the_paper() -> None:
+    study = optuna.create_study(sampler=optuna.samplers.RandomSampler(seed=5))
+    ramps = [suggest(study.ask(), "damping_steady_armed", True).ramp_times for _ in range(40)]
+    assert max(r["near"] for r in ramps) <= 0.3 and max(r["free"] for r in ramps) > 0.3
+    assert holds_paper("damping_steady", True) and holds_paper("damping", False)
+    assert not holds_paper("damping_steady_armed", True)  # the paper ramps for 1 s
+    nearest = suggest(
+        optuna.trial.FixedTrial(paper_point("damping_steady_armed", True)), "damping_steady_armed", True
+    )
+    assert nearest == replace(PAPER_PARAMETERS, ramp_times={**PAPER_PARAMETERS.ramp_times, "near": 0.3})
 
 
 @pytest.mark.parametrize("guidance", [True, False])
