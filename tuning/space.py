@@ -261,11 +261,15 @@ def paper_point(space: str, guidance: bool) -> dict[str, float]:
     return schedule_point(paper, space, guidance)  # clipped only where holds_paper says so
 
 
-def holds_paper(space: str, guidance: bool) -> bool:
+def holds_paper(space: str) -> bool:
     """Whether ``space`` holds the paper's schedule: not ``damping_steady_armed``, whose ramp into
     the near zone stops at 0.3 s where the paper's takes 1 s (its :func:`paper_point` is the
     nearest schedule, not the paper's, and a study must not score it as the paper's)."""
-    return suggest(optuna.trial.FixedTrial(paper_point(space, guidance)), space, guidance) == PAPER_PARAMETERS
+    if space not in SPACES:
+        raise ValueError(f"unknown search space {space!r}; the spaces are {', '.join(SPACES)}")
+    # Table I lies within every other space's ranges (the mass and contact-law spaces hold it as
+    # the paper's masses and a law whose two levels are the same, which plays as the paper's).
+    return space != "damping_steady_armed"
 
 
 def schedule_point(parameters: ScheduleParameters, space: str, guidance: bool) -> dict[str, float]:

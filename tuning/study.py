@@ -291,7 +291,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"trials {recovered} of a dead worker failed and enqueued again")
     if created:
         # A space that cannot hold the paper's schedule starts from the nearest one, not named the paper.
-        tag = "paper" if holds_paper(args.space, args.guidance) else "nearest_to_paper"
+        tag = "paper" if holds_paper(args.space) else "nearest_to_paper"
         study.enqueue_trial(paper_point(args.space, args.guidance), user_attrs={tag: True})
         for path, point in zip(args.enqueue, args.enqueued, strict=True):
             study.enqueue_trial(point, user_attrs={"enqueued": str(path)})

@@ -84,8 +84,8 @@ def test_the_armed_steady_space_ramps_into_the_near_zone_within_0_3_s_and_does_n
     study = optuna.create_study(sampler=optuna.samplers.RandomSampler(seed=5))
     ramps = [suggest(study.ask(), "damping_steady_armed", True).ramp_times for _ in range(40)]
     assert max(r["near"] for r in ramps) <= 0.3 and max(r["free"] for r in ramps) > 0.3
-    assert holds_paper("damping_steady", True) and holds_paper("damping", False)
-    assert not holds_paper("damping_steady_armed", True)  # the paper ramps for 1 s
+    assert holds_paper("damping_steady") and holds_paper("damping") and holds_paper("approach_armed")
+    assert not holds_paper("damping_steady_armed")  # the paper ramps for 1 s
     nearest = suggest(
         optuna.trial.FixedTrial(paper_point("damping_steady_armed", True)), "damping_steady_armed", True
     )
