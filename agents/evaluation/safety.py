@@ -67,6 +67,10 @@ class SafetyResult:
     """Episodes that raised (counted as not completed, so never safe)."""
     unfinished: int = 0
     """Episodes that ended without a stop but with a hole left (the time limit)."""
+    largest_force: float = 0.0
+    """The largest interaction force of any person played [N]: how near the limit the check came."""
+    largest_tip_speed: float = 0.0
+    """The largest tip speed of any person played [m/s]."""
 
     @property
     def bound(self) -> float:
@@ -92,7 +96,8 @@ class SafetyResult:
         failed += f", {self.unfinished} unfinished (time limit)" if self.unfinished else ""
         return (
             f"{self.policy} {self.condition}: {stopped}{failed} in {self.ran} of {self.people} people, "
-            f"stop rate < {100 * self.bound:.1f} % (95 %): {verdict}"
+            f"stop rate < {100 * self.bound:.1f} % (95 %): {verdict}; largest force "
+            f"{self.largest_force:.1f} N, largest tip speed {self.largest_tip_speed:.3f} m/s"
         )
 
 
@@ -135,15 +140,29 @@ def check_safety(
 
 def _tally(label: str, condition: str, people: int, played: list[PlannedEpisode], out: Path) -> SafetyResult:
     stops, failed, unfinished, terminations = 0, 0, 0, {}
+    largest_force, largest_tip_speed = 0.0, 0.0
     for episode in played:
         document = read_document(episode.path(out))
         if document is None or document.get("error") is not None:
             failed += 1
             continue
         record = document["record"]
+        largest_force = max(largest_force, float(record["peak_force"]))
+        largest_tip_speed = max(largest_tip_speed, float(record["peak_tip_speed"]))
         if record["stopped"]:
             stops += 1
             terminations[record["termination"]] = terminations.get(record["termination"], 0) + 1
         elif record["holes_drilled"] < record["holes_total"]:
             unfinished += 1
-    return SafetyResult(label, condition, people, len(played), stops, terminations, failed, unfinished)
+    return SafetyResult(
+        label,
+        condition,
+        people,
+        len(played),
+        stops,
+        terminations,
+        failed,
+        unfinished,
+        largest_force,
+        largest_tip_speed,
+    )

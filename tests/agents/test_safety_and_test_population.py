@@ -59,6 +59,8 @@ def test_a_policy_that_stops_is_rejected_at_the_chunk_that_found_it(tmp_path: Pa
     assert result.ran == 2 and result.stops == 2 and not result.safe
     assert result.terminations == {"speed": 2}
     assert result.bound == 1.0  # 2 stops in 2
+    # The stop comes at the tick that passes 2 cm/s: the largest speed seen is just above it.
+    assert 0.02 < result.largest_tip_speed < 0.025
 
 
 @pytest.mark.slow

@@ -1,8 +1,8 @@
 command: agents.safety_check
-commit: 24718566f7770cfecb97ffd30f50f3618a62b15b
+commit: 6bf542f7f57b85ca3a4b1b4788f8ae20dd6c21c0
 env_id: drill_env/CurvedSurfaceDrilling-v2
 python: 3.11.7
-uncommitted_changes: false
+uncommitted_changes: true
 versions:
   drill_env: 0.1.0
   gymnasium: 1.4.0

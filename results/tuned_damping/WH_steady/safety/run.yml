@@ -1,0 +1,12 @@
+command: agents.safety_check
+commit: 6bf542f7f57b85ca3a4b1b4788f8ae20dd6c21c0
+env_id: drill_env/CurvedSurfaceDrilling-v2
+python: 3.11.7
+uncommitted_changes: true
+versions:
+  drill_env: 0.1.0
+  gymnasium: 1.4.0
+  mujoco: 4.0.0
+  numba: 0.68.1
+  numpy: 2.4.6
+  scipy: 1.17.1

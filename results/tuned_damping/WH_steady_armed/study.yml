@@ -1,0 +1,9 @@
+env_id: drill_env/CurvedSurfaceDrilling-v2
+guidance: true
+max_time_increase: 0.05
+objectives: effort
+operators: 10
+seed: 0
+space: damping_steady_armed
+storage: results/tuned_damping/WH_steady_armed/study.journal
+study_name: drill-schedule-damping-steady-armed-WH
