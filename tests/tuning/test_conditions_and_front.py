@@ -57,7 +57,7 @@ def test_the_damping_space_leaves_the_papers_mass_and_holds_the_papers_schedule(
 
 def test_the_steady_space_never_lowers_the_free_damping_as_the_person_speeds_up() -> None:
     """Every schedule it draws plays the same free-motion damping at rest and at 0.4 m/s (the
-    ``damping`` space's law took up to 200 N s/m off there), and a schedule with a law enqueued
+    ``damping`` space's law can take up to 400 N s/m off there), and a schedule with a law enqueued
     into it loses the law but keeps its levels."""
     study = optuna.create_study(sampler=optuna.samplers.RandomSampler(seed=3))
     at_rest, fast = _observation(True), _observation(True)

@@ -8,7 +8,8 @@ probe first), the kernels must give numpy's numbers to the bit, signed zeros inc
 behaviour fingerprint needs; elsewhere they must agree to rounding. On a CPU with AVX-512 numpy
 dispatches those three to SIMD loops of its own that differ from the C library's in the last bit
 for some inputs (an AMD EPYC with AVX-512: 133, 11 and 190 of 2000 random inputs); the kernels
-are then held to rounding, and the fingerprint, recorded with the kernels, to the bit."""
+are then held to rounding (and ``tests/test_fingerprint.py`` to its relative 1e-9: on that CPU
+104 of its numbers differ in their last bits, docs/performance.md)."""
 
 from __future__ import annotations
 
