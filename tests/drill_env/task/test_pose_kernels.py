@@ -7,7 +7,7 @@ Where numpy's BLAS sums 3 x 3 products as the kernels do (OpenBLAS on x86-64 wit
 probe first), the kernels must give numpy's numbers to the bit, signed zeros included, as the
 behaviour fingerprint needs; elsewhere they must agree to rounding. On a CPU with AVX-512 numpy
 dispatches those three to SIMD loops of its own that differ from the C library's in the last bit
-for some inputs (an AMD EPYC with AVX-512: 133, 11 and 190 of 2000 random inputs); the kernels
+for some inputs (seen on an AMD EPYC with AVX-512); the kernels
 are then held to rounding (and ``tests/test_fingerprint.py`` to its relative 1e-9: on that CPU
 104 of its numbers differ in their last bits, docs/performance.md)."""
 
