@@ -125,11 +125,7 @@ def suggest(trial: optuna.trial.BaseTrial, space: str, guidance: bool) -> Schedu
             trial.suggest_float("near_without_guidance_rotational", r_low, r_high, log=True),
         )
     ramps = {
-        phase: trial.suggest_float(
-            f"ramp_{phase}",
-            *(_ARMED_RAMP_NEAR if phase == "near" and space == "damping_steady_armed" else _RAMP),
-        )
-        for phase in SCHEDULE_PHASES
+        phase: trial.suggest_float(f"ramp_{phase}", *_ramp_range(phase, space)) for phase in SCHEDULE_PHASES
     }
     masses = None
     if space == "full":
@@ -152,6 +148,11 @@ def suggest(trial: optuna.trial.BaseTrial, space: str, guidance: bool) -> Schedu
         virtual_mass=masses,
         **_speed_law(trial, space),
     )
+
+
+def _ramp_range(phase: str, space: str) -> tuple[float, float]:
+    """The range of the ramp into ``phase``: the near zone's armed in ``damping_steady_armed``."""
+    return _ARMED_RAMP_NEAR if phase == "near" and space == "damping_steady_armed" else _RAMP
 
 
 def _speed_law(trial: optuna.trial.BaseTrial, space: str) -> dict[str, float]:
@@ -294,8 +295,7 @@ def schedule_point(parameters: ScheduleParameters, space: str, guidance: bool) -
         point["near_without_guidance_translational"] = _clip(translational, t_range)
         point["near_without_guidance_rotational"] = _clip(rotational, r_range)
     for phase in SCHEDULE_PHASES:
-        armed = phase == "near" and space == "damping_steady_armed"
-        point[f"ramp_{phase}"] = _clip(parameters.ramp_times[phase], _ARMED_RAMP_NEAR if armed else _RAMP)
+        point[f"ramp_{phase}"] = _clip(parameters.ramp_times[phase], _ramp_range(phase, space))
         if space == "full":
             masses = parameters.virtual_mass[phase] if parameters.virtual_mass is not None else PAPER_MASS
             point[f"mass_{phase}_translational"] = _clip(masses[0], _MASS[0])
