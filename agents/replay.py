@@ -1,5 +1,5 @@
-"""One person's session played again, told phase by phase: where and when a stop came, and what
-damping the policy ran with up to it.
+"""One person's session played again, told phase by phase: where and when a stop came, what
+damping the policy ran with up to it, and how hard the sheet pushed on the bit.
 
     python -m agents.replay --policy ppo:results/learned_on_tuned_f15_t025/selected/model.zip \\
         --operator 1100814 --guidance on [--trial 0]
@@ -37,10 +37,15 @@ class Segment:
     damping_low: float
     damping_high: float
     peak_oscillation_power: float
+    peak_contact_force: float
 
 
 def segments(
-    time: np.ndarray, phase: np.ndarray, damping: np.ndarray, oscillation_power: np.ndarray
+    time: np.ndarray,
+    phase: np.ndarray,
+    damping: np.ndarray,
+    oscillation_power: np.ndarray,
+    contact_force: np.ndarray,
 ) -> list[Segment]:
     """The trace's policy steps grouped into phases; the next hole starts with the free motion
     after a retraction."""
@@ -51,9 +56,18 @@ def segments(
             continue
         name = PHASE_NAMES[int(phase[start])]
         hole += bool(found) and found[-1].phase == "retract" and name != "done"
-        part, power = damping[start:i], oscillation_power[start:i]
+        part, power, contact = damping[start:i], oscillation_power[start:i], contact_force[start:i]
         found.append(
-            Segment(name, hole, float(time[start]), float(time[i - 1]), part.min(), part.max(), power.max())
+            Segment(
+                name,
+                hole,
+                float(time[start]),
+                float(time[i - 1]),
+                part.min(),
+                part.max(),
+                power.max(),
+                contact.max(),
+            )
         )
         start = i
     return found
@@ -62,7 +76,13 @@ def segments(
 def describe(label: str, condition: str, operator: int, result: dict) -> str:
     """The replay as text: how the session ended, then its phases."""
     record, trace = result["record"], result["trace"]
-    parts = segments(trace["time"], trace["phase"], trace["damping"][:, 0], trace["oscillation_power"])
+    parts = segments(
+        trace["time"],
+        trace["phase"],
+        trace["damping"][:, 0],
+        trace["oscillation_power"],
+        trace["contact_force"],
+    )
     last = parts[-1]
     ended = record["termination"]
     holes = int(record["holes_total"])
@@ -74,14 +94,17 @@ def describe(label: str, condition: str, operator: int, result: dict) -> str:
         f"peak oscillation power {record['peak_oscillation_power']:.1f}, "
         f"peak force {record['peak_force']:.1f} N, peak tip speed {record['peak_tip_speed']:.3f} m/s",
         "",
-        "| from [s] | to [s] | phase | hole | translational damping [N s/m] | peak oscillation power [N^2] |",
-        "|---|---|---|---|---|---|",
+        "| from [s] | to [s] | phase | hole | translational damping [N s/m] | peak oscillation power [N^2] "
+        "| peak sheet contact [N] |",
+        "|---|---|---|---|---|---|---|",
     ]
     for part in parts:
         lines.append(
             f"| {part.start:.1f} | {part.end:.1f} | {part.phase} | {part.hole} | "
-            f"{part.damping_low:.0f}-{part.damping_high:.0f} | {part.peak_oscillation_power:.1f} |"
+            f"{part.damping_low:.0f}-{part.damping_high:.0f} | {part.peak_oscillation_power:.1f} | "
+            f"{part.peak_contact_force:.1f} |"
         )
+    lines += ["", "Both peaks are sampled at the policy's steps: the 1 kHz tick between them can go higher."]
     return "\n".join(lines)
 
 

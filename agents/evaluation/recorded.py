@@ -54,11 +54,12 @@ def run_recorded_episode(
 
     The trace (numpy arrays, under ``"trace"``): at each policy step ``time`` [s], ``damping``
     (translational, rotational), ``phase`` (``drill_env.task.guidance.Phase``), ``human_force`` (norm,
-    N), ``oscillation_power`` (the oscillation stop's measure, its
-    window's mean, N^2); and the interaction force ``force`` (x, y, z, N) at ``force_time``, 200 Hz.
+    N), ``oscillation_power`` (the oscillation stop's measure, its window's mean, N^2),
+    ``contact_force`` (the sheet's force on the bit, norm, N: what a force stop before the lock
+    comes from); and the interaction force ``force`` (x, y, z, N) at ``force_time``, 200 Hz.
     """
     env = make_env({**(env_kwargs or {}), "operator": episode.operator})
-    steps: list[tuple[float, float, float, int, float, float]] = []
+    steps: list[tuple[float, float, float, int, float, float, float]] = []
 
     def keep(info: dict) -> None:
         steps.append(
@@ -68,6 +69,7 @@ def run_recorded_episode(
                 int(env.task.phase),
                 float(np.linalg.norm(info["human_wrench"][:3])),
                 env.cell.oscillation_window_power,
+                float(np.linalg.norm(env.cell.contact_force)),
             )
         )
 
@@ -80,7 +82,7 @@ def run_recorded_episode(
     }
     result = {"record": record, **extra}
     if keep_trace:
-        table = np.array(steps, dtype=float).reshape(-1, 6)
+        table = np.array(steps, dtype=float).reshape(-1, 7)
         kept = force_log[::TRACE_DECIMATION] if force_log.size else np.zeros((0, 3))
         if force_log.shape[0] >= 64:
             from scipy import signal
@@ -92,6 +94,7 @@ def run_recorded_episode(
             "phase": table[:, 3].astype(np.int8),
             "human_force": table[:, 4],
             "oscillation_power": table[:, 5],
+            "contact_force": table[:, 6],
             "force_time": np.arange(kept.shape[0]) * TRACE_DECIMATION / CONTROL_RATE,
             "force": kept.astype(np.float32),
         }

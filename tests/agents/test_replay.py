@@ -17,7 +17,7 @@ def test_segments_group_the_steps_by_phase_and_count_a_hole_per_retraction() -> 
     phase = np.repeat(np.array([int(p) for p in order]), 2)
     time = np.arange(len(phase)) * 0.1
     damping = np.arange(len(phase), dtype=float) * 10.0
-    found = segments(time, phase, damping, damping / 100.0)
+    found = segments(time, phase, damping, damping / 100.0, damping / 10.0)
     assert [(s.phase, s.hole) for s in found] == [
         ("free", 1),
         ("near", 1),
@@ -29,6 +29,7 @@ def test_segments_group_the_steps_by_phase_and_count_a_hole_per_retraction() -> 
     assert (found[1].start, found[1].end) == pytest.approx((0.2, 0.3))
     assert (found[1].damping_low, found[1].damping_high) == (20.0, 30.0)
     assert found[1].peak_oscillation_power == 0.3
+    assert found[1].peak_contact_force == 3.0
 
 
 def test_a_replay_is_the_evaluations_episode_and_walks_the_guidance_phases(capsys) -> None:
@@ -48,6 +49,14 @@ def test_a_replay_is_the_evaluations_episode_and_walks_the_guidance_phases(capsy
     # metric's peak over every tick, and never above it.
     sampled_peak = max(float(row[5].strip(" |")) for row in rows)
     assert 0.8 * record["peak_oscillation_power"] <= sampled_peak <= record["peak_oscillation_power"] + 0.05
+    # The sheet pushes on the bit only once it is there: nothing in the first reach, and while
+    # drilling a thrust above the chisel edge's threshold of Machinery's Handbook for the 3 mm bit in
+    # aluminium (0.007 K_d D^2 J = 0.007 * 7000 * 3^2 * 0.030 = 13.2 N) and below its thrust at
+    # 0.02 mm/rev, a feed of 1 mm/s at 3000 rpm (63 N, PARAMETERS.md 4.1).
+    contact = {(row[2], int(row[3])): float(row[6].strip(" |")) for row in rows}
+    assert contact[("free", 1)] == 0.0
+    for hole in (1, 2, 3):
+        assert 13.2 < contact[("drill", hole)] < 63.0
 
 
 def test_a_person_of_the_sealed_test_population_is_refused(capsys) -> None:
