@@ -90,7 +90,7 @@ def describe(label: str, condition: str, operator: int, result: dict) -> str:
     lines = [
         f"{label} {condition}, operator {operator} (seed {record['seed']}): "
         f"{ended} at {record['t_tot']:.2f} s{where}",
-        f"E_tot {record['E_tot']:.2f} J, {int(record['holes_drilled'])} holes drilled, "
+        f"E_tot {record['E_tot']:.2f} J, holes drilled {int(record['holes_drilled'])} of {holes}, "
         f"peak oscillation power {record['peak_oscillation_power']:.1f}, "
         f"peak force {record['peak_force']:.1f} N, peak tip speed {record['peak_tip_speed']:.3f} m/s",
         "",
