@@ -1,5 +1,5 @@
 command: agents.evaluate
-commit: 24718566f7770cfecb97ffd30f50f3618a62b15b
+commit: a184d2606461a1e9f5e9ce20b2240e8cbe66fabf
 env_id: drill_env/CurvedSurfaceDrilling-v2
 python: 3.11.7
 uncommitted_changes: true
