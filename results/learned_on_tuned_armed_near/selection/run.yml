@@ -1,5 +1,5 @@
 command: agents.select_model
-commit: d5e6a61ec3ae1c001b3c6a3ab223b8364fa5e98e
+commit: 37aa3e9f0657c13bcaa1e23f538a304d24bd2cac
 env_id: drill_env/CurvedSurfaceDrilling-v2
 python: 3.11.7
 uncommitted_changes: false
