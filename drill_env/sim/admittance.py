@@ -28,11 +28,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 
 from drill_env.checks import check_array, check_number, is_number, require
 from drill_env.errors import BadValueError
+from drill_env.sim.compiled import tick_kernel
 from drill_env.sim.layout import Layout
 
 ROWS = Layout("admittance rows", "mass", "damping", "target", "rate", "velocity", "axis")
@@ -75,7 +75,7 @@ class AdmittanceConfig:
         return np.array([self.damping] * 3 + [self.rotational_damping] * 3)
 
 
-@numba.njit(cache=True)
+@tick_kernel
 def admittance_update(
     mass: np.ndarray,
     damping: np.ndarray,
@@ -118,7 +118,7 @@ def admittance_update(
             velocity[i] += wrench[i] * dt / mass[i]
 
 
-@numba.njit(cache=True)
+@tick_kernel
 def ramp_damping(damping: np.ndarray, target: np.ndarray, rate: np.ndarray, dt: float) -> None:
     """Move ``damping`` toward ``target`` by at most ``rate * dt`` per axis, in place."""
     for i in range(damping.shape[0]):
@@ -128,7 +128,7 @@ def ramp_damping(damping: np.ndarray, target: np.ndarray, rate: np.ndarray, dt: 
 
 
 # Inlined where the tick calls it (``drill_env.sim.tick`` says why).
-@numba.njit(cache=True, inline="always")
+@tick_kernel(inline=True)
 def admittance_tick(
     packed: np.ndarray,
     wrench: np.ndarray,

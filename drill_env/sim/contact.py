@@ -16,10 +16,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 
 from drill_env.checks import require
+from drill_env.sim.compiled import tick_kernel
 from drill_env.sim.layout import Layout
 from drill_env.sim.scratch import empty_3
 from drill_env.sim.workpiece import (
@@ -70,7 +70,7 @@ class ContactConfig:
         return packed
 
 
-@numba.njit(cache=True)
+@tick_kernel
 def surface_distance(surface: np.ndarray, point: np.ndarray, normal_out: np.ndarray) -> float:
     """Signed distance of ``point`` (world) above the top surface; world normal in ``normal_out``.
 
@@ -108,7 +108,7 @@ def surface_distance(surface: np.ndarray, point: np.ndarray, normal_out: np.ndar
     return distance
 
 
-@numba.njit(cache=True)
+@tick_kernel
 def tip_contact_force(
     surface: np.ndarray,
     contact: np.ndarray,

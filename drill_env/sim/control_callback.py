@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import threading
 import weakref
+from collections.abc import Callable
 
 import llvmlite.binding as llvm
 import mujoco
@@ -33,10 +34,13 @@ import numba
 import numpy as np
 from llvmlite import ir
 from numba import types
+from numba.core import cgutils
 from numba.extending import intrinsic
+from numba.np.arrayobj import make_array, populate_array
 
 from drill_env.errors import BadTypeError, BadValueError
 from drill_env.sim import tick
+from drill_env.sim.compiled import tick_kernel
 from drill_env.sim.layout import Layout
 from drill_env.sim.state import DRILL_BODY, HANDLE_BODY
 
@@ -68,7 +72,7 @@ LOG_WIDTH = 7 + 12
 
 
 @intrinsic
-def _registry_pointer(typingctx):  # type: ignore[no-untyped-def]
+def _registry_address(typingctx):  # type: ignore[no-untyped-def]
     """The registry's address, as the external symbol the process bound at import."""
 
     def codegen(context, builder, signature, args):  # type: ignore[no-untyped-def]
@@ -76,9 +80,9 @@ def _registry_pointer(typingctx):  # type: ignore[no-untyped-def]
         if registry is None:
             registry = ir.GlobalVariable(builder.module, ir.IntType(64), REGISTRY_SYMBOL)
             registry.linkage = "external"
-        return registry
+        return builder.ptrtoint(registry, ir.IntType(64))
 
-    return types.CPointer(types.int64)(), codegen
+    return types.int64(), codegen
 
 
 @intrinsic
@@ -89,56 +93,80 @@ def _address(typingctx, pointer):  # type: ignore[no-untyped-def]
     return types.int64(types.voidptr), codegen
 
 
-@intrinsic
-def _float_pointer(typingctx, address):  # type: ignore[no-untyped-def]
-    def codegen(context, builder, signature, args):  # type: ignore[no-untyped-def]
-        return builder.inttoptr(args[0], ir.DoubleType().as_pointer())
+def _view_at(dtype: types.Type) -> Callable[..., object]:
+    """A compiled ``view(address, shape)``: the C-ordered array of ``dtype`` at ``address``,
+    owned by no one (``numba.carray`` of a pointer, which the tick's kernels, compiled without
+    numba's runtime, cannot call: ``drill_env.sim.compiled``)."""
 
-    return types.CPointer(types.float64)(types.int64), codegen
+    @intrinsic
+    def view(typingctx, address, shape):  # type: ignore[no-untyped-def]
+        if not (isinstance(shape, types.UniTuple) and isinstance(shape.dtype, types.Integer)):
+            return None
+        ndim = shape.count
+        array_type = types.Array(dtype, ndim, "C")
+
+        def codegen(context, builder, signature, args):  # type: ignore[no-untyped-def]
+            item = context.get_data_type(dtype)
+            intp = context.get_value_type(types.intp)
+            dims = cgutils.unpack_tuple(builder, args[1], ndim)
+            itemsize = ir.Constant(intp, context.get_abi_sizeof(item))
+            strides = [itemsize]
+            for n in reversed(dims[1:]):
+                strides.insert(0, builder.mul(strides[0], n))
+            array = make_array(array_type)(context, builder)
+            populate_array(
+                array,
+                data=builder.inttoptr(args[0], item.as_pointer()),
+                shape=dims,
+                strides=strides,
+                itemsize=itemsize,
+                meminfo=None,
+            )
+            return array._getvalue()
+
+        return array_type(address, shape), codegen
+
+    return view
 
 
-@intrinsic
-def _int_pointer(typingctx, address):  # type: ignore[no-untyped-def]
-    def codegen(context, builder, signature, args):  # type: ignore[no-untyped-def]
-        return builder.inttoptr(args[0], ir.IntType(64).as_pointer())
-
-    return types.CPointer(types.int64)(types.int64), codegen
+_float_view = _view_at(types.float64)
+_int_view = _view_at(types.int64)
 
 
-@numba.njit(cache=True, inline="always")
+@tick_kernel(inline=True)
 def _vector(context: np.ndarray, k: int) -> np.ndarray:
     at = FIRST_ARRAY + SLOT * k
-    return numba.carray(_float_pointer(context[at]), (context[at + 1],))
+    return _float_view(context[at], (context[at + 1],))
 
 
-@numba.njit(cache=True, inline="always")
+@tick_kernel(inline=True)
 def _matrix(context: np.ndarray, k: int) -> np.ndarray:
     at = FIRST_ARRAY + SLOT * k
-    return numba.carray(_float_pointer(context[at]), (context[at + 1], context[at + 2]))
+    return _float_view(context[at], (context[at + 1], context[at + 2]))
 
 
-@numba.njit(cache=True, inline="always")
+@tick_kernel(inline=True)
 def _block(context: np.ndarray, k: int) -> np.ndarray:
     at = FIRST_ARRAY + SLOT * k
-    return numba.carray(_float_pointer(context[at]), (context[at + 1], context[at + 2], context[at + 3]))
+    return _float_view(context[at], (context[at + 1], context[at + 2], context[at + 3]))
 
 
-@numba.njit(cache=True, inline="always")
+@tick_kernel(inline=True)
 def _integers(context: np.ndarray, k: int) -> np.ndarray:
     at = FIRST_ARRAY + SLOT * k
-    return numba.carray(_int_pointer(context[at]), (context[at + 1],))
+    return _int_view(context[at], (context[at + 1],))
 
 
-@numba.njit(cache=True)
+@tick_kernel
 def _find_context(data_address: int) -> int:
-    registry = numba.carray(_registry_pointer(), (1 + 2 * REGISTRY_SLOTS,))
+    registry = _int_view(_registry_address(), (1 + 2 * REGISTRY_SLOTS,))
     for slot in range(registry[0]):
         if registry[1 + 2 * slot] == data_address:
             return registry[2 + 2 * slot]
     return 0
 
 
-@numba.njit(cache=True)
+@tick_kernel
 def _run_tick(context: np.ndarray) -> int:
     """One tick with the arrays the context names, in ``control_tick``'s order."""
     return tick.control_tick(
@@ -161,7 +189,7 @@ def _run_tick(context: np.ndarray) -> int:
     )  # fmt: skip
 
 
-@numba.njit(cache=True)
+@tick_kernel
 def run_ticks_alone(context: np.ndarray, ticks: int) -> int:
     """``ticks`` ticks of the context's arrays with no physics between them (the state frozen):
     the tick's own cost, for ``drill_env.bench``. It moves the cell's controller, so the cell
@@ -173,13 +201,13 @@ def run_ticks_alone(context: np.ndarray, ticks: int) -> int:
     return not_ok
 
 
-@numba.cfunc(types.void(types.voidptr, types.voidptr), cache=True)
+@numba.cfunc(types.void(types.voidptr, types.voidptr), cache=True, _nrt=False)
 def control_callback(model, data):  # type: ignore[no-untyped-def]
     """``mjcb_control``: the tick of the cell that owns ``data``, if it armed its context."""
     context_address = _find_context(_address(data))
     if context_address == 0:
         return
-    context = numba.carray(_int_pointer(context_address), (CONTEXT_SIZE,))
+    context = _int_view(context_address, (CONTEXT_SIZE,))
     mode = context[MODE]
     if mode == IDLE:
         return

@@ -12,10 +12,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 
 from drill_env.checks import check_number, require
+from drill_env.sim.compiled import tick_kernel
 from drill_env.sim.contact import DAMPING as CONTACT_DAMPING
 from drill_env.sim.contact import STIFFNESS as CONTACT_STIFFNESS
 from drill_env.sim.contact import surface_distance, tip_contact_force
@@ -163,7 +163,7 @@ _CHISEL_HOLD = 0.3
 """Fraction of the in-hole lateral hold the chisel point's own dimple gives from the first cut."""
 
 
-@numba.njit(cache=True)
+@tick_kernel
 def _engagement(cut_depth: float, thickness: float, tip_length: float) -> tuple[float, float]:
     """(lip engagement, chisel in material) at a cut depth: the point ramps in over its length,
     the chisel edge leaves at the sheet's far side, the lips over the point's length after it."""
@@ -174,7 +174,7 @@ def _engagement(cut_depth: float, thickness: float, tip_length: float) -> tuple[
     return engagement, chisel
 
 
-@numba.njit(cache=True, inline="always")
+@tick_kernel(inline=True)
 def _record_sheet_contact(hole: np.ndarray, depth: float, force: np.ndarray) -> None:
     """What the hole record shows while the bit meets the plain sheet: the penetration, the
     contact force as thrust, no feed."""
@@ -183,7 +183,7 @@ def _record_sheet_contact(hole: np.ndarray, depth: float, force: np.ndarray) -> 
     hole[HOLE_FEED_RATE] = 0.0
 
 
-@numba.njit(cache=True)
+@tick_kernel
 def drilling_force(
     surface: np.ndarray,
     contact: np.ndarray,

@@ -26,6 +26,7 @@ import numpy as np
 
 from drill_env.checks import check_array, check_bool, check_number, is_number
 from drill_env.errors import BadValueError
+from drill_env.sim.compiled import tick_kernel
 from drill_env.sim.layout import Layout
 from drill_env.sim.scratch import empty_3
 
@@ -326,7 +327,7 @@ RELEASED = HandCommand(grasp=False)
 """A hand off the handle."""
 
 
-@numba.njit(cache=True)
+@tick_kernel
 def hand_wrench(
     command: np.ndarray,
     tremor: np.ndarray,

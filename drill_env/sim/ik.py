@@ -51,9 +51,9 @@ factorisation and two solves.
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 
+from drill_env.sim.compiled import tick_kernel
 from drill_env.sim.jacobian import jacobian_at_reference, manipulability_gradient
 from drill_env.sim.joint_bounds import joint_rate_bounds
 from drill_env.sim.linalg import N_JOINTS, TASK_SIZE, cholesky, joint_dot, solve_factored
@@ -94,7 +94,7 @@ _WORK_ROWS = 45
 _empty_work = on_stack(_WORK_ROWS, N_JOINTS)
 
 
-@numba.njit(cache=True)
+@tick_kernel
 def _copy_square(source: np.ndarray, out: np.ndarray) -> None:
     """``out[:, :] = source`` element by element: numba's shape check of a slice assignment
     compiles its error message's string formatting, seconds of a fresh clone's first compile."""
@@ -103,18 +103,18 @@ def _copy_square(source: np.ndarray, out: np.ndarray) -> None:
             out[r, c] = source[r, c]
 
 
-@numba.njit(cache=True)
+@tick_kernel
 def _manipulability_bound(manipulability: float, threshold: float) -> float:
     """The lower bound on dw/dt of item 3: an exponential approach to the floor, then no fall."""
     return min(-(manipulability - MANIPULABILITY_FLOOR * threshold) / MANIPULABILITY_TIME, 0.0)
 
 
-@numba.njit(cache=True)
+@tick_kernel
 def _row_holds(row: np.ndarray, bound: float, rate: np.ndarray) -> bool:
     return bound == -np.inf or joint_dot(row, rate) >= bound - VIOLATION_TOLERANCE
 
 
-@numba.njit(cache=True)
+@tick_kernel
 def _row_fit(row: np.ndarray, bound: float, rate: np.ndarray, pull: np.ndarray, fit: float) -> float:
     """The largest factor up to ``fit`` keeping ``row . (rate + factor pull) >= bound``."""
     if bound == -np.inf:
@@ -126,7 +126,7 @@ def _row_fit(row: np.ndarray, bound: float, rate: np.ndarray, pull: np.ndarray, 
     return fit
 
 
-@numba.njit(cache=True)
+@tick_kernel
 def _row_scaling(
     row: np.ndarray, bound: float, a: np.ndarray, b: np.ndarray, s_min: float, s_max: float
 ) -> tuple[float, float]:
@@ -145,7 +145,7 @@ def _row_scaling(
     return s_min, s_max
 
 
-@numba.njit(cache=True)
+@tick_kernel
 def _task_scaling(
     work: np.ndarray, a: np.ndarray, b: np.ndarray, free: np.ndarray, arm_bound: float, free_bound: float
 ) -> tuple[float, int, float]:
@@ -181,7 +181,7 @@ def _task_scaling(
     return min(s_max, 1.0), critical, joint_limit
 
 
-@numba.njit(cache=True)
+@tick_kernel
 def _most_violating(work: np.ndarray, a: np.ndarray, b: np.ndarray, free: np.ndarray) -> int:
     """The free joint whose rate ``a + b`` is furthest beyond its bounds; -1 if none is."""
     lower = work[_LOWER]
@@ -198,7 +198,7 @@ def _most_violating(work: np.ndarray, a: np.ndarray, b: np.ndarray, free: np.nda
     return worst
 
 
-@numba.njit(cache=True)
+@tick_kernel
 def _saturate(
     work: np.ndarray, twist: np.ndarray, threshold: float, arm_bound: float
 ) -> tuple[int, float, float]:
@@ -270,7 +270,7 @@ def _saturate(
     return 0, scale_0, free_bound
 
 
-@numba.njit(cache=True)
+@tick_kernel
 def resolved_rate_step(
     measured_jacobian: np.ndarray,
     twist: np.ndarray,

@@ -10,13 +10,13 @@ a tick).
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 
+from drill_env.sim.compiled import tick_kernel
 from drill_env.sim.linalg import N_JOINTS, TASK_SIZE
 
 
-@numba.njit(cache=True)
+@tick_kernel
 def jacobian_at_reference(
     jacobian: np.ndarray, qpos: np.ndarray, joint_reference: np.ndarray, out: np.ndarray
 ) -> None:
@@ -60,7 +60,7 @@ def jacobian_at_reference(
         e2 += z2 * d
 
 
-@numba.njit(cache=True)
+@tick_kernel
 def manipulability_gradient(
     jacobian: np.ndarray,
     factor: np.ndarray,

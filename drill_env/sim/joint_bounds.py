@@ -18,9 +18,9 @@ its limits (a posture given inside the margin) is brought back at no more than `
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 
+from drill_env.sim.compiled import tick_kernel
 from drill_env.sim.linalg import N_JOINTS
 
 BRAKING_ACCELERATION = 5.0
@@ -36,7 +36,7 @@ BRAKING_TAPER = 0.05
 fades to zero within about ``BRAKING_ACCELERATION * BRAKING_TAPER^2`` (0.7 degree) of the stop."""
 
 
-@numba.njit(cache=True)
+@tick_kernel
 def joint_rate_bounds(
     joint_reference: np.ndarray, joint_limits: np.ndarray, dt: float, lower: np.ndarray, upper: np.ndarray
 ) -> None:

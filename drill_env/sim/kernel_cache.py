@@ -15,6 +15,7 @@ from pathlib import Path
 
 KERNEL_SOURCES = (
     "admittance.py",
+    "compiled.py",
     "contact.py",
     "drilling.py",
     "guard/geometry.py",

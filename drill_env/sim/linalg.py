@@ -7,21 +7,22 @@ in call overhead inside ``numba`` than they compute, every millisecond.
 
 from __future__ import annotations
 
-import numba
 import numpy as np
+
+from drill_env.sim.compiled import tick_kernel
 
 N_JOINTS = 7
 TASK_SIZE = 6
 
 
-@numba.njit(cache=True)
+@tick_kernel
 def cross(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
     out[0] = a[1] * b[2] - a[2] * b[1]
     out[1] = a[2] * b[0] - a[0] * b[2]
     out[2] = a[0] * b[1] - a[1] * b[0]
 
 
-@numba.njit(cache=True)
+@tick_kernel
 def cholesky(matrix: np.ndarray) -> float:
     """Factor the leading 6 x 6 block of ``matrix`` (SPD) in place (lower triangle: L with
     L L^T = matrix); return its determinant."""
@@ -44,7 +45,7 @@ def cholesky(matrix: np.ndarray) -> float:
     return det
 
 
-@numba.njit(cache=True)
+@tick_kernel
 def solve_factored(factor: np.ndarray, rhs: np.ndarray, out: np.ndarray) -> None:
     """Solve L L^T x = rhs (6-vectors; ``out`` may be ``rhs``) with the factor of :func:`cholesky`."""
     for i in range(TASK_SIZE):
@@ -59,7 +60,7 @@ def solve_factored(factor: np.ndarray, rhs: np.ndarray, out: np.ndarray) -> None
         out[i] = s / factor[i, i]
 
 
-@numba.njit(cache=True)
+@tick_kernel
 def joint_dot(u: np.ndarray, v: np.ndarray) -> float:
     """Dot product of two joint-space vectors (the first ``N_JOINTS`` entries)."""
     s = 0.0

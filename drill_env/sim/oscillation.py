@@ -44,6 +44,7 @@ from scipy import signal
 
 from drill_env.checks import check_array, check_number, require
 from drill_env.errors import BadValueError
+from drill_env.sim.compiled import tick_kernel
 from drill_env.sim.layout import Layout
 
 PARAMETERS = Layout("oscillation measure parameters", "alpha", "floor", "ratio", "sustain_ticks")
@@ -132,7 +133,7 @@ class OscillationMeasure:
         return max(round(self.window / dt), 1)
 
 
-@numba.njit(cache=True)
+@tick_kernel
 def _filtered(sections: np.ndarray, filter_state: np.ndarray, first: int, x: float, axis: int) -> float:
     """``x`` through the two sections from ``first`` on (direct form II transposed)."""
     for k in range(first, first + 2):
@@ -143,7 +144,7 @@ def _filtered(sections: np.ndarray, filter_state: np.ndarray, first: int, x: flo
     return x
 
 
-@numba.njit(cache=True)
+@tick_kernel
 def oscillation_tick(
     sections: np.ndarray,
     filter_state: np.ndarray,

@@ -28,9 +28,9 @@ human-sensor wrench and ``v`` the handle's twist (world axes):
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 
+from drill_env.sim.compiled import tick_kernel
 from drill_env.sim.hand import COCONTRACTION, FORCE_CAP, GRASP, TORQUE_CAP
 from drill_env.sim.layout import Layout
 
@@ -88,7 +88,7 @@ def new_accumulators() -> np.ndarray:
 
 
 # Inlined where the tick calls it (``drill_env.sim.tick`` says why).
-@numba.njit(cache=True, inline="always")
+@tick_kernel(inline=True)
 def record_tick(
     sums: np.ndarray,
     force_log: np.ndarray,

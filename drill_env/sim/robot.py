@@ -39,10 +39,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 
 from drill_env.checks import require
+from drill_env.sim.compiled import tick_kernel
 from drill_env.sim.linalg import N_JOINTS, cross
 from drill_env.sim.scratch import empty_3, empty_6
 from drill_env.sim.state import HANDLE_POSITION, HANDLE_SITE, HANDLE_TWIST, TIP_POSITION, TIP_SITE, TIP_TWIST
@@ -103,7 +103,7 @@ class InnerLoopConfig:
         return stiffness, damping
 
 
-@numba.njit(cache=True)
+@tick_kernel
 def tool_kinematics(
     qvel: np.ndarray,
     site_xpos: np.ndarray,
@@ -146,7 +146,7 @@ def tool_kinematics(
 
 
 # Inlined where the tick calls it (``drill_env.sim.tick`` says why).
-@numba.njit(cache=True, inline="always")
+@tick_kernel(inline=True)
 def delay_twist(latency_ring: np.ndarray, slot: int, reference: np.ndarray, out: np.ndarray) -> int:
     """The reference twist of ``latency_ring.shape[0]`` ticks ago into ``out``, this tick's into
     the ring at ``slot``; returns the next slot. An empty ring is no latency."""

@@ -11,10 +11,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields
 
-import numba
 import numpy as np
 
 from drill_env.checks import check_bool, check_instance, check_keys, check_number
+from drill_env.sim.compiled import tick_kernel
 from drill_env.sim.layout import Layout
 
 STOP_NAMES = ("force", "speed", "oscillation", "collision")
@@ -84,7 +84,7 @@ def no_limits() -> np.ndarray:
 
 
 # Inlined where the tick calls it (``drill_env.sim.tick`` says why).
-@numba.njit(cache=True, inline="always")
+@tick_kernel(inline=True)
 def first_limit_passed(
     limits: np.ndarray,
     interaction_force: np.ndarray,

@@ -24,10 +24,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 
 from drill_env.checks import check_integer, require
+from drill_env.sim.compiled import tick_kernel
 from drill_env.sim.layout import Layout
 from drill_env.sim.linalg import cross
 from drill_env.sim.scratch import empty_3, empty_12
@@ -102,7 +102,7 @@ def quantise(values: np.ndarray, resolution: np.ndarray) -> np.ndarray:
     return np.where(resolution > 0.0, np.round(values / step) * step, values)
 
 
-@numba.njit(cache=True)
+@tick_kernel
 def payload_wrench(
     reading: np.ndarray,
     rotation: np.ndarray,
@@ -183,7 +183,7 @@ def payload_wrench(
 
 
 # Inlined where the tick calls it (``drill_env.sim.tick`` says why).
-@numba.njit(cache=True, inline="always")
+@tick_kernel(inline=True)
 def filtered_wrenches(
     sensordata: np.ndarray,
     noise: np.ndarray,

@@ -51,10 +51,10 @@ as calls, with their dozen array arguments, they cost the tick 0.5 us.
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 
 from drill_env.sim.admittance import VELOCITY_ROW, admittance_tick
+from drill_env.sim.compiled import tick_kernel
 from drill_env.sim.drilling import drilling_force
 from drill_env.sim.guard.kernel import guard_cell_tick
 from drill_env.sim.guard.packed import ADDED as GUARD_ADDED
@@ -114,7 +114,7 @@ STOPS = {SAFETY_STOP + i: name for i, name in enumerate(STOP_NAMES)}
 """Status codes of the safety stops, with the names ``termination`` reports (``drill_env.sim.safety``)."""
 
 
-@numba.njit(cache=True, inline="always")
+@tick_kernel(inline=True)
 def _apply_wrench(
     xfrc_applied: np.ndarray,
     xipos: np.ndarray,
@@ -134,7 +134,7 @@ def _apply_wrench(
         xfrc_applied[body, 3 + i] = torque[i] + moment[i]
 
 
-@numba.njit(cache=True)
+@tick_kernel
 def control_tick(
     # MuJoCo's arrays at the callback (after the velocity stage); the tick writes ctrl and xfrc_applied.
     qpos: np.ndarray,

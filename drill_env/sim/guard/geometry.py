@@ -6,9 +6,9 @@ the tests check them against the admittance integrated numerically and the path 
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 
+from drill_env.sim.compiled import tick_kernel
 from drill_env.sim.guard.packed import LOCK_CENTER, LOCK_RADIUS
 
 RELAXED = 1.0
@@ -17,7 +17,7 @@ counts as active only while it adds something that matters. Also the least dampi
 prediction divides by."""
 
 
-@numba.njit(cache=True, inline="always")
+@tick_kernel(inline=True)
 def impact_too_fast(
     speed: float, normal_force: float, damping: float, mass: float, distance: float, contact_speed: float
 ) -> bool:
@@ -38,7 +38,7 @@ def impact_too_fast(
     return slowing > distance
 
 
-@numba.njit(cache=True, inline="always")
+@tick_kernel(inline=True)
 def _ray_meets_lock_first(
     tip: np.ndarray,
     direction: np.ndarray,
@@ -72,7 +72,7 @@ def _ray_meets_lock_first(
     return 0.0 <= path_to_lock < path_to_sheet
 
 
-@numba.njit(cache=True, inline="always")
+@tick_kernel(inline=True)
 def lock_comes_first(
     state: np.ndarray,
     tip: np.ndarray,

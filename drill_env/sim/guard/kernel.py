@@ -35,10 +35,10 @@ part and value is in ``docs/guard.md``.
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 
 from drill_env.sim.admittance import DAMPING_ROW, MASS_ROW
+from drill_env.sim.compiled import tick_kernel
 from drill_env.sim.contact import surface_distance
 from drill_env.sim.drilling import HOLE_COMPLETE, HOLE_SPINDLE
 from drill_env.sim.guard.geometry import RELAXED, impact_too_fast, lock_comes_first
@@ -72,7 +72,7 @@ from drill_env.sim.scratch import empty_3
 
 
 # Inlined into guard_cell_tick, and so into the tick (``drill_env.sim.tick`` says why).
-@numba.njit(cache=True, inline="always")
+@tick_kernel(inline=True)
 def guard_tick(
     parameters: np.ndarray,
     state: np.ndarray,
@@ -172,7 +172,7 @@ def guard_tick(
 
 
 # Inlined where the tick calls it.
-@numba.njit(cache=True, inline="always")
+@tick_kernel(inline=True)
 def guard_cell_tick(
     parameters: np.ndarray,
     state: np.ndarray,
