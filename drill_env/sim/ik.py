@@ -56,8 +56,18 @@ import numpy as np
 from drill_env.sim.compiled import tick_kernel
 from drill_env.sim.jacobian import jacobian_at_reference, manipulability_gradient
 from drill_env.sim.joint_bounds import joint_rate_bounds
-from drill_env.sim.linalg import N_JOINTS, TASK_SIZE, cholesky, joint_dot, solve_factored
-from drill_env.sim.scratch import on_stack
+from drill_env.sim.linalg import (
+    N_JOINTS,
+    TASK_SIZE,
+    cholesky,
+    copy_square,
+    jacobian_times,
+    joint_dot,
+    solve_factored,
+    solve_factored_pair,
+    transpose_times,
+)
+from drill_env.sim.scratch import empty_6, on_stack
 
 MANIPULABILITY_FLOOR = 2.0
 """The twist may not take the manipulability below this many times the damping threshold (the
@@ -92,15 +102,6 @@ _LOWER, _UPPER, _A_0, _A_1, _B_0, _B_1, _FREE_0, _FREE_1 = 30, 31, 32, 33, 34, 3
 _SATURATED, _RATE, _PULL, _Y, _T, _ROW_ARM, _ROW_FREE = 38, 39, 40, 41, 42, 43, 44
 _WORK_ROWS = 45
 _empty_work = on_stack(_WORK_ROWS, N_JOINTS)
-
-
-@tick_kernel
-def _copy_square(source: np.ndarray, out: np.ndarray) -> None:
-    """``out[:, :] = source`` element by element: numba's shape check of a slice assignment
-    compiles its error message's string formatting, seconds of a fresh clone's first compile."""
-    for r in range(source.shape[0]):
-        for c in range(source.shape[1]):
-            out[r, c] = source[r, c]
 
 
 @tick_kernel
@@ -322,7 +323,7 @@ def resolved_rate_step(
                 s += jacobian[p, j] * jacobian[r, j]
             gram[p, r] = s
             gram[r, p] = s
-    _copy_square(gram, factor)
+    copy_square(gram, factor)
     manipulability = np.sqrt(max(cholesky(factor), 0.0))
     # 3. The arm's singularity as a constraint, near one.
     arm_bound = -np.inf
@@ -331,18 +332,22 @@ def resolved_rate_step(
         arm_bound = _manipulability_bound(manipulability, threshold)
     if manipulability < threshold:
         damping_sq = (ik_parameters[1] * (1.0 - manipulability / threshold)) ** 2
-        _copy_square(gram, factor)
+        copy_square(gram, factor)
         for p in range(TASK_SIZE):
             factor[p, p] += damping_sq
         cholesky(factor)
-    solve_factored(factor, twist, y)
+    # The posture's pull on every joint (set 0, item 5) is solved beside the twist; set 1, if
+    # chosen, solves its own below.
+    gain = ik_parameters[3]
+    for j in range(N_JOINTS):
+        pull[j] = gain * (joint_home[j] - qpos[j]) * free[j]
+    jacobian_times(jacobian, pull, t)
+    posture = empty_6()
+    solve_factored_pair(factor, twist, y, t, posture)
+    transpose_times(jacobian, y, a)
     violated = False
     for j in range(N_JOINTS):
-        s = 0.0
-        for i in range(TASK_SIZE):
-            s += jacobian[i, j] * y[i]
-        a[j] = s
-        if s < lower[j] - VIOLATION_TOLERANCE or s > upper[j] + VIOLATION_TOLERANCE:
+        if a[j] < lower[j] - VIOLATION_TOLERANCE or a[j] > upper[j] + VIOLATION_TOLERANCE:
             violated = True
     if not violated and not _row_holds(arm_row, arm_bound, a):
         violated = True
@@ -350,6 +355,7 @@ def resolved_rate_step(
     # 4. Saturation in the null space, and task scaling if the free joints cannot deliver it.
     scale = 1.0
     free_bound = -np.inf
+    chosen = 0
     if violated:
         chosen, scale, free_bound = _saturate(work, twist, threshold, arm_bound)
         if chosen == 1:
@@ -363,24 +369,18 @@ def resolved_rate_step(
         rate[j] = scale * a[j] + b[j]
 
     # 5. The posture pull on the free joints, in the null space of their Jacobian, scaled to fit.
-    gain = ik_parameters[3]
-    for j in range(N_JOINTS):
-        pull[j] = gain * (joint_home[j] - qpos[j]) * free[j]
-    for i in range(TASK_SIZE):
-        s = 0.0
+    if chosen == 1:
         for j in range(N_JOINTS):
-            s += jacobian[i, j] * pull[j]
-        t[i] = s
-    solve_factored(factor, t, y)
+            pull[j] = gain * (joint_home[j] - qpos[j]) * free[j]
+        jacobian_times(jacobian, pull, t)
+        solve_factored(factor, t, posture)
+    transpose_times(jacobian, posture, t)  # the pull's part that moves the tip, in joint space
     fit = 1.0
     for j in range(N_JOINTS):
         if free[j] == 0.0:
             pull[j] = 0.0
             continue
-        s = 0.0
-        for i in range(TASK_SIZE):
-            s += jacobian[i, j] * y[i]
-        p = pull[j] - s
+        p = pull[j] - t[j]
         pull[j] = p
         if p > 0.0 and rate[j] + fit * p > upper[j]:
             fit = max(upper[j] - rate[j], 0.0) / p

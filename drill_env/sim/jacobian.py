@@ -14,6 +14,7 @@ import numpy as np
 
 from drill_env.sim.compiled import tick_kernel
 from drill_env.sim.linalg import N_JOINTS, TASK_SIZE
+from drill_env.sim.scratch import empty_jacobian
 
 
 @tick_kernel
@@ -78,6 +79,10 @@ def manipulability_gradient(
     :func:`jacobian_at_reference`, this is ``w (z_k . sum_{j>k} (Jv_j x Yv_j + z_j x Yw_j) +
     Jv_k . sum_{j<=k} Yv_j x z_j)``, sums over the free ``j``."""
     # Y, a column at a time in registers: L L^T y = J_j with the factor's entries held in locals.
+    # Every column is solved, a saturated joint's too, into a stack array, and only then copied
+    # out with zeros for the saturated joint's: a loop with no branch over columns that no store
+    # of it can alias, which the compiler runs several columns at a time (each column's own
+    # operations unchanged, so the numbers are too).
     l10, l20, l30, l40, l50 = factor[1, 0], factor[2, 0], factor[3, 0], factor[4, 0], factor[5, 0]
     l21, l31, l41, l51 = factor[2, 1], factor[3, 1], factor[4, 1], factor[5, 1]
     l32, l42, l52 = factor[3, 2], factor[4, 2], factor[5, 2]
@@ -85,11 +90,8 @@ def manipulability_gradient(
     l54 = factor[5, 4]
     d0, d1, d2 = 1.0 / factor[0, 0], 1.0 / factor[1, 1], 1.0 / factor[2, 2]
     d3, d4, d5 = 1.0 / factor[3, 3], 1.0 / factor[4, 4], 1.0 / factor[5, 5]
+    solved = empty_jacobian()
     for c in range(N_JOINTS):
-        if free[c] == 0.0:
-            for i in range(TASK_SIZE):
-                scratch[i, c] = 0.0
-            continue
         x0 = jacobian[0, c] * d0
         x1 = (jacobian[1, c] - l10 * x0) * d1
         x2 = (jacobian[2, c] - l20 * x0 - l21 * x1) * d2
@@ -102,12 +104,15 @@ def manipulability_gradient(
         x2 = (x2 - l32 * x3 - l42 * x4 - l52 * x5) * d2
         x1 = (x1 - l21 * x2 - l31 * x3 - l41 * x4 - l51 * x5) * d1
         x0 = (x0 - l10 * x1 - l20 * x2 - l30 * x3 - l40 * x4 - l50 * x5) * d0
-        scratch[0, c] = x0
-        scratch[1, c] = x1
-        scratch[2, c] = x2
-        scratch[3, c] = x3
-        scratch[4, c] = x4
-        scratch[5, c] = x5
+        solved[0, c] = x0
+        solved[1, c] = x1
+        solved[2, c] = x2
+        solved[3, c] = x3
+        solved[4, c] = x4
+        solved[5, c] = x5
+    for i in range(TASK_SIZE):
+        for c in range(N_JOINTS):
+            scratch[i, c] = solved[i, c] if free[c] != 0.0 else 0.0
     s0 = 0.0  # sum over j > k of Jv_j x Yv_j + z_j x Yw_j
     s1 = 0.0
     s2 = 0.0
