@@ -35,15 +35,20 @@ from drill_env.errors import BadValueError
 from drill_env.sim.compiled import tick_kernel
 from drill_env.sim.layout import Layout
 
-ROWS = Layout("admittance rows", "mass", "damping", "target", "rate", "velocity", "axis")
+ROWS = Layout(
+    "admittance rows", "mass", "damping", "target", "rate", "velocity", "axis", "exponent", "decay"
+)
 """Rows of ``AdmittanceController.packed`` (what the cell's tick reads), each a 6-vector over the
-degrees of freedom; the axis row holds ``AXIS_ROW_FIELDS``."""
+degrees of freedom; the axis row holds ``AXIS_ROW_FIELDS``; the last two, the filters' last
+``exp`` arguments and values (:func:`_decay`)."""
 MASS_ROW = ROWS.index("mass")
 DAMPING_ROW = ROWS.index("damping")
 TARGET_ROW = ROWS.index("target")
 RATE_ROW = ROWS.index("rate")
 VELOCITY_ROW = ROWS.index("velocity")
 AXIS_ROW = ROWS.index("axis")
+EXPONENT_ROW = ROWS.index("exponent")
+DECAY_ROW = ROWS.index("decay")
 AXIS_ROW_FIELDS = Layout("admittance axis row", ("axis", 3), "constrained")
 """The axis row: the unit axis, then the axis-constrained flag (0/1); the rest is unused."""
 AXIS = AXIS_ROW_FIELDS.part("axis")
@@ -75,6 +80,19 @@ class AdmittanceConfig:
         return np.array([self.damping] * 3 + [self.rotational_damping] * 3)
 
 
+@tick_kernel(inline=True)
+def _decay(exponent: float, exponents: np.ndarray, decays: np.ndarray, k: int) -> float:
+    """``np.exp(exponent)``, remembered in slot ``k`` of ``exponents`` and ``decays``: a filter's
+    decay changes only with its damping or mass, so that a tick with neither moved (most ticks,
+    between the ramps) skips the six ``exp`` calls. A slot holds an argument and its ``exp``, so
+    whatever slot an argument finds, equal to it, holds its ``exp`` (to the bit: the same call
+    made it); a NaN never equals and is computed each time."""
+    if exponent != exponents[k]:
+        exponents[k] = exponent
+        decays[k] = np.exp(exponent)
+    return decays[k]
+
+
 @tick_kernel
 def admittance_update(
     mass: np.ndarray,
@@ -86,9 +104,12 @@ def admittance_update(
     dt: float,
     added: float,
     rotational_added: float,
+    exponents: np.ndarray,
+    decays: np.ndarray,
 ) -> None:
     """Advance the six filters by one tick, in place on ``velocity``, with ``added`` on each
-    translational damping and ``rotational_added`` on each rotational one."""
+    translational damping and ``rotational_added`` on each rotational one; ``exponents`` and
+    ``decays`` remember the ``exp`` of each filter (:func:`_decay`)."""
     if axis_constrained:
         m_axis = 0.0
         b_axis = 0.0
@@ -101,7 +122,7 @@ def admittance_update(
             f_axis += axis[i] * wrench[i]
             v_axis += axis[i] * velocity[i]
         if b_axis > 0.0:
-            decay = np.exp(-b_axis * dt / m_axis)
+            decay = _decay(-b_axis * dt / m_axis, exponents, decays, 0)
             v_axis = decay * v_axis + (1.0 - decay) * f_axis / b_axis
         else:
             v_axis += f_axis * dt / m_axis
@@ -112,7 +133,7 @@ def admittance_update(
     for i in range(6):
         b = damping[i] + (added if i < 3 else rotational_added)
         if b > 0.0:
-            decay = np.exp(-b * dt / mass[i])
+            decay = _decay(-b * dt / mass[i], exponents, decays, i)
             velocity[i] = decay * velocity[i] + (1.0 - decay) * wrench[i] / b
         else:
             velocity[i] += wrench[i] * dt / mass[i]
@@ -157,6 +178,8 @@ def admittance_tick(
             dt,
             added,
             rotational_added,
+            packed[EXPONENT_ROW],
+            packed[DECAY_ROW],
         )
     else:
         velocity[:] = 0.0
@@ -195,6 +218,7 @@ class AdmittanceController:
         self._damping_rate = self.packed[RATE_ROW]
         self._velocity = self.packed[VELOCITY_ROW]
         self._axis_row = self.packed[AXIS_ROW]
+        self.packed[DECAY_ROW] = 1.0  # exp(0): each slot an argument and its exp from the start
         self._axis = self._axis_row[AXIS]
         self._mass[:] = _six_vector("mass", mass, allow_zero=False)
         self.damping = damping
