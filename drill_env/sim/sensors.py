@@ -102,7 +102,7 @@ def quantise(values: np.ndarray, resolution: np.ndarray) -> np.ndarray:
     return np.where(resolution > 0.0, np.round(values / step) * step, values)
 
 
-@tick_kernel
+@tick_kernel(inline=True)
 def payload_wrench(
     reading: np.ndarray,
     rotation: np.ndarray,
@@ -217,6 +217,8 @@ def filtered_wrenches(
     compensated = empty_12()
     angular_velocity = sensordata[SENSOR_TOOL_ANGVEL : SENSOR_TOOL_ANGVEL + 3]
     angular_acceleration = sensordata[SENSOR_TOOL_ANGACC : SENSOR_TOOL_ANGACC + 3]
+    # payload_wrench is compiled into this (twice): as calls, with their nine array arguments, the
+    # two cost the tick 20-30 ns.
     payload_wrench(
         reading[0:6],
         interaction_rotation,
