@@ -104,18 +104,18 @@ _WORK_ROWS = 45
 _empty_work = on_stack(_WORK_ROWS, N_JOINTS)
 
 
-@tick_kernel
+@tick_kernel(inline=True)
 def _manipulability_bound(manipulability: float, threshold: float) -> float:
     """The lower bound on dw/dt of item 3: an exponential approach to the floor, then no fall."""
     return min(-(manipulability - MANIPULABILITY_FLOOR * threshold) / MANIPULABILITY_TIME, 0.0)
 
 
-@tick_kernel
+@tick_kernel(inline=True)
 def _row_holds(row: np.ndarray, bound: float, rate: np.ndarray) -> bool:
     return bound == -np.inf or joint_dot(row, rate) >= bound - VIOLATION_TOLERANCE
 
 
-@tick_kernel
+@tick_kernel(inline=True)
 def _row_fit(row: np.ndarray, bound: float, rate: np.ndarray, pull: np.ndarray, fit: float) -> float:
     """The largest factor up to ``fit`` keeping ``row . (rate + factor pull) >= bound``."""
     if bound == -np.inf:

@@ -17,7 +17,7 @@ from drill_env.sim.linalg import N_JOINTS, TASK_SIZE
 from drill_env.sim.scratch import empty_jacobian
 
 
-@tick_kernel
+@tick_kernel(inline=True)
 def jacobian_at_reference(
     jacobian: np.ndarray, qpos: np.ndarray, joint_reference: np.ndarray, out: np.ndarray
 ) -> None:

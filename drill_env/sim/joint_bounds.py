@@ -36,7 +36,7 @@ BRAKING_TAPER = 0.05
 fades to zero within about ``BRAKING_ACCELERATION * BRAKING_TAPER^2`` (0.7 degree) of the stop."""
 
 
-@tick_kernel
+@tick_kernel(inline=True)
 def joint_rate_bounds(
     joint_reference: np.ndarray, joint_limits: np.ndarray, dt: float, lower: np.ndarray, upper: np.ndarray
 ) -> None:

@@ -2,7 +2,10 @@
 
 The tick works on a 6 x 7 Jacobian and a few 3-vectors. Written out as loops over known sizes,
 these are a few dozen flops each; numpy's general routines (and ``np.cross``) would cost far more
-in call overhead inside ``numba`` than they compute, every millisecond.
+in call overhead inside ``numba`` than they compute, every millisecond. For the same reason most
+of them, and the IK's other small kernels (its bounds, its rows' tests, the Jacobian at the
+references), are compiled into their callers (``inline``): as calls, with their array arguments,
+they cost the IK about 5 % of the tick (measured on frozen states).
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ def cross(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
     out[2] = a[0] * b[1] - a[1] * b[0]
 
 
-@tick_kernel
+@tick_kernel(inline=True)
 def cholesky(matrix: np.ndarray) -> float:
     """Factor the leading 6 x 6 block of ``matrix`` (SPD) in place (lower triangle: L with
     L L^T = matrix); return its determinant."""
@@ -62,7 +65,7 @@ def solve_factored(factor: np.ndarray, rhs: np.ndarray, out: np.ndarray) -> None
         out[i] = s / factor[i, i]
 
 
-@tick_kernel
+@tick_kernel(inline=True)
 def solve_factored_pair(
     factor: np.ndarray, rhs: np.ndarray, out: np.ndarray, other_rhs: np.ndarray, other_out: np.ndarray
 ) -> None:
@@ -113,7 +116,7 @@ def jacobian_times(jacobian: np.ndarray, v: np.ndarray, out: np.ndarray) -> None
         out[i] = s
 
 
-@tick_kernel
+@tick_kernel(inline=True)
 def copy_square(source: np.ndarray, out: np.ndarray) -> None:
     """``out[:, :] = source`` element by element: numba's shape check of a slice assignment
     compiles its error message's string formatting, seconds of a fresh clone's first compile."""
@@ -122,7 +125,7 @@ def copy_square(source: np.ndarray, out: np.ndarray) -> None:
             out[r, c] = source[r, c]
 
 
-@tick_kernel
+@tick_kernel(inline=True)
 def joint_dot(u: np.ndarray, v: np.ndarray) -> float:
     """Dot product of two joint-space vectors (the first ``N_JOINTS`` entries)."""
     s = 0.0
