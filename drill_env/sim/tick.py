@@ -46,7 +46,10 @@ context holds their addresses in that order): a tuple per subsystem would read b
 the tick 1-2.5 us slower when it was called from Python. And the kernels that exist only to give a
 step of the tick a name (the sensors' reading, the admittance's packed tick, the latency ring, the
 sums, the safety check, :func:`_apply_wrench`) are compiled inline into it (``inline="always"``):
-as calls, with their dozen array arguments, they cost the tick 0.5 us.
+as calls, with their dozen array arguments, they cost the tick 0.5 us. The tick itself is compiled
+into the callback's one-argument ``_run_tick`` the same way (its 42 arrays as call arguments cost
+about 100 ns a tick); called from Python, it compiles on its own. The kernels are compiled without
+numba's reference counting (``drill_env.sim.compiled``).
 """
 
 from __future__ import annotations
@@ -134,7 +137,7 @@ def _apply_wrench(
         xfrc_applied[body, 3 + i] = torque[i] + moment[i]
 
 
-@tick_kernel
+@tick_kernel(inline=True)
 def control_tick(
     # MuJoCo's arrays at the callback (after the velocity stage); the tick writes ctrl and xfrc_applied.
     qpos: np.ndarray,
