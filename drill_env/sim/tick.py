@@ -46,15 +46,18 @@ context holds their addresses in that order): a tuple per subsystem would read b
 the tick 1-2.5 us slower when it was called from Python. And the kernels that exist only to give a
 step of the tick a name (the sensors' reading, the admittance's packed tick, the latency ring, the
 sums, the safety check, :func:`_apply_wrench`) are compiled inline into it (``inline="always"``):
-as calls, with their dozen array arguments, they cost the tick 0.5 us.
+as calls, with their dozen array arguments, they cost the tick 0.5 us. The tick itself is compiled
+into the callback's one-argument ``_run_tick`` the same way (its 42 arrays as call arguments cost
+about 100 ns a tick); called from Python, it compiles on its own. The kernels are compiled without
+numba's reference counting (``drill_env.sim.compiled``).
 """
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 
 from drill_env.sim.admittance import VELOCITY_ROW, admittance_tick
+from drill_env.sim.compiled import tick_kernel
 from drill_env.sim.drilling import drilling_force
 from drill_env.sim.guard.kernel import guard_cell_tick
 from drill_env.sim.guard.packed import ADDED as GUARD_ADDED
@@ -114,7 +117,7 @@ STOPS = {SAFETY_STOP + i: name for i, name in enumerate(STOP_NAMES)}
 """Status codes of the safety stops, with the names ``termination`` reports (``drill_env.sim.safety``)."""
 
 
-@numba.njit(cache=True, inline="always")
+@tick_kernel(inline=True)
 def _apply_wrench(
     xfrc_applied: np.ndarray,
     xipos: np.ndarray,
@@ -134,7 +137,7 @@ def _apply_wrench(
         xfrc_applied[body, 3 + i] = torque[i] + moment[i]
 
 
-@numba.njit(cache=True)
+@tick_kernel(inline=True)
 def control_tick(
     # MuJoCo's arrays at the callback (after the velocity stage); the tick writes ctrl and xfrc_applied.
     qpos: np.ndarray,
