@@ -35,9 +35,7 @@ from drill_env.errors import BadValueError
 from drill_env.sim.compiled import tick_kernel
 from drill_env.sim.layout import Layout
 
-ROWS = Layout(
-    "admittance rows", "mass", "damping", "target", "rate", "velocity", "axis", "exponent", "decay"
-)
+ROWS = Layout("admittance rows", "mass", "damping", "target", "rate", "velocity", "axis", "exponent", "decay")
 """Rows of ``AdmittanceController.packed`` (what the cell's tick reads), each a 6-vector over the
 degrees of freedom; the axis row holds ``AXIS_ROW_FIELDS``; the last two, the filters' last
 ``exp`` arguments and values (:func:`_decay`)."""

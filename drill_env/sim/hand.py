@@ -11,9 +11,8 @@ of the cell) and the compiled tick turns it into a wrench every tick (PARAMETERS
     T = K_r rotvec(R_d R^T) + B_r (w_d - w) + T_ff, capped at ``torque_cap``,
 
 at the handle site, world axes. ``grasp = False`` is a hand off the handle: no wrench. The law is
-:func:`hand_wrench`, compiled, which the tick calls with the command packed by
-:meth:`HandCommand.pack`. In v2 (``physical_hand_mass``) M_h is mass in the handle's body instead
-of the ``- M_h a`` above (``drill_env.sim.cell.carry_hand``).
+:func:`hand_wrench`, compiled, called by the tick with :meth:`HandCommand.pack`'s command. In v2
+(``physical_hand_mass``) M_h is mass in the handle's body, not the ``- M_h a`` above (``cell.carry_hand``).
 """
 
 from __future__ import annotations
