@@ -1,0 +1,12 @@
+command: tuning.study
+commit: be9d74d3473ac11f9b63982eca91d3875f14fd5c
+env_id: drill_env/CurvedSurfaceDrilling-v2
+python: 3.11.7
+uncommitted_changes: false
+versions:
+  drill_env: 0.1.0
+  gymnasium: 1.4.0
+  mujoco: 4.0.0
+  numba: 0.68.1
+  numpy: 2.4.6
+  scipy: 1.17.1

@@ -1,0 +1,14 @@
+guidance: true
+held_out: 0
+max_time_increase: 0.05
+n_jobs: 1
+n_trials: 12
+objectives: effort
+operators: 8
+out: /work/main/results/speed_2/before_tune/jobs1_median
+pruner: median
+sampler: random
+seed: 0
+space: full
+storage: null
+study_name: bench

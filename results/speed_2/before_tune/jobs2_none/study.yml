@@ -1,0 +1,8 @@
+guidance: true
+max_time_increase: 0.05
+objectives: effort
+operators: 8
+seed: 0
+space: full
+storage: /work/main/results/speed_2/before_tune/jobs2_none/study.journal
+study_name: bench
