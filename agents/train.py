@@ -92,6 +92,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="guidance phases where the factors may raise the base schedule but not lower it (align drill)",
     )
     parser.add_argument(
+        "--residual-hold-phases",
+        nargs="+",
+        default=[],
+        metavar="PHASE",
+        help="guidance phases where the base schedule holds whatever the policy asks (near align)",
+    )
+    parser.add_argument(
         "--residual-speed-shield",
         type=float,
         default=0.0,

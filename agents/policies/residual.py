@@ -101,6 +101,10 @@ class ResidualSpec:
             saved model carries the schedule it corrects and does not depend on the file.
         floor_phases: guidance phases (``PHASE_NAMES``) in which the factors are at least 1, so
             that the damping and the mass never fall below the base's there.
+        hold_phases: guidance phases in which the factors are 1, whatever the policy asks: the
+            base schedule there as the population's safety check passed it. The learned
+            policies' stops came at the lock and the alignment with the damping moved either way
+            (docs/learning.md), so a floor does not cover them.
         speed_shield: a tip speed [m/s] above which the factors are at least 1 whatever the
             phase (0: no shield). The person answers the controller: lower damping, a faster
             person, who then meets the lock or the sheet at a speed the base's safety check never
@@ -114,14 +118,19 @@ class ResidualSpec:
     base: dict | None = None
     floor_phases: tuple[str, ...] = ()
     speed_shield: float = 0.0
+    hold_phases: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
-        if isinstance(self.floor_phases, str) or not all(isinstance(p, str) for p in self.floor_phases):
-            raise BadValueError(f"floor_phases must be a list of phase names, got {self.floor_phases!r}")
-        unknown = [p for p in self.floor_phases if p not in PHASE_NAMES]
-        if unknown:
-            raise BadValueError(f"unknown floor phase(s) {unknown}; the phases are {', '.join(PHASE_NAMES)}")
-        object.__setattr__(self, "floor_phases", tuple(self.floor_phases))
+        for name, kind in (("floor_phases", "floor"), ("hold_phases", "hold")):
+            phases = getattr(self, name)
+            if isinstance(phases, str) or not all(isinstance(p, str) for p in phases):
+                raise BadValueError(f"{name} must be a list of phase names, got {phases!r}")
+            unknown = [p for p in phases if p not in PHASE_NAMES]
+            if unknown:
+                raise BadValueError(
+                    f"unknown {kind} phase(s) {unknown}; the phases are {', '.join(PHASE_NAMES)}"
+                )
+            object.__setattr__(self, name, tuple(phases))
         check_number("damping_factor", self.damping_factor, low=1.0)
         check_number("speed_shield (m/s, 0 for none)", self.speed_shield, low=0.0)
         check_number("mass_factor", self.mass_factor, low=1.0)
@@ -149,7 +158,11 @@ class ResidualSpec:
         return TunedSchedule(parameters, policy_hz=self.policy_hz, without_guidance=without)
 
     def to_dict(self) -> dict:
-        return {**asdict(self), "floor_phases": list(self.floor_phases)}
+        return {
+            **asdict(self),
+            "floor_phases": list(self.floor_phases),
+            "hold_phases": list(self.hold_phases),
+        }
 
     @classmethod
     def from_dict(cls, values: dict) -> ResidualSpec:
@@ -178,6 +191,7 @@ class ResidualSchedule:
         self.spec = spec
         self.schedule = spec.base_schedule()
         self._floor_entries = [_PHASE_ENTRY[name] for name in spec.floor_phases]
+        self._hold_entries = [_PHASE_ENTRY[name] for name in spec.hold_phases]
         self.reset()
 
     def reset(self) -> None:
@@ -186,13 +200,16 @@ class ResidualSchedule:
 
     def env_action(self, observation: np.ndarray, residual: np.ndarray) -> np.ndarray:
         """The env's action for this observation and residual action (clipped to [-1, 1], and to
-        [0, 1] in the spec's ``floor_phases`` and above its ``speed_shield``)."""
+        [0, 1] in the spec's ``floor_phases`` and above its ``speed_shield``, 0 in its
+        ``hold_phases``)."""
         seen = np.array(observation, dtype=float)
         floored = any(seen[entry] > 0.5 for entry in self._floor_entries)
         shield = self.spec.speed_shield
         if shield > 0.0 and not floored:
             floored = math.sqrt(sum(v * v for v in seen[_TIP_VELOCITY].tolist())) > shield
         residual = np.clip(np.asarray(residual, dtype=float), 0.0 if floored else -1.0, 1.0)
+        if any(seen[entry] > 0.5 for entry in self._hold_entries):
+            residual = np.zeros_like(residual)
         if self._own_log_damping is not None:
             seen[_APPLIED_DAMPING] = self._own_log_damping
         base_action, self._state = self.schedule.predict(seen, self._state)

@@ -63,6 +63,7 @@ def resolve(args: argparse.Namespace) -> dict:
                 base=None if args.residual_base is None else _residual_base(args.residual_base),
                 floor_phases=tuple(args.residual_floor_phases),
                 speed_shield=args.residual_speed_shield,
+                hold_phases=tuple(args.residual_hold_phases),
             )
         except BadValueError as error:
             raise UsageError(f"the residual action: {error}") from error
@@ -72,6 +73,8 @@ def resolve(args: argparse.Namespace) -> dict:
         raise UsageError("--residual-floor-phases needs --residual")
     elif args.residual_speed_shield:
         raise UsageError("--residual-speed-shield needs --residual")
+    elif args.residual_hold_phases:
+        raise UsageError("--residual-hold-phases needs --residual")
     check_env_kwargs(env_kwargs, residual)
     return {
         "hyperparams": hyperparams,

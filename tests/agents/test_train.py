@@ -287,6 +287,29 @@ def test_in_a_floor_phase_the_residual_raises_the_schedule_but_never_lowers_it()
         ResidualSpec(floor_phases="drill")
 
 
+def test_in_a_hold_phase_the_schedule_is_the_bases_whatever_the_residual_asks() -> None:
+    free_for_long = {"operator": 5, "time_limit": 5.0, "operator_model": "fixed"}
+    spec = ResidualSpec(damping_factor=2.0, hold_phases=("free",))
+    assert ResidualSpec.from_dict(yaml.safe_load(yaml.safe_dump(spec.to_dict()))) == spec  # as saved
+    env = ResidualAction(EnvFactory(free_for_long)(), spec)
+    env.reset(seed=0)
+    for action in ([1.0, 1.0], [-1.0, -1.0], [1.0, -0.5]):
+        *_, info = env.step(np.array(action))
+        assert info["phase"] == "free"
+        np.testing.assert_allclose(info["damping"], [100.0, 5.0], rtol=1e-6)  # the paper's Table I
+    # Outside a hold phase the same spec scales the base.
+    moving = ResidualAction(
+        EnvFactory(free_for_long)(), ResidualSpec(damping_factor=2.0, hold_phases=("drill",))
+    )
+    moving.reset(seed=0)
+    *_, info = moving.step(np.array([1.0, 1.0]))
+    np.testing.assert_allclose(info["damping"], [200.0, 10.0], rtol=1e-6)
+    with pytest.raises(BadValueError, match="hold_phases must be a list"):
+        ResidualSpec(hold_phases="align")
+    with pytest.raises(BadValueError, match=r"unknown hold phase\(s\) \['lock'\]"):
+        ResidualSpec(hold_phases=("lock",))
+
+
 def test_above_the_speed_shield_the_residual_may_raise_the_schedule_but_not_lower_it() -> None:
     spec = ResidualSpec(damping_factor=2.0, speed_shield=0.25)
     assert ResidualSpec.from_dict(yaml.safe_load(yaml.safe_dump(spec.to_dict()))) == spec  # as saved
@@ -435,6 +458,8 @@ def test_the_same_seed_gives_the_same_first_512_steps(tmp_path: Path) -> None:
         (["--residual-floor-phases", "drill"], "--residual-floor-phases needs --residual"),
         (["--residual-speed-shield", "0.3"], "--residual-speed-shield needs --residual"),
         (["--residual", "--residual-speed-shield", "-1"], "speed_shield"),
+        (["--residual", "--residual-hold-phases", "lock"], "unknown hold phase(s) ['lock']"),
+        (["--residual-hold-phases", "align"], "--residual-hold-phases needs --residual"),
     ],
     ids=[
         "algorithm",
@@ -449,6 +474,8 @@ def test_the_same_seed_gives_the_same_first_512_steps(tmp_path: Path) -> None:
         "floor-without-residual",
         "shield-without-residual",
         "negative-shield",
+        "hold-phase",
+        "hold-without-residual",
     ],
 )
 def test_bad_input_names_itself_and_exits_with_code_2(
