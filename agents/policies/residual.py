@@ -101,14 +101,15 @@ class ResidualSpec:
             saved model carries the schedule it corrects and does not depend on the file.
         floor_phases: guidance phases (``PHASE_NAMES``) in which the factors are at least 1, so
             that the damping and the mass never fall below the base's there.
-        hold_phases: guidance phases in which the factors are 1, whatever the policy asks: the
-            base schedule there as the population's safety check passed it. The learned
-            policies' stops came at the lock and the alignment with the damping moved either way
-            (docs/learning.md), so a floor does not cover them.
         speed_shield: a tip speed [m/s] above which the factors are at least 1 whatever the
             phase (0: no shield). The person answers the controller: lower damping, a faster
             person, who then meets the lock or the sheet at a speed the base's safety check never
             saw. Above the shield's speed the policy may only add damping.
+        hold_phases: guidance phases in which the factors are 1, whatever the policy asks: the
+            base schedule there as the population's safety check passed it. The learned
+            policies' stops came at the lock and the alignment with the damping moved either way,
+            which a floor does not cover; holding those phases moved the stops rather than ending
+            them (docs/learning.md, after block 7).
     """
 
     damping_factor: float = 2.0

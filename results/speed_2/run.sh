@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
 # The code before issue 21 (a87facd) against main's, each command back to back, on one machine.
+# /work/wt-before is a checkout of the code before: git worktree add --detach /work/wt-before a87facd
 set -u
 PY=/work/main/.venv/bin/python
 OUT=results/speed_2
